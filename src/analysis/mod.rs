@@ -1,0 +1,3 @@
+//! Turning replications into answers: statistics over runs.
+
+pub mod stats;

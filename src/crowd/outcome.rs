@@ -1,0 +1,91 @@
+//! What one replication produces: per-agent fates, the evacuated-share curve, flows
+//! through exits and stairs, and optionally the trajectories for replay.
+
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureReason {
+    /// No route to safety for `no_route_steps` consecutive steps (the seed's rule).
+    NoRoute,
+    /// Still on board at the time limit.
+    TimeLimit,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AgentOutcome {
+    /// Index of the population group.
+    pub group: usize,
+    /// IMO group name, or "custom".
+    pub demographic: &'static str,
+    pub start_deck: usize,
+    pub start: [f64; 2],
+    /// Response (pre-movement) time [s].
+    pub response_s: f64,
+    /// When the agent first walked faster than 0.05 m/s [s].
+    pub moving_since_s: Option<f64>,
+    /// When the agent reached safety [s].
+    pub exit_time_s: Option<f64>,
+    /// Id of the exit used.
+    pub exit: Option<String>,
+    pub failure: Option<FailureReason>,
+    /// Walked on decks [m] (stairs excluded).
+    pub distance_m: f64,
+    /// Time spent on stairs [s].
+    pub stair_time_s: f64,
+    /// Desired flat speed drawn for the agent [m/s].
+    pub speed_flat: f64,
+    pub speed_stairs_down: f64,
+    pub speed_stairs_up: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlowStats {
+    /// Deck id for an exit, stair id for a stair.
+    pub place: String,
+    pub id: String,
+    pub count: usize,
+    pub first_s: Option<f64>,
+    pub last_s: Option<f64>,
+    /// Largest number of people waiting at its entry at once.
+    pub max_waiting: usize,
+}
+
+impl FlowStats {
+    /// Mean flow between the first and the last passage [p/s].
+    pub fn mean_flow(&self) -> Option<f64> {
+        match (self.first_s, self.last_s) {
+            (Some(a), Some(b)) if b > a && self.count > 1 => Some((self.count - 1) as f64 / (b - a)),
+            _ => None,
+        }
+    }
+}
+
+/// Positions at one instant: `[agent, deck, x, y]` for everyone on a deck or a stair
+/// (on a stair, deck is that of its lower end and x, y are interpolated).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Frame {
+    pub t: f64,
+    pub agents: Vec<(u32, u16, f32, f32)>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Outcome {
+    pub seed: u64,
+    pub agents: Vec<AgentOutcome>,
+    /// Time the last agent reached safety [s]; `None` when nobody did.
+    pub evacuation_time_s: Option<f64>,
+    pub evacuated: usize,
+    pub failed: usize,
+    /// Number evacuated at t = 0, dt, 2 dt, … (`curve_dt`).
+    pub evacuated_curve: Vec<u32>,
+    pub curve_dt: f64,
+    pub exits: Vec<FlowStats>,
+    pub stairs: Vec<FlowStats>,
+    /// Simulated time [s] and steps.
+    pub sim_time_s: f64,
+    pub steps: u64,
+    /// Frames for replay, when asked for.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub frames: Vec<Frame>,
+}

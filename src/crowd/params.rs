@@ -1,0 +1,117 @@
+//! Parameters of the social-force model, in one place, with their symbols and units.
+
+use serde::{Deserialize, Serialize};
+
+/// Social-force parameters (Helbing & Molnár 1995; Helbing, Farkas & Vicsek 2000, "HFV").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SocialForceParams {
+    /// τ [s]: relaxation time of the driving term (HFV 2000).
+    pub tau: f64,
+    /// A [N]: strength of the agent–agent social repulsion (HFV 2000).
+    pub agent_strength: f64,
+    /// B [m]: range of the agent–agent repulsion (HFV 2000).
+    pub agent_range: f64,
+    /// A_W [N]: strength of the wall repulsion. HFV 2000 use A = 2000 N for walls too, a
+    /// value set for panicking crowds: against walkers' driving forces (m v0/τ ≈ 60–250 N)
+    /// the posts of a 0.8 m door then repel slow IMO groups for ever. 500 N keeps people
+    /// off walls (≈ 0.1 m gap at walking pace) and lets everyone through doors.
+    pub wall_strength: f64,
+    /// B_W [m]: range of the wall repulsion.
+    pub wall_range: f64,
+    /// k [kg/s²]: body force on contact (HFV 2000).
+    pub body_force: f64,
+    /// κ [kg/(m·s)]: sliding friction on contact (HFV 2000).
+    pub sliding_friction: f64,
+    /// 2φ [deg]: field of view (Helbing & Molnár 1995: 200°).
+    pub field_of_view_deg: f64,
+    /// c [-]: weight of the social repulsion from what is outside the field of view (0.5).
+    pub behind_weight: f64,
+    /// v_max / v0 [-]: speed cap as a multiple of the desired speed (Helbing & Molnár: 1.3).
+    pub max_speed_factor: f64,
+    /// η [m/s^1.5]: intensity of the random fluctuation ε (the seed's eq. 1), a white-noise
+    /// acceleration of standard deviation η/√dt per component. Relaxed by τ it gives a
+    /// velocity jitter of η·√(τ/2) ≈ 0.02 m/s at the default: the sway of a walker, small
+    /// enough not to change IMO test 1 beyond 0.1 s.
+    pub noise: f64,
+    /// β [-]: strength of the sidestep to the right of oncoming people, as a share of the
+    /// social repulsion; 0 gives the plain symmetric model.
+    pub evasion: f64,
+    /// F_att [N]: pull of an attractor (handrail, companion; the seed's F_ki) on an agent
+    /// that has one; saturates at this value beyond `attraction_range`.
+    pub attraction_strength: f64,
+    /// R_att [m]: below this distance the attraction falls linearly to zero at contact.
+    pub attraction_range: f64,
+    /// Agent–agent interaction cut-off, centre to centre [m]. At 1.3 m the social force
+    /// of the closest pair beyond it is below 1 N.
+    pub agent_cutoff: f64,
+    /// IMO hydraulic limit on the flow through a door, per metre of its width [p/(m·s)]
+    /// (MSC.1/Circ.1533: 1.3; test 4 requires ≤ 1.33 p/s through 1 m). `None` removes the
+    /// limit: the social forces alone then give ≈ 1.9 p/s through 1 m (Seyfried 2009).
+    pub door_specific_flow: Option<f64>,
+    /// Flow limit on stairs going up, per metre of width [p/(m·s)] (IMO: 0.88).
+    pub stair_up_specific_flow: f64,
+    /// Flow limit on stairs going down, per metre of width [p/(m·s)] (IMO: 1.1).
+    pub stair_down_specific_flow: f64,
+}
+
+impl Default for SocialForceParams {
+    fn default() -> Self {
+        SocialForceParams {
+            tau: 0.5,
+            agent_strength: 2000.0,
+            agent_range: 0.08,
+            wall_strength: 500.0,
+            wall_range: 0.08,
+            body_force: 1.2e5,
+            sliding_friction: 2.4e5,
+            field_of_view_deg: 200.0,
+            behind_weight: 0.5,
+            max_speed_factor: 1.3,
+            noise: 0.04,
+            evasion: 0.5,
+            attraction_strength: 300.0,
+            attraction_range: 0.5,
+            agent_cutoff: 1.3,
+            door_specific_flow: Some(1.33),
+            stair_up_specific_flow: 0.88,
+            stair_down_specific_flow: 1.1,
+        }
+    }
+}
+
+impl SocialForceParams {
+    /// Check every parameter; the message names it and its allowed range.
+    pub fn validate(&self) -> Result<(), String> {
+        let checks: [(&str, f64, f64, f64); 17] = [
+            ("tau", self.tau, 0.05, 5.0),
+            ("agent_strength", self.agent_strength, 0.0, 1e5),
+            ("agent_range", self.agent_range, 0.01, 1.0),
+            ("wall_strength", self.wall_strength, 0.0, 1e5),
+            ("wall_range", self.wall_range, 0.01, 1.0),
+            ("body_force", self.body_force, 0.0, 1e6),
+            ("sliding_friction", self.sliding_friction, 0.0, 1e6),
+            ("field_of_view_deg", self.field_of_view_deg, 0.0, 360.0),
+            ("behind_weight", self.behind_weight, 0.0, 1.0),
+            ("max_speed_factor", self.max_speed_factor, 1.0, 3.0),
+            ("noise", self.noise, 0.0, 1.0),
+            ("evasion", self.evasion, 0.0, 2.0),
+            ("attraction_strength", self.attraction_strength, 0.0, 5000.0),
+            ("attraction_range", self.attraction_range, 0.01, 10.0),
+            ("agent_cutoff", self.agent_cutoff, 0.5, 3.0),
+            ("stair_up_specific_flow", self.stair_up_specific_flow, 0.1, 5.0),
+            ("stair_down_specific_flow", self.stair_down_specific_flow, 0.1, 5.0),
+        ];
+        for (name, v, lo, hi) in checks {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(format!("params.{name}: must be between {lo} and {hi}, got {v}"));
+            }
+        }
+        if let Some(f) = self.door_specific_flow
+            && !(f.is_finite() && (0.1..=5.0).contains(&f))
+        {
+            return Err(format!("params.door_specific_flow: must be between 0.1 and 5, got {f}"));
+        }
+        Ok(())
+    }
+}

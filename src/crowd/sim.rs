@@ -1,0 +1,740 @@
+//! The evacuation of one replication: agents on decks and stairs, stepped in fixed
+//! stages (strategic → tactical → operational, as in JuPedSim): activation, stair
+//! arrivals, neighbour grid, route steering, social forces, integration with a hard wall
+//! constraint, and admission through doors and onto stairs.
+//!
+//! Every agent reads the frozen state of the step and writes only its own next state, so
+//! the outcome is a pure function of (world, seed).
+
+use std::collections::VecDeque;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::crowd::forces;
+use crate::crowd::outcome::{AgentOutcome, FailureReason, FlowStats, Frame, Outcome};
+use crate::crowd::params::SocialForceParams;
+use crate::crowd::population::{self, AgentSpec, GroupSpec, MASS};
+use crate::geometry::{Segment, Vec2};
+use crate::ship::deck_map::{Opening, WALL_REACH};
+use crate::ship::layout::Ship;
+use crate::ship::routes::{GridParams, RouteField, Routes};
+use crate::ship::validate::is_free;
+
+/// Simulation settings of a scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSettings {
+    /// Time step [s] (HFV: ≤ 0.01 s for the stiff contact terms).
+    pub dt: f64,
+    /// Time limit [s]; whoever is still on board then has failed.
+    pub max_time_s: f64,
+    /// An agent with no route for this many consecutive steps has failed (the seed's rule).
+    pub no_route_steps: u32,
+    /// How often each agent re-plans its next waypoint [s].
+    pub route_interval_s: f64,
+    /// Sampling interval of the evacuated-share curve [s].
+    pub curve_dt: f64,
+    /// Sampling interval of the replay frames [s]; `None` records none.
+    pub trajectory_dt: Option<f64>,
+    pub grid: GridParams,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            dt: 0.01,
+            max_time_s: 3600.0,
+            no_route_steps: 200,
+            route_interval_s: 0.2,
+            curve_dt: 1.0,
+            trajectory_dt: None,
+            grid: GridParams::default(),
+        }
+    }
+}
+
+/// Longest simulated evacuation a scenario may ask for [s].
+pub const MAX_SIM_TIME_S: f64 = 4.0 * 3600.0;
+
+impl SimSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        let range = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(format!("sim.{name}: must be between {lo} and {hi}, got {v}"))
+            }
+        };
+        range("dt", self.dt, 0.001, 0.02)?;
+        range("max_time_s", self.max_time_s, 1.0, MAX_SIM_TIME_S)?;
+        range("route_interval_s", self.route_interval_s, self.dt, 5.0)?;
+        range("curve_dt", self.curve_dt, 0.1, 60.0)?;
+        range("grid.min_cell", self.grid.min_cell, 0.05, 2.0)?;
+        range("grid.max_cell", self.grid.max_cell, self.grid.min_cell, 50.0)?;
+        if let Some(t) = self.trajectory_dt {
+            range("trajectory_dt", t, self.dt, 60.0)?;
+        }
+        if self.no_route_steps == 0 {
+            return Err("sim.no_route_steps: must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// Everything a replication needs that does not change between replications: the ship,
+/// its route graph, the population recipe and the parameters.
+pub struct World {
+    pub ship: Ship,
+    pub routes: Routes,
+    pub groups: Vec<GroupSpec>,
+    pub params: SocialForceParams,
+    pub settings: SimSettings,
+    /// Route field index of each population group.
+    group_field: Vec<usize>,
+    fields: Vec<RouteField>,
+    /// Inward unit normal of each stair end's landing: [from, to].
+    landing_normals: Vec<[Vec2; 2]>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum State {
+    Waiting,
+    Walking,
+    OnStair,
+    Done,
+    Failed,
+}
+
+/// A person walking up or down a stair, in first-in first-out order.
+#[derive(Clone, Copy, Debug)]
+struct OnStair {
+    agent: usize,
+    entered: f64,
+    arrives: f64,
+}
+
+impl World {
+    /// Check the ship, population and settings and build the route graph. The messages
+    /// of errors start with the path of the bad field.
+    pub fn new(
+        ship: Ship,
+        groups: Vec<GroupSpec>,
+        params: SocialForceParams,
+        settings: SimSettings,
+    ) -> Result<World, String> {
+        crate::ship::validate::validate(&ship).map_err(|p| format!("ship: {p}"))?;
+        params.validate()?;
+        settings.validate()?;
+        population::validate(&groups, &ship)?;
+        let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
+        keys.sort();
+        keys.dedup();
+        let routes = Routes::build(&ship, settings.grid, &keys);
+        let fields: Vec<RouteField> = keys.iter().map(|k| routes.field(k).expect("built").clone()).collect();
+        let group_field = groups
+            .iter()
+            .map(|g| keys.iter().position(|k| *k == g.route_group).expect("key"))
+            .collect();
+        let landing_normals = ship
+            .stairs
+            .iter()
+            .map(|s| {
+                let n = |end: &crate::ship::layout::StairEnd| {
+                    let d = ship.deck_index(&end.deck).expect("validated");
+                    inward_normal(&ship, d, &end.segment)
+                };
+                [n(&s.from), n(&s.to)]
+            })
+            .collect();
+        Ok(World {
+            ship,
+            routes,
+            groups,
+            params,
+            settings,
+            group_field,
+            fields,
+            landing_normals,
+        })
+    }
+
+    /// Run one replication with its own seed.
+    pub fn run(&self, seed: u64) -> Outcome {
+        Sim::new(self, seed).run()
+    }
+}
+
+/// Unit normal of a segment pointing into the free space of its deck.
+fn inward_normal(ship: &Ship, deck: usize, seg: &Segment) -> Vec2 {
+    let n = (seg.b - seg.a).perp().normalized();
+    let m = seg.midpoint();
+    if is_free(&ship.decks[deck], m + n * 0.2) { n } else { -n }
+}
+
+/// Neighbour grid over all decks: agents sorted by cell, rebuilt every step.
+struct NeighbourGrid {
+    cell: f64,
+    /// Per deck: origin, nx, ny, offset of its first cell.
+    decks: Vec<(Vec2, usize, usize, usize)>,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl NeighbourGrid {
+    fn new(world: &World, cell: f64) -> Self {
+        let mut decks = Vec::new();
+        let mut total = 0;
+        for dr in &world.routes.decks {
+            let b = dr.map.bounds;
+            let nx = (b.width() / cell).ceil() as usize + 1;
+            let ny = (b.height() / cell).ceil() as usize + 1;
+            decks.push((b.min, nx, ny, total));
+            total += nx * ny;
+        }
+        NeighbourGrid {
+            cell,
+            decks,
+            start: vec![0; total + 1],
+            items: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn coords(&self, deck: usize, p: Vec2) -> (usize, usize) {
+        let (o, nx, ny, _) = self.decks[deck];
+        let cx = (((p.x - o.x) / self.cell).max(0.0) as usize).min(nx - 1);
+        let cy = (((p.y - o.y) / self.cell).max(0.0) as usize).min(ny - 1);
+        (cx, cy)
+    }
+
+    #[inline]
+    fn index(&self, deck: usize, p: Vec2) -> usize {
+        let (cx, cy) = self.coords(deck, p);
+        let (_, nx, _, off) = self.decks[deck];
+        off + cy * nx + cx
+    }
+
+    fn rebuild(&mut self, on_deck: &[bool], deck: &[u32], pos: &[Vec2], cell_of: &mut Vec<u32>) {
+        self.start.iter_mut().for_each(|s| *s = 0);
+        cell_of.clear();
+        for i in 0..pos.len() {
+            let c = if on_deck[i] { self.index(deck[i] as usize, pos[i]) as u32 } else { u32::MAX };
+            cell_of.push(c);
+            if c != u32::MAX {
+                self.start[c as usize + 1] += 1;
+            }
+        }
+        for k in 1..self.start.len() {
+            self.start[k] += self.start[k - 1];
+        }
+        self.items.resize(*self.start.last().unwrap_or(&0) as usize, 0);
+        let mut fill = self.start.clone();
+        for (i, &c) in cell_of.iter().enumerate() {
+            if c != u32::MAX {
+                self.items[fill[c as usize] as usize] = i as u32;
+                fill[c as usize] += 1;
+            }
+        }
+    }
+
+    /// Call `f(j)` for every agent in the 3×3 cells around `p` on `deck`.
+    #[inline]
+    fn for_near(&self, deck: usize, p: Vec2, mut f: impl FnMut(usize)) {
+        let (cx, cy) = self.coords(deck, p);
+        let (_, nx, ny, off) = self.decks[deck];
+        for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+            let row = off + y * nx;
+            let a = self.start[row + cx.saturating_sub(1)] as usize;
+            let b = self.start[row + (cx + 1).min(nx - 1) + 1] as usize;
+            for &j in &self.items[a..b] {
+                f(j as usize);
+            }
+        }
+    }
+}
+
+struct Sim<'w> {
+    w: &'w World,
+    specs: Vec<AgentSpec>,
+    state: Vec<State>,
+    deck: Vec<u32>,
+    pos: Vec<Vec2>,
+    vel: Vec<Vec2>,
+    target: Vec<Vec2>,
+    goal: Vec<Option<Opening>>,
+    no_route: Vec<u32>,
+    out: Vec<AgentOutcome>,
+    /// Next time each exit (per deck) may let someone through [s].
+    exit_free_at: Vec<Vec<f64>>,
+    exit_stats: Vec<Vec<FlowStats>>,
+    /// Per stair: next admission time and queue, for going up (0) and down (1).
+    stair_free_at: Vec<[f64; 2]>,
+    stair_queue: Vec<[VecDeque<OnStair>; 2]>,
+    stair_last_arrival: Vec<[f64; 2]>,
+    stair_stats: Vec<FlowStats>,
+    noise_rng: ChaCha8Rng,
+    seed: u64,
+    grid: NeighbourGrid,
+    cell_of: Vec<u32>,
+}
+
+/// An agent counts as at an opening when its body touches the opening's line (within
+/// this margin) [m].
+const REACH_MARGIN: f64 = 0.02;
+/// Speed above which an agent counts as moving [m/s] (IMO test 5).
+const MOVING_SPEED: f64 = 0.05;
+
+impl<'w> Sim<'w> {
+    fn new(w: &'w World, seed: u64) -> Self {
+        let mut pop_rng = ChaCha8Rng::seed_from_u64(seed);
+        let maps: Vec<_> = w.routes.decks.iter().map(|d| d.map.clone()).collect();
+        let specs = population::draw(&w.groups, &w.ship, &maps, &mut pop_rng);
+        let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
+        noise_rng.set_stream(1);
+        let n = specs.len();
+        let out = specs
+            .iter()
+            .map(|s| AgentOutcome {
+                group: s.group,
+                demographic: s.demographic,
+                start_deck: s.deck,
+                start: [s.pos.x, s.pos.y],
+                response_s: s.response,
+                moving_since_s: None,
+                exit_time_s: None,
+                exit: None,
+                failure: None,
+                distance_m: 0.0,
+                stair_time_s: 0.0,
+                speed_flat: s.v_flat,
+                speed_stairs_down: s.v_down,
+                speed_stairs_up: s.v_up,
+            })
+            .collect();
+        let exit_stats = w
+            .ship
+            .decks
+            .iter()
+            .map(|d| {
+                d.exits
+                    .iter()
+                    .map(|e| FlowStats {
+                        place: d.id.clone(),
+                        id: e.id.clone(),
+                        count: 0,
+                        first_s: None,
+                        last_s: None,
+                        max_waiting: 0,
+                    })
+                    .collect()
+            })
+            .collect();
+        let stair_stats = w
+            .ship
+            .stairs
+            .iter()
+            .map(|s| FlowStats {
+                place: format!("{}–{}", s.from.deck, s.to.deck),
+                id: s.id.clone(),
+                count: 0,
+                first_s: None,
+                last_s: None,
+                max_waiting: 0,
+            })
+            .collect();
+        let ns = w.ship.stairs.len();
+        Sim {
+            w,
+            state: vec![State::Waiting; n],
+            deck: specs.iter().map(|s| s.deck as u32).collect(),
+            pos: specs.iter().map(|s| s.pos).collect(),
+            vel: vec![Vec2::ZERO; n],
+            target: specs.iter().map(|s| s.pos).collect(),
+            goal: vec![None; n],
+            no_route: vec![0; n],
+            out,
+            exit_free_at: w.ship.decks.iter().map(|d| vec![0.0; d.exits.len()]).collect(),
+            exit_stats,
+            stair_free_at: vec![[0.0; 2]; ns],
+            stair_queue: (0..ns).map(|_| [VecDeque::new(), VecDeque::new()]).collect(),
+            stair_last_arrival: vec![[0.0; 2]; ns],
+            stair_stats,
+            noise_rng,
+            seed,
+            grid: NeighbourGrid::new(w, w.params.agent_cutoff),
+            cell_of: Vec::with_capacity(n),
+            specs,
+        }
+    }
+
+    fn run(mut self) -> Outcome {
+        let s = self.w.settings;
+        let dt = s.dt;
+        let max_steps = (s.max_time_s / dt).round() as u64;
+        let route_every = ((s.route_interval_s / dt).round() as u64).max(1);
+        let curve_every = ((s.curve_dt / dt).round() as u64).max(1);
+        let frame_every = s.trajectory_dt.map(|f| ((f / dt).round() as u64).max(1));
+        let mut curve = vec![0u32];
+        let mut frames = Vec::new();
+        let mut remaining = self.specs.len();
+        let mut evacuated = 0usize;
+        let mut step = 0u64;
+        let mut acc = vec![Vec2::ZERO; self.specs.len()];
+        if frame_every.is_some() {
+            frames.push(self.frame(0.0));
+        }
+        while remaining > 0 && step < max_steps {
+            step += 1;
+            let t = step as f64 * dt;
+            for i in 0..self.specs.len() {
+                if self.state[i] == State::Waiting && t >= self.specs[i].response {
+                    self.state[i] = State::Walking;
+                    self.no_route[i] = 0;
+                    self.replan(i, route_every as u32);
+                }
+            }
+            self.stair_arrivals(t, route_every as u32);
+            let on_deck: Vec<bool> = self.state.iter().map(|&s| matches!(s, State::Waiting | State::Walking)).collect();
+            self.grid.rebuild(&on_deck, &self.deck, &self.pos, &mut self.cell_of);
+            for i in 0..self.specs.len() {
+                if self.state[i] == State::Walking && (step + i as u64) % route_every == 0 {
+                    self.replan(i, route_every as u32);
+                    if self.state[i] == State::Failed {
+                        remaining -= 1;
+                    }
+                }
+            }
+            for i in 0..self.specs.len() {
+                acc[i] = if self.state[i] == State::Walking { self.acceleration(i) } else { Vec2::ZERO };
+            }
+            for i in 0..self.specs.len() {
+                if self.state[i] != State::Walking {
+                    continue;
+                }
+                match self.advance(i, acc[i], t) {
+                    Some(State::Done) => {
+                        remaining -= 1;
+                        evacuated += 1;
+                    }
+                    Some(State::OnStair) | None => {}
+                    Some(_) => unreachable!("advance ends on a deck, a stair or safety"),
+                }
+            }
+            if step % curve_every == 0 {
+                curve.push(evacuated as u32);
+            }
+            if let Some(fe) = frame_every
+                && step % fe == 0
+            {
+                frames.push(self.frame(t));
+            }
+        }
+        let t_end = step as f64 * dt;
+        for i in 0..self.specs.len() {
+            if !matches!(self.state[i], State::Done | State::Failed) {
+                self.state[i] = State::Failed;
+                self.out[i].failure = Some(FailureReason::TimeLimit);
+            }
+        }
+        if step % curve_every != 0 {
+            curve.push(evacuated as u32);
+        }
+        let evacuation_time_s = self.out.iter().filter_map(|o| o.exit_time_s).reduce(f64::max);
+        Outcome {
+            seed: self.seed,
+            evacuated,
+            failed: self.specs.len() - evacuated,
+            agents: self.out,
+            evacuation_time_s,
+            evacuated_curve: curve,
+            curve_dt: curve_every as f64 * dt,
+            exits: self.exit_stats.into_iter().flatten().collect(),
+            stairs: self.stair_stats,
+            sim_time_s: t_end,
+            steps: step,
+            frames,
+        }
+    }
+
+    fn frame(&self, t: f64) -> Frame {
+        let mut agents = Vec::new();
+        for i in 0..self.specs.len() {
+            match self.state[i] {
+                State::Waiting | State::Walking => {
+                    agents.push((i as u32, self.deck[i] as u16, self.pos[i].x as f32, self.pos[i].y as f32));
+                }
+                State::OnStair => {
+                    agents.push((i as u32, self.deck[i] as u16, self.pos[i].x as f32, self.pos[i].y as f32));
+                }
+                _ => {}
+            }
+        }
+        Frame { t, agents }
+    }
+
+    /// Strategic/tactical stage: the next visible waypoint down the route.
+    fn replan(&mut self, i: usize, steps_since: u32) {
+        let w = self.w;
+        let field = &w.fields[w.group_field[self.specs[i].group]];
+        // Bodies are soft (HFV): a line of sight that keeps half the radius off the walls
+        // is walkable, and lets people aim through doors only a little wider than they are.
+        let clearance = 0.5 * self.specs[i].radius;
+        match w.routes.steer(field, &w.ship, self.deck[i] as usize, self.pos[i], clearance) {
+            Some(s) => {
+                self.target[i] = s.target;
+                self.goal[i] = s.goal;
+                self.no_route[i] = 0;
+            }
+            None => {
+                self.no_route[i] += steps_since;
+                self.target[i] = self.pos[i];
+                self.goal[i] = None;
+                if self.no_route[i] >= w.settings.no_route_steps {
+                    self.state[i] = State::Failed;
+                    self.out[i].failure = Some(FailureReason::NoRoute);
+                }
+            }
+        }
+    }
+
+    /// Operational stage: the acceleration of agent i from the frozen state.
+    fn acceleration(&mut self, i: usize) -> Vec2 {
+        let p = &self.w.params;
+        let dt = self.w.settings.dt;
+        let d = self.deck[i] as usize;
+        let (pi, vi, ri) = (self.pos[i], self.vel[i], self.specs[i].radius);
+        let e = (self.target[i] - pi).normalized();
+        let mut f = forces::driving(p, MASS, self.specs[i].v_flat, e, vi);
+        let cos_half_fov = (p.field_of_view_deg.to_radians() * 0.5).cos();
+        let cutoff2 = p.agent_cutoff * p.agent_cutoff;
+        let (pos, vel, state, specs, deck) = (&self.pos, &self.vel, &self.state, &self.specs, &self.deck);
+        self.grid.for_near(d, pi, |j| {
+            if j == i || deck[j] as usize != d {
+                return;
+            }
+            let dp = pi - pos[j];
+            let dist2 = dp.norm2();
+            if dist2 > cutoff2 {
+                return;
+            }
+            let dist = dist2.sqrt().max(1e-6);
+            // Coincident centres: push apart along a fixed, deterministic direction.
+            let n = if dist2 > 1e-12 { dp * (1.0 / dist) } else { Vec2::new(1.0, 0.0) };
+            let wgt = forces::anisotropy(p, cos_half_fov, e, -n);
+            let vj = if state[j] == State::Walking { vel[j] } else { Vec2::ZERO };
+            f += forces::agent_pair(p, MASS, dt, ri + specs[j].radius, dist, n, vj - vi, wgt);
+            f += forces::evasion(p, ri + specs[j].radius, dist, n, e, vj - vi);
+        });
+        let map = &self.w.routes.decks[d].map;
+        let wall_scale = self.specs[i].v_flat / forces::WALL_REFERENCE_SPEED;
+        // A corner where two walls meet is one obstacle, not two.
+        let mut corners: [Vec2; 8] = [Vec2::ZERO; 8];
+        let mut n_corners = 0;
+        for &wi in map.walls_near(pi) {
+            let seg = map.walls[wi as usize];
+            let t = seg.closest_t(pi);
+            let c = seg.point_at(t);
+            if t <= 0.0 || t >= 1.0 {
+                if corners[..n_corners].contains(&c) {
+                    continue;
+                }
+                if n_corners < corners.len() {
+                    corners[n_corners] = c;
+                    n_corners += 1;
+                }
+            }
+            let dp = pi - c;
+            let dist = dp.norm();
+            if dist > WALL_REACH || dist < 1e-9 {
+                continue;
+            }
+            f += forces::wall(p, MASS, dt, ri, dist, dp * (1.0 / dist), vi, wall_scale);
+        }
+        if p.noise > 0.0 {
+            let s = p.noise / dt.sqrt() * MASS;
+            let nx: f64 = StandardNormal.sample(&mut self.noise_rng);
+            let ny: f64 = StandardNormal.sample(&mut self.noise_rng);
+            f += Vec2::new(nx, ny) * s;
+        }
+        f * (1.0 / MASS)
+    }
+
+    /// Integrate agent i over one step (semi-implicit Euler), keep its centre in free
+    /// space, and let it through its goal opening when it reaches one with room.
+    fn advance(&mut self, i: usize, a: Vec2, t: f64) -> Option<State> {
+        let w = self.w;
+        let dt = w.settings.dt;
+        let d = self.deck[i] as usize;
+        let map = &w.routes.decks[d].map;
+        let (radius, v_flat) = (self.specs[i].radius, self.specs[i].v_flat);
+        let vmax = v_flat * w.params.max_speed_factor;
+        let mut v = self.vel[i] + a * dt;
+        let speed = v.norm();
+        if speed > vmax {
+            v = v * (vmax / speed);
+        }
+        let p = self.pos[i];
+        let mut q = p + v * dt;
+        // Hard constraint: the centre never crosses a wall. A blocked move is dropped and
+        // the velocity into the wall removed; the old position is free by induction.
+        if map.move_hits_wall(p, q) {
+            q = p;
+            v = Vec2::ZERO;
+        }
+        // Openings: the goal opening admits when the body touches it and it has room;
+        // every other opening (and a full goal) is a wall to this agent.
+        let mut admitted = None;
+        let mv = Segment::new(p, q);
+        for &o in map.openings_near(p) {
+            let (seg, op) = map.openings[o as usize];
+            let is_goal = self.goal[i] == Some(op);
+            if is_goal && seg.distance_to(q) <= radius + REACH_MARGIN {
+                if self.try_admit(i, op, t) {
+                    admitted = Some(op);
+                    break;
+                }
+            }
+            if seg.intersects(&mv) {
+                q = p;
+                v = Vec2::ZERO;
+            }
+        }
+        self.out[i].distance_m += (q - p).norm();
+        if self.out[i].moving_since_s.is_none() && v.norm() > MOVING_SPEED {
+            self.out[i].moving_since_s = Some(t);
+        }
+        self.pos[i] = q;
+        self.vel[i] = v;
+        admitted.map(|op| match op {
+            Opening::Exit(_) => State::Done,
+            _ => State::OnStair,
+        })
+    }
+
+    /// Admission through a door (IMO flow limit) or onto a stair (flow limit by width,
+    /// then a first-in first-out walk at the agent's own stair speed).
+    fn try_admit(&mut self, i: usize, op: Opening, t: f64) -> bool {
+        let w = self.w;
+        let d = self.deck[i] as usize;
+        match op {
+            Opening::Exit(e) => {
+                let exit = &w.ship.decks[d].exits[e];
+                if t < self.exit_free_at[d][e] {
+                    return false;
+                }
+                if let Some(f) = w.params.door_specific_flow {
+                    self.exit_free_at[d][e] = t + 1.0 / (f * exit.segment.length());
+                }
+                self.state[i] = State::Done;
+                self.out[i].exit_time_s = Some(t);
+                self.out[i].exit = Some(exit.id.clone());
+                let st = &mut self.exit_stats[d][e];
+                st.count += 1;
+                st.first_s.get_or_insert(t);
+                st.last_s = Some(t);
+                true
+            }
+            Opening::StairFrom(s) | Opening::StairTo(s) => {
+                let up = matches!(op, Opening::StairFrom(_));
+                let dir = usize::from(!up);
+                if t < self.stair_free_at[s][dir] {
+                    return false;
+                }
+                let stair = &w.ship.stairs[s];
+                let specific = if up { w.params.stair_up_specific_flow } else { w.params.stair_down_specific_flow };
+                let headway = 1.0 / (specific * stair.width);
+                self.stair_free_at[s][dir] = t + headway;
+                let v = if up { self.specs[i].v_up } else { self.specs[i].v_down };
+                let arrives = (t + stair.length() / v).max(self.stair_last_arrival[s][dir] + headway);
+                self.stair_last_arrival[s][dir] = arrives;
+                self.stair_queue[s][dir].push_back(OnStair { agent: i, entered: t, arrives });
+                self.state[i] = State::OnStair;
+                let end = if up { &stair.to } else { &stair.from };
+                self.deck[i] = w.ship.deck_index(&end.deck).expect("validated") as u32;
+                self.pos[i] = end.segment.midpoint();
+                self.vel[i] = Vec2::ZERO;
+                let st = &mut self.stair_stats[s];
+                st.count += 1;
+                st.first_s.get_or_insert(t);
+                st.last_s = Some(t);
+                true
+            }
+        }
+    }
+
+    /// Step people off stairs whose walk is over, if there is room on the landing.
+    fn stair_arrivals(&mut self, t: f64, route_every: u32) {
+        for s in 0..self.stair_queue.len() {
+            for dir in 0..2 {
+                while let Some(&head) = self.stair_queue[s][dir].front() {
+                    if head.arrives > t {
+                        break;
+                    }
+                    let Some(p) = self.landing_spot(s, dir == 0, head.agent) else {
+                        break; // landing full: the queue on the stair waits
+                    };
+                    self.stair_queue[s][dir].pop_front();
+                    let i = head.agent;
+                    let normal = self.w.landing_normals[s][usize::from(dir == 0)];
+                    self.pos[i] = p;
+                    self.vel[i] = normal * (0.5 * self.specs[i].v_flat);
+                    self.state[i] = State::Walking;
+                    self.out[i].stair_time_s += t - head.entered;
+                    self.no_route[i] = 0;
+                    self.replan(i, route_every);
+                }
+            }
+            let waiting = self.waiting_at_stair(s);
+            self.stair_stats[s].max_waiting = self.stair_stats[s].max_waiting.max(waiting);
+        }
+    }
+
+    /// Number of people within 2 m of a stair's entries whose goal is that stair.
+    fn waiting_at_stair(&self, s: usize) -> usize {
+        let stair = &self.w.ship.stairs[s];
+        (0..self.specs.len())
+            .filter(|&i| {
+                self.state[i] == State::Walking
+                    && match self.goal[i] {
+                        Some(Opening::StairFrom(k)) if k == s => stair.from.segment.distance_to(self.pos[i]) < 2.0,
+                        Some(Opening::StairTo(k)) if k == s => stair.to.segment.distance_to(self.pos[i]) < 2.0,
+                        _ => false,
+                    }
+            })
+            .count()
+    }
+
+    /// A free spot just off the landing of stair `s` (at its upper end when `up`).
+    fn landing_spot(&self, s: usize, up: bool, i: usize) -> Option<Vec2> {
+        let stair = &self.w.ship.stairs[s];
+        let end = if up { &stair.to } else { &stair.from };
+        let d = self.deck[i] as usize;
+        let normal = self.w.landing_normals[s][usize::from(up)];
+        let r = self.specs[i].radius;
+        let seg = end.segment;
+        let len = seg.length();
+        let inset = (r / len).min(0.5);
+        let map = &self.w.routes.decks[d].map;
+        let mut best: Option<(f64, Vec2)> = None;
+        for k in 0..7 {
+            let frac = [0.5, 0.3, 0.7, 0.15, 0.85, 0.0, 1.0][k];
+            let q = seg.point_at(inset + (1.0 - 2.0 * inset) * frac) + normal * (r + 0.05);
+            if map.move_hits_wall(seg.point_at(inset + (1.0 - 2.0 * inset) * frac) + normal * 0.01, q) {
+                continue;
+            }
+            let mut gap = f64::INFINITY;
+            for j in 0..self.specs.len() {
+                if j != i && self.deck[j] as usize == d && matches!(self.state[j], State::Walking | State::Waiting) {
+                    gap = gap.min((self.pos[j] - q).norm() - r - self.specs[j].radius);
+                }
+            }
+            if gap >= -0.1 * r && best.is_none_or(|(g, _)| gap > g) {
+                best = Some((gap, q));
+            }
+        }
+        best.map(|b| b.1)
+    }
+}

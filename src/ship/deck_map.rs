@@ -1,0 +1,259 @@
+//! A deck compiled for simulation: wall segments with the door and stair openings cut
+//! out, a uniform grid for "walls near this point", and line-of-sight queries.
+
+use crate::geometry::{Aabb, Segment, Vec2, ring_edges};
+use crate::ship::layout::{Deck, Ship};
+use crate::ship::validate::is_free;
+
+/// Grid cell size for wall look-ups [m].
+const WALL_CELL: f64 = 1.0;
+/// Every wall within this distance of a point is listed for it [m]. Wall forces beyond
+/// it are below 1 N (A e^{-(d-r)/B} with A = 2000 N, B = 0.08 m).
+pub const WALL_REACH: f64 = 1.0;
+/// An opening lies on a wall edge when both its ends are this close to the edge's line [m].
+const COLLINEAR_TOLERANCE: f64 = 0.02;
+
+/// An opening in the walls: an exit door or a stair landing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Opening {
+    Exit(usize),
+    StairFrom(usize),
+    StairTo(usize),
+}
+
+#[derive(Clone, Debug)]
+pub struct DeckMap {
+    /// Boundary edges of walkable areas, holes and obstacles, minus openings.
+    pub walls: Vec<Segment>,
+    /// Segments one may leave the deck through, with what they are.
+    pub openings: Vec<(Segment, Opening)>,
+    pub bounds: Aabb,
+    nx: usize,
+    ny: usize,
+    /// For each grid cell, the walls within `WALL_REACH` of any point of the cell.
+    cell_walls: Vec<Vec<u32>>,
+    /// For each grid cell, the openings within `WALL_REACH` of any point of the cell.
+    cell_openings: Vec<Vec<u32>>,
+}
+
+impl DeckMap {
+    pub fn new(ship: &Ship, deck_index: usize) -> Self {
+        let deck = &ship.decks[deck_index];
+        let mut openings: Vec<(Segment, Opening)> = deck
+            .exits
+            .iter()
+            .enumerate()
+            .map(|(i, e)| (e.segment, Opening::Exit(i)))
+            .collect();
+        for (s, stair) in ship.stairs.iter().enumerate() {
+            if stair.from.deck == deck.id {
+                openings.push((stair.from.segment, Opening::StairFrom(s)));
+            }
+            if stair.to.deck == deck.id {
+                openings.push((stair.to.segment, Opening::StairTo(s)));
+            }
+        }
+        let cuts: Vec<Segment> = openings.iter().map(|o| o.0).collect();
+        let walls: Vec<Segment> = boundary_edges(deck)
+            .into_iter()
+            .flat_map(|e| cut_openings(e, &cuts))
+            .collect();
+        let mut bounds = Aabb::empty();
+        for a in &deck.walkable {
+            for &p in &a.outer {
+                bounds.include(p);
+            }
+        }
+        bounds.min = bounds.min - Vec2::new(WALL_CELL, WALL_CELL);
+        bounds.max = bounds.max + Vec2::new(WALL_CELL, WALL_CELL);
+        let nx = ((bounds.width() / WALL_CELL).ceil() as usize).max(1);
+        let ny = ((bounds.height() / WALL_CELL).ceil() as usize).max(1);
+        let mut map = DeckMap {
+            walls,
+            openings,
+            bounds,
+            nx,
+            ny,
+            cell_walls: vec![Vec::new(); nx * ny],
+            cell_openings: vec![Vec::new(); nx * ny],
+        };
+        let walls = map.walls.clone();
+        for (w, seg) in walls.iter().enumerate() {
+            map.register(seg, |m, c| m.cell_walls[c].push(w as u32));
+        }
+        let opening_segments: Vec<Segment> = map.openings.iter().map(|o| o.0).collect();
+        for (o, seg) in opening_segments.iter().enumerate() {
+            map.register(seg, |m, c| m.cell_openings[c].push(o as u32));
+        }
+        map
+    }
+
+    /// Add `seg` to every cell it comes within `WALL_REACH` of.
+    fn register(&mut self, seg: &Segment, mut add: impl FnMut(&mut Self, usize)) {
+        let half_diag = WALL_CELL * std::f64::consts::FRAC_1_SQRT_2;
+        let lo = Vec2::new(seg.a.x.min(seg.b.x), seg.a.y.min(seg.b.y)) - Vec2::new(WALL_REACH, WALL_REACH);
+        let hi = Vec2::new(seg.a.x.max(seg.b.x), seg.a.y.max(seg.b.y)) + Vec2::new(WALL_REACH, WALL_REACH);
+        let (x0, y0) = self.cell_xy(lo);
+        let (x1, y1) = self.cell_xy(hi);
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                let centre = self.bounds.min + Vec2::new((cx as f64 + 0.5) * WALL_CELL, (cy as f64 + 0.5) * WALL_CELL);
+                if seg.distance_to(centre) <= half_diag + WALL_REACH {
+                    add(self, cy * self.nx + cx);
+                }
+            }
+        }
+    }
+
+    fn cell_xy(&self, p: Vec2) -> (usize, usize) {
+        let fx = ((p.x - self.bounds.min.x) / WALL_CELL).floor();
+        let fy = ((p.y - self.bounds.min.y) / WALL_CELL).floor();
+        (
+            (fx.max(0.0) as usize).min(self.nx - 1),
+            (fy.max(0.0) as usize).min(self.ny - 1),
+        )
+    }
+
+    fn cell(&self, p: Vec2) -> usize {
+        let (x, y) = self.cell_xy(p);
+        y * self.nx + x
+    }
+
+    /// Indices of the walls that may lie within `WALL_REACH` of `p`.
+    pub fn walls_near(&self, p: Vec2) -> &[u32] {
+        &self.cell_walls[self.cell(p)]
+    }
+
+    /// Indices of the openings that may lie within `WALL_REACH` of `p`.
+    pub fn openings_near(&self, p: Vec2) -> &[u32] {
+        &self.cell_openings[self.cell(p)]
+    }
+
+    /// Whether the straight move p → q (short, ≤ `WALL_REACH`) crosses or touches a wall.
+    pub fn move_hits_wall(&self, p: Vec2, q: Vec2) -> bool {
+        let m = Segment::new(p, q);
+        self.walls_near(p).iter().any(|&w| self.walls[w as usize].intersects(&m))
+    }
+
+    /// Whether a disc of radius `clearance` can slide from p to q without touching a wall.
+    pub fn line_of_sight(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
+        let seg = Segment::new(p, q);
+        let len = seg.length();
+        let steps = ((len / (WALL_REACH * 0.5)).ceil() as usize).max(1);
+        let mut last_cell = usize::MAX;
+        for i in 0..=steps {
+            let c = self.cell(seg.point_at(i as f64 / steps as f64));
+            if c == last_cell {
+                continue;
+            }
+            last_cell = c;
+            for &w in &self.cell_walls[c] {
+                if self.walls[w as usize].distance_to_segment(&seg) < clearance
+                    || (clearance <= 0.0 && self.walls[w as usize].intersects(&seg))
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Where free space ends: the edges of all rings, split where other rings' vertices
+/// lie on them, keeping only pieces with free space on exactly one side. So areas that
+/// touch (a room and its corridor) join without a wall between them.
+fn boundary_edges(deck: &Deck) -> Vec<Segment> {
+    let rings: Vec<&Vec<Vec2>> = deck
+        .walkable
+        .iter()
+        .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
+        .chain(deck.obstacles.iter())
+        .collect();
+    let vertices: Vec<Vec2> = rings.iter().flat_map(|r| r.iter().copied()).collect();
+    let mut out = Vec::new();
+    for e in rings.iter().flat_map(|r| ring_edges(r)) {
+        let d = e.b - e.a;
+        let len2 = d.norm2();
+        if len2 < 1e-18 {
+            continue;
+        }
+        let len = len2.sqrt();
+        let mut ts: Vec<f64> = vec![0.0, 1.0];
+        ts.extend(
+            vertices
+                .iter()
+                .filter(|&&v| (d.cross(v - e.a)).abs() / len < COLLINEAR_TOLERANCE)
+                .map(|&v| (v - e.a).dot(d) / len2)
+                .filter(|&t| t > 1e-9 && t < 1.0 - 1e-9),
+        );
+        ts.sort_by(f64::total_cmp);
+        ts.dedup_by(|a, b| (*a - *b).abs() * len < 1e-6);
+        let n = d.perp() * (0.01 / len);
+        for w in ts.windows(2) {
+            let piece = Segment::new(e.point_at(w[0]), e.point_at(w[1]));
+            let m = piece.midpoint();
+            if is_free(deck, m + n) != is_free(deck, m - n) {
+                out.push(piece);
+            }
+        }
+    }
+    // Two rings sharing an edge the same way round would list it twice.
+    out.sort_by(|a, b| {
+        let key = |s: &Segment| {
+            let (p, q) = if (s.a.x, s.a.y) <= (s.b.x, s.b.y) { (s.a, s.b) } else { (s.b, s.a) };
+            [p.x, p.y, q.x, q.y]
+        };
+        key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out.dedup_by(|a, b| (a.a == b.a && a.b == b.b) || (a.a == b.b && a.b == b.a));
+    out
+}
+
+/// The parts of edge `e` not covered by any collinear opening.
+fn cut_openings(e: Segment, cuts: &[Segment]) -> Vec<Segment> {
+    let d = e.b - e.a;
+    let len2 = d.norm2();
+    if len2 < 1e-18 {
+        return Vec::new();
+    }
+    let line_dist = |p: Vec2| (d.cross(p - e.a)).abs() / len2.sqrt();
+    let mut removed: Vec<(f64, f64)> = cuts
+        .iter()
+        .filter(|c| line_dist(c.a) < COLLINEAR_TOLERANCE && line_dist(c.b) < COLLINEAR_TOLERANCE)
+        .map(|c| {
+            let ta = (c.a - e.a).dot(d) / len2;
+            let tb = (c.b - e.a).dot(d) / len2;
+            (ta.min(tb).max(0.0), ta.max(tb).min(1.0))
+        })
+        .filter(|(a, b)| b > a)
+        .collect();
+    removed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut pieces = Vec::new();
+    let mut t = 0.0;
+    for (a, b) in removed {
+        if a > t {
+            pieces.push(Segment::new(e.point_at(t), e.point_at(a)));
+        }
+        t = t.max(b);
+    }
+    if t < 1.0 {
+        pieces.push(Segment::new(e.point_at(t), e.b));
+    }
+    pieces.retain(|s| s.length() > 1e-6);
+    pieces
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn opening_is_cut_out_of_its_wall() {
+        let e = Segment::new(Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0));
+        let door = Segment::new(Vec2::new(4.0, 0.0), Vec2::new(5.0, 0.0));
+        let pieces = cut_openings(e, &[door]);
+        assert_eq!(pieces.len(), 2);
+        assert!((pieces[0].length() - 4.0).abs() < 1e-12);
+        assert!((pieces[1].length() - 5.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,10 @@
+//! The ship: its file format, validation, compiled deck maps, quadtree and routes.
+
+pub mod builtin;
+pub mod deck_map;
+pub mod layout;
+pub mod quadtree;
+pub mod routes;
+pub mod validate;
+
+pub use layout::{Deck, Ship};

@@ -1,0 +1,224 @@
+//! Quadtree split of a deck's free space (the seed paper, §3.1: "recursively splitting
+//! the space by quadrants with minimal and maximal step"). Leaves become route-graph
+//! nodes; a raster at the minimum cell size locates points in leaves in O(1).
+
+use crate::geometry::{Aabb, Segment, Vec2};
+use crate::ship::deck_map::DeckMap;
+use crate::ship::layout::Deck;
+use crate::ship::validate::is_free;
+
+/// One free leaf of the quadtree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell {
+    /// Lower-left corner [m].
+    pub min: Vec2,
+    /// Side length [m].
+    pub size: f64,
+    /// Where routes pass through this cell: its centre [m].
+    pub centre: Vec2,
+}
+
+#[derive(Clone, Debug)]
+pub struct QuadTree {
+    pub cells: Vec<Cell>,
+    /// Neighbouring leaves (sharing an edge or a corner, with a clear straight line between
+    /// their centres), with the cost of the step: the distance between the centres [m],
+    /// raised near walls.
+    pub neighbours: Vec<Vec<(u32, f64)>>,
+    origin: Vec2,
+    res: f64,
+    nx: usize,
+    ny: usize,
+    raster: Vec<u32>,
+}
+
+const NONE: u32 = u32::MAX;
+/// Distance from walls below which a route step is penalised [m]: a body radius plus a
+/// margin.
+const COMFORT: f64 = 0.6;
+/// Extra relative cost of a step touching a wall.
+const WALL_PENALTY: f64 = 3.0;
+
+/// Distance from `p` to the nearest wall, capped at the wall reach [m].
+fn clearance(map: &DeckMap, p: Vec2) -> f64 {
+    map.walls_near(p)
+        .iter()
+        .map(|&w| map.walls[w as usize].distance_to(p))
+        .fold(crate::ship::deck_map::WALL_REACH, f64::min)
+}
+
+impl QuadTree {
+    /// Split the free space of `deck`. `min_cell` and `max_cell` are side lengths [m].
+    pub fn build(deck: &Deck, map: &DeckMap, min_cell: f64, max_cell: f64) -> Self {
+        let mut bounds = Aabb::empty();
+        for a in &deck.walkable {
+            for &p in &a.outer {
+                bounds.include(p);
+            }
+        }
+        let side = bounds.width().max(bounds.height()).max(min_cell);
+        let levels = (side / min_cell).log2().ceil().max(0.0) as u32;
+        let root = min_cell * f64::from(1u32 << levels.min(24));
+        let edges: Vec<Segment> = deck
+            .walkable
+            .iter()
+            .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
+            .chain(deck.obstacles.iter())
+            .flat_map(|r| crate::geometry::ring_edges(r).collect::<Vec<_>>())
+            .collect();
+        let all: Vec<u32> = (0..edges.len() as u32).collect();
+        let mut cells = Vec::new();
+        split(deck, &edges, &all, bounds.min, root, min_cell, max_cell, &mut cells);
+
+        let nx = ((bounds.width() / min_cell).ceil() as usize).max(1);
+        let ny = ((bounds.height() / min_cell).ceil() as usize).max(1);
+        let mut raster = vec![NONE; nx * ny];
+        for (i, c) in cells.iter().enumerate() {
+            let i0 = ((c.min.x - bounds.min.x) / min_cell).round() as usize;
+            let j0 = ((c.min.y - bounds.min.y) / min_cell).round() as usize;
+            let n = (c.size / min_cell).round() as usize;
+            for j in j0..(j0 + n).min(ny) {
+                for ii in i0..(i0 + n).min(nx) {
+                    raster[j * nx + ii] = i as u32;
+                }
+            }
+        }
+        let mut tree = QuadTree {
+            cells,
+            neighbours: Vec::new(),
+            origin: bounds.min,
+            res: min_cell,
+            nx,
+            ny,
+            raster,
+        };
+        tree.neighbours = (0..tree.cells.len()).map(|i| tree.find_neighbours(i, map)).collect();
+        tree
+    }
+
+    fn at_raster(&self, i: isize, j: isize) -> u32 {
+        if i < 0 || j < 0 || i as usize >= self.nx || j as usize >= self.ny {
+            NONE
+        } else {
+            self.raster[j as usize * self.nx + i as usize]
+        }
+    }
+
+    fn find_neighbours(&self, i: usize, map: &DeckMap) -> Vec<(u32, f64)> {
+        let c = self.cells[i];
+        let i0 = ((c.min.x - self.origin.x) / self.res).round() as isize;
+        let j0 = ((c.min.y - self.origin.y) / self.res).round() as isize;
+        let n = (c.size / self.res).round() as isize;
+        let mut found: Vec<u32> = Vec::new();
+        let mut look = |ii: isize, jj: isize| {
+            let l = self.at_raster(ii, jj);
+            if l != NONE && l as usize != i && !found.contains(&l) {
+                found.push(l);
+            }
+        };
+        for k in -1..=n {
+            look(i0 + k, j0 - 1);
+            look(i0 + k, j0 + n);
+            look(i0 - 1, j0 + k);
+            look(i0 + n, j0 + k);
+        }
+        let own = clearance(map, c.centre);
+        found
+            .into_iter()
+            .filter_map(|l| {
+                let o = self.cells[l as usize].centre;
+                let tight = own.min(clearance(map, o));
+                // Routes keep off walls: a step between cells closer than COMFORT to a
+                // wall costs up to 1 + WALL_PENALTY times its length, so paths run
+                // through the middle of doors instead of brushing their posts.
+                let factor = 1.0 + WALL_PENALTY * (1.0 - tight / COMFORT).max(0.0);
+                map.line_of_sight(c.centre, o, 0.0)
+                    .then(|| (l, (o - c.centre).norm() * factor))
+            })
+            .collect()
+    }
+
+    /// The leaf containing `p`, if `p` is in a free leaf.
+    pub fn locate(&self, p: Vec2) -> Option<u32> {
+        let i = ((p.x - self.origin.x) / self.res).floor() as isize;
+        let j = ((p.y - self.origin.y) / self.res).floor() as isize;
+        let l = self.at_raster(i, j);
+        (l != NONE).then_some(l)
+    }
+
+    /// The leaf containing `p`, or else the leaf with the nearest centre within `search`
+    /// raster cells (for points pressed against a wall, whose own cell was not free).
+    pub fn locate_near(&self, p: Vec2, search: isize) -> Option<u32> {
+        if let Some(l) = self.locate(p) {
+            return Some(l);
+        }
+        let i = ((p.x - self.origin.x) / self.res).floor() as isize;
+        let j = ((p.y - self.origin.y) / self.res).floor() as isize;
+        let mut best: Option<(f64, u32)> = None;
+        for dj in -search..=search {
+            for di in -search..=search {
+                let l = self.at_raster(i + di, j + dj);
+                if l != NONE {
+                    let d = (self.cells[l as usize].centre - p).norm2();
+                    if best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, l));
+                    }
+                }
+            }
+        }
+        best.map(|b| b.1)
+    }
+}
+
+/// Whether a segment meets an axis-aligned box.
+fn segment_meets_box(s: &Segment, min: Vec2, size: f64) -> bool {
+    let max = min + Vec2::new(size, size);
+    let inside = |p: Vec2| p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y;
+    if inside(s.a) || inside(s.b) {
+        return true;
+    }
+    if s.a.x.max(s.b.x) < min.x || s.a.x.min(s.b.x) > max.x || s.a.y.max(s.b.y) < min.y || s.a.y.min(s.b.y) > max.y {
+        return false;
+    }
+    let c = [min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)];
+    (0..4).any(|k| s.intersects(&Segment::new(c[k], c[(k + 1) % 4])))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn split(
+    deck: &Deck,
+    edges: &[Segment],
+    candidates: &[u32],
+    min: Vec2,
+    size: f64,
+    min_cell: f64,
+    max_cell: f64,
+    out: &mut Vec<Cell>,
+) {
+    let inside: Vec<u32> = candidates
+        .iter()
+        .copied()
+        .filter(|&e| segment_meets_box(&edges[e as usize], min, size))
+        .collect();
+    let centre = min + Vec2::new(size * 0.5, size * 0.5);
+    let leaf_size = size <= min_cell * 1.000_001;
+    if inside.is_empty() && size <= max_cell * 1.000_001 {
+        // Uniform cell: entirely free or entirely blocked.
+        if is_free(deck, centre) {
+            out.push(Cell { min, size, centre });
+        }
+        return;
+    }
+    if leaf_size {
+        // Mixed cell at the finest level: keep it when its centre is free, so that
+        // narrow doors stay connected.
+        if is_free(deck, centre) {
+            out.push(Cell { min, size, centre });
+        }
+        return;
+    }
+    let h = size * 0.5;
+    for (dx, dy) in [(0.0, 0.0), (h, 0.0), (0.0, h), (h, h)] {
+        split(deck, edges, &inside, min + Vec2::new(dx, dy), h, min_cell, max_cell, out);
+    }
+}

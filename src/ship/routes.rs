@@ -1,0 +1,321 @@
+//! The route graph of a whole ship: quadtree leaves of every deck as nodes, exits as
+//! sinks, stairs as directed edges between decks; a multi-source Dijkstra from the exits
+//! gives every node its cost to safety, and agents steer to the furthest waypoint down
+//! that cost they can see.
+
+use std::cmp::Ordering;
+use std::collections::{BTreeMap, BinaryHeap};
+
+use crate::geometry::{Segment, Vec2};
+use crate::ship::deck_map::{DeckMap, Opening};
+use crate::ship::layout::Ship;
+use crate::ship::quadtree::QuadTree;
+
+/// Reference speeds that turn stair length into equivalent flat distance (IMO
+/// MSC.1/Circ.1533 Annex 2: 1.2 m/s flat, 1.0 m/s stairs down, 0.8 m/s stairs up).
+const FLAT_REF: f64 = 1.2;
+const STAIR_UP_REF: f64 = 0.8;
+const STAIR_DOWN_REF: f64 = 1.0;
+/// How many nodes down the route an agent looks for a visible waypoint.
+const LOOKAHEAD: usize = 10;
+
+/// Quadtree resolution (the seed's "minimal and maximal step").
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GridParams {
+    /// Smallest quadtree cell side [m]; must resolve the narrowest door.
+    pub min_cell: f64,
+    /// Largest quadtree cell side [m].
+    pub max_cell: f64,
+}
+
+impl Default for GridParams {
+    fn default() -> Self {
+        GridParams {
+            min_cell: 0.25,
+            max_cell: 2.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Node {
+    Cell { deck: u32, leaf: u32 },
+    Exit { deck: u32, exit: u32 },
+    /// Stepping onto stair `stair` at its `from` (upper = false) or `to` (upper = true) end.
+    StairEntry { stair: u32, upper: bool },
+    /// Stepping off stair `stair` at one of its ends.
+    StairLanding { stair: u32, upper: bool },
+}
+
+/// Where an agent is heading now.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Steer {
+    /// The point to walk towards [m].
+    pub target: Vec2,
+    /// The opening this route leaves the deck by.
+    pub goal: Option<Opening>,
+    /// Remaining route cost from the agent's cell [equivalent flat m].
+    pub cost: f64,
+}
+
+/// Cost to safety and next node, for one set of usable exits.
+#[derive(Clone, Debug)]
+pub struct RouteField {
+    pub cost: Vec<f64>,
+    pub next: Vec<u32>,
+    /// The exit or stair entry by which the route from each node leaves its deck.
+    pub leaves_by: Vec<u32>,
+}
+
+pub struct DeckRoutes {
+    pub map: DeckMap,
+    pub tree: QuadTree,
+    /// Index of this deck's first leaf in the node list.
+    pub first_node: usize,
+}
+
+pub struct Routes {
+    pub decks: Vec<DeckRoutes>,
+    pub nodes: Vec<Node>,
+    /// Reverse edges: for each node v, the (u, cost) with an edge u → v.
+    incoming: Vec<Vec<(u32, f64)>>,
+    stair_nodes: Vec<[u32; 4]>,
+    /// Node of each exit, per deck.
+    exit_nodes: Vec<Vec<u32>>,
+    /// Route groups the ship's exits are restricted to.
+    exit_groups: Vec<Vec<Option<Vec<String>>>>,
+    fields: BTreeMap<Option<String>, RouteField>,
+}
+
+const UNREACHED: u32 = u32::MAX;
+
+impl Routes {
+    /// Build the graph for a validated ship, and a field for each route group in `groups`
+    /// (`None` is the field for agents with no group, who may use unrestricted exits only).
+    pub fn build(ship: &Ship, grid: GridParams, groups: &[Option<String>]) -> Self {
+        let mut decks = Vec::new();
+        let mut nodes = Vec::new();
+        for d in 0..ship.decks.len() {
+            let map = DeckMap::new(ship, d);
+            let tree = QuadTree::build(&ship.decks[d], &map, grid.min_cell, grid.max_cell);
+            let first_node = nodes.len();
+            nodes.extend((0..tree.cells.len() as u32).map(|leaf| Node::Cell { deck: d as u32, leaf }));
+            decks.push(DeckRoutes { map, tree, first_node });
+        }
+        let mut edges: Vec<(u32, u32, f64)> = Vec::new();
+        for dr in &decks {
+            for (i, ns) in dr.tree.neighbours.iter().enumerate() {
+                for &(j, w) in ns {
+                    edges.push(((dr.first_node + i) as u32, (dr.first_node + j as usize) as u32, w));
+                }
+            }
+        }
+        let mut exit_nodes = Vec::new();
+        let mut exit_groups = Vec::new();
+        for (d, deck) in ship.decks.iter().enumerate() {
+            let mut ids = Vec::new();
+            for (e, exit) in deck.exits.iter().enumerate() {
+                let n = nodes.len() as u32;
+                nodes.push(Node::Exit { deck: d as u32, exit: e as u32 });
+                for (cell, w) in cells_touching(&decks[d], &exit.segment) {
+                    edges.push((cell, n, w));
+                }
+                ids.push(n);
+            }
+            exit_nodes.push(ids);
+            exit_groups.push(deck.exits.iter().map(|e| e.groups.clone()).collect());
+        }
+        let mut stair_nodes = Vec::new();
+        for (s, stair) in ship.stairs.iter().enumerate() {
+            let base = nodes.len() as u32;
+            for (upper, entry) in [(false, true), (true, true), (false, false), (true, false)] {
+                nodes.push(if entry {
+                    Node::StairEntry { stair: s as u32, upper }
+                } else {
+                    Node::StairLanding { stair: s as u32, upper }
+                });
+            }
+            let [entry_lo, entry_hi, land_lo, land_hi] = [base, base + 1, base + 2, base + 3];
+            let length = stair.length();
+            edges.push((entry_lo, land_hi, length * FLAT_REF / STAIR_UP_REF));
+            edges.push((entry_hi, land_lo, length * FLAT_REF / STAIR_DOWN_REF));
+            for (end, entry, landing) in [(&stair.from, entry_lo, land_lo), (&stair.to, entry_hi, land_hi)] {
+                if let Some(d) = ship.deck_index(&end.deck) {
+                    for (cell, w) in cells_touching(&decks[d], &end.segment) {
+                        edges.push((cell, entry, w));
+                        edges.push((landing, cell, w));
+                    }
+                }
+            }
+            stair_nodes.push([entry_lo, entry_hi, land_lo, land_hi]);
+        }
+        let mut incoming = vec![Vec::new(); nodes.len()];
+        for (u, v, w) in edges {
+            incoming[v as usize].push((u, w));
+        }
+        let mut routes = Routes {
+            decks,
+            nodes,
+            incoming,
+            stair_nodes,
+            exit_nodes,
+            exit_groups,
+            fields: BTreeMap::new(),
+        };
+        for g in groups {
+            if !routes.fields.contains_key(g) {
+                let f = routes.dijkstra(g.as_deref());
+                routes.fields.insert(g.clone(), f);
+            }
+        }
+        routes
+    }
+
+    /// The field for a route group built by `build`.
+    pub fn field(&self, group: &Option<String>) -> Option<&RouteField> {
+        self.fields.get(group)
+    }
+
+    fn dijkstra(&self, group: Option<&str>) -> RouteField {
+        let n = self.nodes.len();
+        let mut cost = vec![f64::INFINITY; n];
+        let mut next = vec![UNREACHED; n];
+        let mut leaves_by = vec![UNREACHED; n];
+        let mut heap = BinaryHeap::new();
+        for (d, ids) in self.exit_nodes.iter().enumerate() {
+            for (e, &node) in ids.iter().enumerate() {
+                let open = match &self.exit_groups[d][e] {
+                    None => true,
+                    Some(gs) => group.is_some_and(|g| gs.iter().any(|x| x == g)),
+                };
+                if open {
+                    cost[node as usize] = 0.0;
+                    next[node as usize] = node;
+                    leaves_by[node as usize] = node;
+                    heap.push(Item(0.0, node));
+                }
+            }
+        }
+        while let Some(Item(c, v)) = heap.pop() {
+            if c > cost[v as usize] {
+                continue;
+            }
+            for &(u, w) in &self.incoming[v as usize] {
+                let nc = c + w;
+                if nc < cost[u as usize] {
+                    cost[u as usize] = nc;
+                    next[u as usize] = v;
+                    leaves_by[u as usize] = match self.nodes[u as usize] {
+                        Node::StairEntry { .. } => u,
+                        _ => leaves_by[v as usize],
+                    };
+                    heap.push(Item(nc, u));
+                }
+            }
+        }
+        RouteField { cost, next, leaves_by }
+    }
+
+    /// Node of a stair's entry (`upper` = at its `to` end) or landing.
+    pub fn stair_node(&self, stair: usize, entry: bool, upper: bool) -> u32 {
+        self.stair_nodes[stair][usize::from(!entry) * 2 + usize::from(upper)]
+    }
+
+    /// Cost to safety from a point of a deck [equivalent flat m], or None if no route.
+    pub fn cost_at(&self, field: &RouteField, deck: usize, p: Vec2) -> Option<f64> {
+        let dr = &self.decks[deck];
+        let leaf = dr.tree.locate_near(p, 2)?;
+        let c = field.cost[dr.first_node + leaf as usize];
+        c.is_finite().then_some(c)
+    }
+
+    /// Where an agent of radius `clearance` at `p` on `deck` should walk now: the furthest
+    /// node down its route that it can see with that clearance.
+    pub fn steer(&self, field: &RouteField, ship: &Ship, deck: usize, p: Vec2, clearance: f64) -> Option<Steer> {
+        let dr = &self.decks[deck];
+        let leaf = dr.tree.locate_near(p, 2)?;
+        let start = (dr.first_node + leaf as usize) as u32;
+        let cost = field.cost[start as usize];
+        if !cost.is_finite() {
+            return None;
+        }
+        let goal = match self.nodes[field.leaves_by[start as usize] as usize] {
+            Node::Exit { exit, .. } => Some(Opening::Exit(exit as usize)),
+            Node::StairEntry { stair, upper: false } => Some(Opening::StairFrom(stair as usize)),
+            Node::StairEntry { stair, upper: true } => Some(Opening::StairTo(stair as usize)),
+            _ => None,
+        };
+        let mut chain: Vec<Vec2> = Vec::with_capacity(LOOKAHEAD);
+        let mut node = start;
+        for _ in 0..LOOKAHEAD {
+            match self.nodes[node as usize] {
+                Node::Cell { leaf, .. } => chain.push(dr.tree.cells[leaf as usize].centre),
+                Node::Exit { exit, .. } => {
+                    let seg = ship.decks[deck].exits[exit as usize].segment;
+                    chain.push(aim_point(&seg, p, clearance));
+                    break;
+                }
+                Node::StairEntry { stair, upper } => {
+                    let st = &ship.stairs[stair as usize];
+                    let seg = if upper { st.to.segment } else { st.from.segment };
+                    chain.push(aim_point(&seg, p, clearance));
+                    break;
+                }
+                Node::StairLanding { .. } => break,
+            }
+            let nx = field.next[node as usize];
+            if nx == UNREACHED || nx == node {
+                break;
+            }
+            node = nx;
+        }
+        // The furthest node the body can walk to in a straight line; else the next node if
+        // it is in sight at all; else the centre of its own cell.
+        let target = *chain
+            .iter()
+            .skip(1)
+            .rev()
+            .find(|q| dr.map.line_of_sight(p, **q, clearance))
+            .or_else(|| chain.get(1).filter(|q| dr.map.line_of_sight(p, **q, 0.0)))
+            .or(chain.first())?;
+        Some(Steer { target, goal, cost })
+    }
+}
+
+/// The point of an opening an agent at `p` aims for: the closest point, kept `clearance`
+/// away from the door posts.
+pub fn aim_point(seg: &Segment, p: Vec2, clearance: f64) -> Vec2 {
+    let len = seg.length();
+    let margin = if len > 2.0 * clearance { clearance / len } else { 0.5 };
+    seg.point_at(seg.closest_t(p).clamp(margin, 1.0 - margin))
+}
+
+/// Leaves of a deck that touch `seg` and see it, with the distance from their centre.
+fn cells_touching(dr: &DeckRoutes, seg: &Segment) -> Vec<(u32, f64)> {
+    dr.tree
+        .cells
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let q = aim_point(seg, c.centre, 0.05);
+            let d = (q - c.centre).norm();
+            (seg.distance_to(c.centre) <= c.size * 0.75 + 0.3 && dr.map.line_of_sight(c.centre, q, 0.0))
+                .then_some(((dr.first_node + i) as u32, d))
+        })
+        .collect()
+}
+
+#[derive(PartialEq)]
+struct Item(f64, u32);
+impl Eq for Item {}
+impl Ord for Item {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
+    }
+}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
