@@ -18,14 +18,21 @@ pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, String> {
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        if path == "." { inner.to_string() } else { format!("{path}: {inner}") }
+        if path == "." {
+            inner.to_string()
+        } else {
+            format!("{path}: {inner}")
+        }
     })
 }
 
 fn read(path: &Path) -> Result<String, String> {
     let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
     if meta.len() > MAX_FILE_BYTES {
-        return Err(format!("{}: larger than {MAX_FILE_BYTES} bytes", path.display()));
+        return Err(format!(
+            "{}: larger than {MAX_FILE_BYTES} bytes",
+            path.display()
+        ));
     }
     std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -47,7 +54,11 @@ pub fn resolve_ship(r: &ShipRef, base: &Path) -> Result<Ship, String> {
         ShipRef::Inline(s) => Ok((**s).clone()),
         ShipRef::Named(n) if n.starts_with("builtin:") => load_ship(n),
         ShipRef::Named(n) => {
-            let p: PathBuf = if Path::new(n).is_absolute() { n.into() } else { base.join(n) };
+            let p: PathBuf = if Path::new(n).is_absolute() {
+                n.into()
+            } else {
+                base.join(n)
+            };
             load_ship(&p.to_string_lossy()).map_err(|e| format!("ship: {e}"))
         }
     }

@@ -30,7 +30,11 @@ impl Vec2 {
     /// Unit vector, or zero for a (near-)zero vector.
     pub fn normalized(self) -> Vec2 {
         let n = self.norm();
-        if n > 1e-12 { self * (1.0 / n) } else { Vec2::ZERO }
+        if n > 1e-12 {
+            self * (1.0 / n)
+        } else {
+            Vec2::ZERO
+        }
     }
     /// Rotated +90° (counter-clockwise).
     pub fn perp(self) -> Vec2 {

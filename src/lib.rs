@@ -11,3 +11,4 @@ pub mod geometry;
 pub mod scenario;
 pub mod sea;
 pub mod ship;
+pub mod verification;

@@ -9,7 +9,11 @@ use shipevac::files;
 use shipevac::scenario::{RunSummary, run_replications};
 
 #[derive(Parser)]
-#[command(name = "shipevac", version, about = "Evacuation of a passenger ship moving in a storm")]
+#[command(
+    name = "shipevac",
+    version,
+    about = "Evacuation of a passenger ship moving in a storm"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -33,6 +37,56 @@ enum Command {
         #[arg(long)]
         outcomes: Option<PathBuf>,
     },
+    /// Run the IMO MSC.1/Circ.1533 verification tests 1–11 and print the table.
+    Verify {
+        /// Print the table as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Run only these tests (e.g. `--test 1 --test 9`).
+        #[arg(long = "test")]
+        tests: Vec<u32>,
+    },
+    /// Measure the speed of the crowd step and of the ship motion.
+    Bench {
+        /// Simulated seconds of the crowd benchmark.
+        #[arg(long, default_value_t = 30.0)]
+        seconds: f64,
+    },
+    /// Simulate the ship's roll, pitch and heave in an irregular sea.
+    Motion(MotionArgs),
+}
+
+#[derive(clap::Args)]
+struct MotionArgs {
+    /// Sea state in points (0–9) of the table in docs/sea-and-motion.md.
+    #[arg(long, conflicts_with_all = ["hs", "tp"], required_unless_present = "hs")]
+    sea_state: Option<u8>,
+    /// Significant wave height [m] (with --tp).
+    #[arg(long, requires = "tp")]
+    hs: Option<f64>,
+    /// Peak period [s] (with --hs).
+    #[arg(long, requires = "hs")]
+    tp: Option<f64>,
+    /// Ship speed [kn].
+    #[arg(long, default_value_t = 0.0)]
+    speed_kn: f64,
+    /// Where the waves come from, off the bow [deg]: 0 head, 90 beam (starboard), 180 following.
+    #[arg(long, default_value_t = 0.0)]
+    heading_deg: f64,
+    /// Simulated duration [s].
+    #[arg(long, default_value_t = 600.0)]
+    duration_s: f64,
+    /// Time step [s].
+    #[arg(long, default_value_t = 0.05)]
+    dt_s: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Write the time series (θ, ψ, ζ and their rates and accelerations) as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
 }
 
 /// Exit status for bad input (a usage or data error), as clap uses.
@@ -48,10 +102,19 @@ fn main() -> ExitCode {
             json,
             outcomes,
         } => run(&scenario, seed, replications, json, outcomes.as_deref()),
+        Command::Verify { json, tests } => verify(json, &tests),
+        Command::Bench { seconds } => bench(seconds),
+        Command::Motion(args) => motion(&args),
     }
 }
 
-fn run(path: &Path, seed: Option<u64>, replications: Option<u32>, json: bool, dump: Option<&Path>) -> ExitCode {
+fn run(
+    path: &Path,
+    seed: Option<u64>,
+    replications: Option<u32>,
+    json: bool,
+    dump: Option<&Path>,
+) -> ExitCode {
     let (mut sc, ship) = match files::load_scenario(path) {
         Ok(x) => x,
         Err(e) => return bad_input(&e),
@@ -74,10 +137,17 @@ fn run(path: &Path, seed: Option<u64>, replications: Option<u32>, json: bool, du
             return ExitCode::FAILURE;
         }
     }
-    let name = if sc.name.is_empty() { path.display().to_string() } else { sc.name.clone() };
+    let name = if sc.name.is_empty() {
+        path.display().to_string()
+    } else {
+        sc.name.clone()
+    };
     let summary = RunSummary::new(&name, &outcomes);
     if json {
-        println!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).expect("summary serialises")
+        );
     } else {
         print_summary(&summary);
     }
@@ -85,7 +155,10 @@ fn run(path: &Path, seed: Option<u64>, replications: Option<u32>, json: bool, du
 }
 
 fn print_summary(s: &RunSummary) {
-    println!("{}: {} people, {} replications", s.scenario, s.agents, s.replications);
+    println!(
+        "{}: {} people, {} replications",
+        s.scenario, s.agents, s.replications
+    );
     match &s.evacuation_time_s {
         Some(t) => println!(
             "evacuation time [s]: min {:.1}  mean {:.1}  p50 {:.1}  p95 {:.1}  max {:.1}",
@@ -93,10 +166,185 @@ fn print_summary(s: &RunSummary) {
         ),
         None => println!("nobody reached safety"),
     }
-    println!("evacuated {:.1}, failed {:.1} per run", s.evacuated, s.failed);
+    println!(
+        "evacuated {:.1}, failed {:.1} per run",
+        s.evacuated, s.failed
+    );
 }
 
 fn bad_input(msg: &str) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(BAD_INPUT)
+}
+
+fn verify(json: bool, tests: &[u32]) -> ExitCode {
+    let ids: Vec<u32> = if tests.is_empty() {
+        (1..=11).collect()
+    } else {
+        tests.to_vec()
+    };
+    let checks: Vec<_> = ids
+        .iter()
+        .map(|&n| shipevac::verification::run_test(n))
+        .collect();
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&checks).expect("checks serialise")
+        );
+    } else {
+        println!(
+            "{:<5} {:<40} {:<48} {:<52} result",
+            "test", "set-up", "expected", "measured"
+        );
+        for c in &checks {
+            println!(
+                "{:<5} {:<40} {:<48} {:<52} {}",
+                c.test,
+                c.name.split(": ").nth(1).unwrap_or(&c.name),
+                c.expectation,
+                c.result,
+                if c.pass { "pass" } else { "FAIL" }
+            );
+        }
+        let passed = checks.iter().filter(|c| c.pass).count();
+        println!("{passed} passed, {} failed", checks.len() - passed);
+    }
+    if checks.iter().all(|c| c.pass) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+fn bench(seconds: f64) -> ExitCode {
+    use std::time::Instant;
+    // Crowd: the IMO-9 room, 1000 people, one thread.
+    let (mut sc, ship) = shipevac::verification::scenario(9);
+    sc.sim.max_time_s = seconds;
+    let world = match sc.world(ship.clone()) {
+        Ok(w) => w,
+        Err(e) => return bad_input(&e),
+    };
+    let start = Instant::now();
+    let o = world.run(1);
+    let wall = start.elapsed().as_secs_f64();
+    println!(
+        "crowd (IMO-9 room, 1000 people, dt {} s, {} simulated s): {:.3e} agent-steps/s on one thread, {:.3} wall s per simulated s",
+        sc.sim.dt,
+        o.sim_time_s,
+        o.agent_steps as f64 / wall,
+        wall / o.sim_time_s
+    );
+    // Time-step convergence on test 9: default dt against half of it, 3 seeds.
+    let mean_time = |dt: f64| {
+        let mut s = sc.clone();
+        s.sim.dt = dt;
+        s.sim.max_time_s = 3600.0;
+        let w = s.world(ship.clone()).expect("valid");
+        let outs = run_replications(&w, 7, 3);
+        outs.iter().filter_map(|o| o.evacuation_time_s).sum::<f64>() / outs.len() as f64
+    };
+    let (t1, t2) = (mean_time(sc.sim.dt), mean_time(sc.sim.dt / 2.0));
+    println!(
+        "dt convergence (IMO test 9, 3 seeds): {:.1} s at dt {} s, {:.1} s at dt {} s: {:+.2} %",
+        t1,
+        sc.sim.dt,
+        t2,
+        sc.sim.dt / 2.0,
+        (t1 - t2) / t2 * 100.0
+    );
+    // Motion: one hour at dt 0.05 s with the default field.
+    let sea = shipevac::sea::SeaSpec::from_points(7).expect("table row");
+    let start = Instant::now();
+    let series = shipevac::sea::simulate(
+        &shipevac::sea::Hull::default(),
+        &sea,
+        15.0 * shipevac::sea::KNOT_M_S,
+        30f64.to_radians(),
+        3600.0,
+        0.05,
+        1,
+    );
+    let wall = start.elapsed().as_secs_f64();
+    match series {
+        Ok(s) => println!(
+            "motion (1 h at dt 0.05 s, 280 harmonics, 7 points, 15 kn, 30°): {wall:.3} s, {} samples",
+            s.samples.len()
+        ),
+        Err(e) => return bad_input(&e.to_string()),
+    }
+    ExitCode::SUCCESS
+}
+
+fn motion(a: &MotionArgs) -> ExitCode {
+    use shipevac::sea::{FieldConfig, Hull, KNOT_M_S, SeaSpec, simulate_run};
+    let sea = match (a.sea_state, a.hs, a.tp) {
+        (Some(p), _, _) => SeaSpec::from_points(p),
+        (None, Some(hs), Some(tp)) => SeaSpec::jonswap(hs, tp),
+        _ => return bad_input("give --sea-state P, or --hs M with --tp S"),
+    };
+    let sea = match sea {
+        Ok(s) => s,
+        Err(e) => return bad_input(&e.to_string()),
+    };
+    if !a.speed_kn.is_finite() || !(0.0..=40.0).contains(&a.speed_kn) {
+        return bad_input(&format!(
+            "speed_kn: must be between 0 and 40 kn, got {}",
+            a.speed_kn
+        ));
+    }
+    if !a.heading_deg.is_finite() {
+        return bad_input(&format!(
+            "heading_deg: must be a finite angle, got {}",
+            a.heading_deg
+        ));
+    }
+    let run = simulate_run(
+        &Hull::default(),
+        &sea,
+        &FieldConfig::default(),
+        a.speed_kn * KNOT_M_S,
+        a.heading_deg.to_radians(),
+        a.duration_s,
+        a.dt_s,
+        a.seed,
+    );
+    let run = match run {
+        Ok(r) => r,
+        Err(e) => return bad_input(&e.to_string()),
+    };
+    if let Some(path) = &a.csv {
+        let written = std::fs::File::create(path)
+            .and_then(|f| run.series.write_csv(std::io::BufWriter::new(f)));
+        if let Err(e) = written {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+    }
+    let r = &run.report;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(r).expect("report serialises")
+        );
+    } else {
+        println!(
+            "Hs {:.2} m (measured at the ship {:.2} m), Tp {:.1} s, encounter period {:.1} s",
+            r.hs_m, r.hs_measured_m, r.tp_s, r.encounter_period_s
+        );
+        println!(
+            "roll  rms {:.2}° max {:.2}°",
+            r.roll_deg.rms, r.roll_deg.max
+        );
+        println!(
+            "pitch rms {:.2}° max {:.2}°",
+            r.pitch_deg.rms, r.pitch_deg.max
+        );
+        println!(
+            "heave rms {:.2} m max {:.2} m",
+            r.heave_m.rms, r.heave_m.max
+        );
+    }
+    ExitCode::SUCCESS
 }

@@ -56,7 +56,11 @@ fn one_u32() -> u32 {
 /// Seed of replication `k` of a scenario seeded `seed` (SplitMix64 finaliser, Steele et
 /// al. 2014), so neighbouring replications get unrelated streams.
 pub fn replication_seed(seed: u64, k: u32) -> u64 {
-    let mut z = seed.wrapping_add(u64::from(k).wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut z = seed.wrapping_add(
+        u64::from(k)
+            .wrapping_add(1)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15),
+    );
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
@@ -66,7 +70,10 @@ impl Scenario {
     /// Build the world of this scenario around a resolved ship.
     pub fn world(&self, ship: Ship) -> Result<World, String> {
         if self.replications == 0 || self.replications > MAX_REPLICATIONS {
-            return Err(format!("replications: must be between 1 and {MAX_REPLICATIONS}, got {}", self.replications));
+            return Err(format!(
+                "replications: must be between 1 and {MAX_REPLICATIONS}, got {}",
+                self.replications
+            ));
         }
         World::new(ship, self.population.groups.clone(), self.params, self.sim)
     }
@@ -106,7 +113,10 @@ pub struct RunSummary {
 
 impl RunSummary {
     pub fn new(name: &str, outcomes: &[Outcome]) -> Self {
-        let times: Vec<f64> = outcomes.iter().filter_map(|o| o.evacuation_time_s).collect();
+        let times: Vec<f64> = outcomes
+            .iter()
+            .filter_map(|o| o.evacuation_time_s)
+            .collect();
         let n = outcomes.len().max(1) as f64;
         RunSummary {
             scenario: name.to_string(),

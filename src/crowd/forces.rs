@@ -14,7 +14,11 @@ pub fn driving(p: &SocialForceParams, mass: f64, v0: f64, e: Vec2, v: Vec2) -> V
 /// heading `e`: 1 inside the field of view, `behind_weight` outside (Helbing & Molnár 1995).
 #[inline]
 pub fn anisotropy(p: &SocialForceParams, cos_half_fov: f64, e: Vec2, to_other: Vec2) -> f64 {
-    if e.dot(to_other) >= cos_half_fov { 1.0 } else { p.behind_weight }
+    if e.dot(to_other) >= cos_half_fov {
+        1.0
+    } else {
+        p.behind_weight
+    }
 }
 
 /// Force on agent k from agent j (HFV 2000, eq. 2–3):
@@ -24,7 +28,16 @@ pub fn anisotropy(p: &SocialForceParams, cos_half_fov: f64, e: Vec2, to_other: V
 /// velocity (explicit Euler would otherwise go unstable at deep overlaps).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn agent_pair(p: &SocialForceParams, mass: f64, dt: f64, r_sum: f64, d: f64, n: Vec2, dv: Vec2, weight: f64) -> Vec2 {
+pub fn agent_pair(
+    p: &SocialForceParams,
+    mass: f64,
+    dt: f64,
+    r_sum: f64,
+    d: f64,
+    n: Vec2,
+    dv: Vec2,
+    weight: f64,
+) -> Vec2 {
     let overlap = r_sum - d;
     let mut radial = p.agent_strength * (overlap / p.agent_range).exp() * weight;
     let mut f = Vec2::ZERO;
@@ -50,7 +63,16 @@ pub const WALL_REFERENCE_SPEED: f64 = 1.34;
 /// terms are HFV's, unscaled.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn wall(p: &SocialForceParams, mass: f64, dt: f64, r: f64, d: f64, n: Vec2, v: Vec2, s: f64) -> Vec2 {
+pub fn wall(
+    p: &SocialForceParams,
+    mass: f64,
+    dt: f64,
+    r: f64,
+    d: f64,
+    n: Vec2,
+    v: Vec2,
+    s: f64,
+) -> Vec2 {
     let overlap = r - d;
     let mut radial = s * p.wall_strength * (overlap / p.wall_range).exp();
     let mut f = Vec2::ZERO;
@@ -67,12 +89,13 @@ pub fn wall(p: &SocialForceParams, mass: f64, dt: f64, r: f64, d: f64, n: Vec2, 
 /// Sidestep to the right of an oncoming person (Helbing & Molnár 1995 explain lane
 /// formation by a slight asymmetry of evasion; "keep right" as in Moussaïd et al. 2009's
 /// data): a push of `evasion` × the social repulsion, at right angles to the heading `e`,
-/// while j is ahead and closing in. It breaks the head-on deadlocks of the symmetric model.
+/// while j is ahead and heading the other way (its desired direction `ej` more than 120°
+/// from `e`). It breaks the head-on deadlocks of the symmetric model and leaves people
+/// queueing the same way alone.
 #[inline]
-pub fn evasion(p: &SocialForceParams, r_sum: f64, d: f64, n: Vec2, e: Vec2, dv: Vec2) -> Vec2 {
+pub fn evasion(p: &SocialForceParams, r_sum: f64, d: f64, n: Vec2, e: Vec2, ej: Vec2) -> Vec2 {
     let ahead = -n.dot(e);
-    let closing = dv.dot(n); // > 0 when j comes towards k
-    if p.evasion <= 0.0 || ahead <= 0.0 || closing <= 0.0 {
+    if p.evasion <= 0.0 || ahead <= 0.0 || e.dot(ej) > -0.5 {
         return Vec2::ZERO;
     }
     let right = Vec2::new(e.y, -e.x);
@@ -99,14 +122,32 @@ mod tests {
     #[test]
     fn repulsion_at_contact_equals_a() {
         let p = SocialForceParams::default();
-        let f = agent_pair(&p, 80.0, 0.01, 0.6, 0.6, Vec2::new(1.0, 0.0), Vec2::ZERO, 1.0);
+        let f = agent_pair(
+            &p,
+            80.0,
+            0.01,
+            0.6,
+            0.6,
+            Vec2::new(1.0, 0.0),
+            Vec2::ZERO,
+            1.0,
+        );
         assert!((f.x - 2000.0).abs() < 1e-9 && f.y == 0.0);
     }
 
     #[test]
     fn body_force_grows_with_overlap() {
         let p = SocialForceParams::default();
-        let f = wall(&p, 80.0, 0.01, 0.3, 0.25, Vec2::new(0.0, 1.0), Vec2::ZERO, 1.0);
+        let f = wall(
+            &p,
+            80.0,
+            0.01,
+            0.3,
+            0.25,
+            Vec2::new(0.0, 1.0),
+            Vec2::ZERO,
+            1.0,
+        );
         let expect = p.wall_strength * (0.05f64 / 0.08).exp() + 1.2e5 * 0.05;
         assert!((f.y - expect).abs() < 1e-9);
     }

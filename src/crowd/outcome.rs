@@ -55,7 +55,9 @@ impl FlowStats {
     /// Mean flow between the first and the last passage [p/s].
     pub fn mean_flow(&self) -> Option<f64> {
         match (self.first_s, self.last_s) {
-            (Some(a), Some(b)) if b > a && self.count > 1 => Some((self.count - 1) as f64 / (b - a)),
+            (Some(a), Some(b)) if b > a && self.count > 1 => {
+                Some((self.count - 1) as f64 / (b - a))
+            }
             _ => None,
         }
     }
@@ -85,6 +87,8 @@ pub struct Outcome {
     /// Simulated time [s] and steps.
     pub sim_time_s: f64,
     pub steps: u64,
+    /// Agent updates computed (walking agents × steps): the unit of crowd work.
+    pub agent_steps: u64,
     /// Frames for replay, when asked for.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub frames: Vec<Frame>,

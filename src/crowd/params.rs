@@ -99,18 +99,32 @@ impl SocialForceParams {
             ("attraction_strength", self.attraction_strength, 0.0, 5000.0),
             ("attraction_range", self.attraction_range, 0.01, 10.0),
             ("agent_cutoff", self.agent_cutoff, 0.5, 3.0),
-            ("stair_up_specific_flow", self.stair_up_specific_flow, 0.1, 5.0),
-            ("stair_down_specific_flow", self.stair_down_specific_flow, 0.1, 5.0),
+            (
+                "stair_up_specific_flow",
+                self.stair_up_specific_flow,
+                0.1,
+                5.0,
+            ),
+            (
+                "stair_down_specific_flow",
+                self.stair_down_specific_flow,
+                0.1,
+                5.0,
+            ),
         ];
         for (name, v, lo, hi) in checks {
             if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(format!("params.{name}: must be between {lo} and {hi}, got {v}"));
+                return Err(format!(
+                    "params.{name}: must be between {lo} and {hi}, got {v}"
+                ));
             }
         }
         if let Some(f) = self.door_specific_flow
             && !(f.is_finite() && (0.1..=5.0).contains(&f))
         {
-            return Err(format!("params.door_specific_flow: must be between 0.1 and 5, got {f}"));
+            return Err(format!(
+                "params.door_specific_flow: must be between 0.1 and 5, got {f}"
+            ));
         }
         Ok(())
     }

@@ -7,25 +7,36 @@ use rand_distr::{Distribution, LogNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Aabb, Vec2, ring_contains};
-use crate::ship::deck_map::DeckMap;
 use crate::ship::layout::{PoiKind, Polygon, Ship};
+use crate::ship::routes::Routes;
 use crate::ship::validate::is_free;
 
 /// IMO MSC.1/Circ.1533 Annex 3 population groups.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
 pub enum ImoGroup {
+    #[serde(rename = "female_under_30")]
     FemaleUnder30,
+    #[serde(rename = "female_30_to_50")]
     Female30To50,
+    #[serde(rename = "female_over_50")]
     FemaleOver50,
+    #[serde(rename = "female_over_50_impaired_1")]
     FemaleOver50Impaired1,
+    #[serde(rename = "female_over_50_impaired_2")]
     FemaleOver50Impaired2,
+    #[serde(rename = "male_under_30")]
     MaleUnder30,
+    #[serde(rename = "male_30_to_50")]
     Male30To50,
+    #[serde(rename = "male_over_50")]
     MaleOver50,
+    #[serde(rename = "male_over_50_impaired_1")]
     MaleOver50Impaired1,
+    #[serde(rename = "male_over_50_impaired_2")]
     MaleOver50Impaired2,
+    #[serde(rename = "crew_female")]
     CrewFemale,
+    #[serde(rename = "crew_male")]
     CrewMale,
 }
 
@@ -74,12 +85,16 @@ impl ImoGroup {
             stairs_up: u,
         };
         match self {
-            ImoGroup::FemaleUnder30 | ImoGroup::CrewFemale => s([0.93, 1.55], [0.56, 0.94], [0.47, 0.79]),
+            ImoGroup::FemaleUnder30 | ImoGroup::CrewFemale => {
+                s([0.93, 1.55], [0.56, 0.94], [0.47, 0.79])
+            }
             ImoGroup::Female30To50 => s([0.71, 1.19], [0.49, 0.81], [0.44, 0.74]),
             ImoGroup::FemaleOver50 => s([0.56, 0.94], [0.45, 0.75], [0.37, 0.61]),
             ImoGroup::FemaleOver50Impaired1 => s([0.43, 0.71], [0.34, 0.56], [0.28, 0.46]),
             ImoGroup::FemaleOver50Impaired2 => s([0.37, 0.61], [0.29, 0.49], [0.23, 0.39]),
-            ImoGroup::MaleUnder30 | ImoGroup::CrewMale => s([1.11, 1.85], [0.76, 1.26], [0.50, 0.84]),
+            ImoGroup::MaleUnder30 | ImoGroup::CrewMale => {
+                s([1.11, 1.85], [0.76, 1.26], [0.50, 0.84])
+            }
             ImoGroup::Male30To50 => s([0.97, 1.62], [0.64, 1.07], [0.47, 0.79]),
             ImoGroup::MaleOver50 => s([0.84, 1.40], [0.50, 0.84], [0.38, 0.64]),
             ImoGroup::MaleOver50Impaired1 => s([0.64, 1.06], [0.38, 0.64], [0.29, 0.49]),
@@ -128,7 +143,12 @@ pub enum ResponseTime {
     Uniform([f64; 2]),
     /// Log-normal of the underlying normal's `mu`, `sigma`, truncated to [min, max]
     /// (IMO uses truncated distributions; night longer than day).
-    Lognormal { mu: f64, sigma: f64, min: f64, max: f64 },
+    Lognormal {
+        mu: f64,
+        sigma: f64,
+        min: f64,
+        max: f64,
+    },
 }
 
 impl Default for ResponseTime {
@@ -142,12 +162,23 @@ impl ResponseTime {
     fn validate(&self) -> Result<(), String> {
         let ok = |v: f64| v.is_finite() && (0.0..=7200.0).contains(&v);
         match *self {
-            ResponseTime::Fixed(v) if !ok(v) => Err(format!("fixed response time must be within 0–7200 s, got {v}")),
-            ResponseTime::Uniform([a, b]) if !(ok(a) && ok(b) && a <= b) => {
-                Err(format!("uniform bounds must satisfy 0 ≤ min ≤ max ≤ 7200 s, got [{a}, {b}]"))
-            }
-            ResponseTime::Lognormal { mu, sigma, min, max }
-                if !(mu.is_finite() && sigma.is_finite() && sigma > 0.0 && ok(min) && ok(max) && min < max) =>
+            ResponseTime::Fixed(v) if !ok(v) => Err(format!(
+                "fixed response time must be within 0–7200 s, got {v}"
+            )),
+            ResponseTime::Uniform([a, b]) if !(ok(a) && ok(b) && a <= b) => Err(format!(
+                "uniform bounds must satisfy 0 ≤ min ≤ max ≤ 7200 s, got [{a}, {b}]"
+            )),
+            ResponseTime::Lognormal {
+                mu,
+                sigma,
+                min,
+                max,
+            } if !(mu.is_finite()
+                && sigma.is_finite()
+                && sigma > 0.0
+                && ok(min)
+                && ok(max)
+                && min < max) =>
             {
                 Err("lognormal needs finite mu, sigma > 0 and 0 ≤ min < max ≤ 7200 s".into())
             }
@@ -165,7 +196,12 @@ impl ResponseTime {
                     rng.random_range(a..=b)
                 }
             }
-            ResponseTime::Lognormal { mu, sigma, min, max } => {
+            ResponseTime::Lognormal {
+                mu,
+                sigma,
+                min,
+                max,
+            } => {
                 let d = LogNormal::new(mu, sigma).expect("validated sigma > 0");
                 // Truncation by rejection; the clamp only guards a pathological window.
                 (0..1000)
@@ -253,7 +289,9 @@ pub fn validate(groups: &[GroupSpec], ship: &Ship) -> Result<(), String> {
         return Err("population: at least one person is needed".into());
     }
     if total > MAX_AGENTS {
-        return Err(format!("population: {total} people exceed the limit of {MAX_AGENTS}"));
+        return Err(format!(
+            "population: {total} people exceed the limit of {MAX_AGENTS}"
+        ));
     }
     let berths: usize = ship
         .decks
@@ -262,17 +300,36 @@ pub fn validate(groups: &[GroupSpec], ship: &Ship) -> Result<(), String> {
         .filter(|p| p.kind == PoiKind::Cabin)
         .map(|p| p.berths as usize)
         .sum();
-    let in_cabins: usize = groups.iter().filter(|g| g.placement == Placement::Cabins).map(|g| g.count).sum();
+    let in_cabins: usize = groups
+        .iter()
+        .filter(|g| g.placement == Placement::Cabins)
+        .map(|g| g.count)
+        .sum();
     if in_cabins > berths {
-        return Err(format!("population: {in_cabins} people placed in cabins but the ship has {berths} berths"));
+        return Err(format!(
+            "population: {in_cabins} people placed in cabins but the ship has {berths} berths"
+        ));
     }
     for (i, g) in groups.iter().enumerate() {
         let at = format!("population.groups[{i}]");
-        g.response.validate().map_err(|m| format!("{at}.response: {m}"))?;
+        g.response
+            .validate()
+            .map_err(|m| format!("{at}.response: {m}"))?;
         if let Demographic::Custom(s) = &g.demographic {
-            for (name, r) in [("flat", s.flat), ("stairs_down", s.stairs_down), ("stairs_up", s.stairs_up)] {
-                if !(r[0].is_finite() && r[1].is_finite() && r[0] >= 0.05 && r[0] <= r[1] && r[1] <= 5.0) {
-                    return Err(format!("{at}.demographic.custom.{name}: need 0.05 ≤ min ≤ max ≤ 5 m/s, got {r:?}"));
+            for (name, r) in [
+                ("flat", s.flat),
+                ("stairs_down", s.stairs_down),
+                ("stairs_up", s.stairs_up),
+            ] {
+                if !(r[0].is_finite()
+                    && r[1].is_finite()
+                    && r[0] >= 0.05
+                    && r[0] <= r[1]
+                    && r[1] <= 5.0)
+                {
+                    return Err(format!(
+                        "{at}.demographic.custom.{name}: need 0.05 ≤ min ≤ max ≤ 5 m/s, got {r:?}"
+                    ));
                 }
             }
         }
@@ -280,10 +337,16 @@ pub fn validate(groups: &[GroupSpec], ship: &Ship) -> Result<(), String> {
             Placement::Cabins => {}
             Placement::Pois(ids) => {
                 if ids.is_empty() {
-                    return Err(format!("{at}.placement.pois: name at least one point of interest"));
+                    return Err(format!(
+                        "{at}.placement.pois: name at least one point of interest"
+                    ));
                 }
                 for id in ids {
-                    if !ship.decks.iter().any(|d| d.pois.iter().any(|p| &p.id == id)) {
+                    if !ship
+                        .decks
+                        .iter()
+                        .any(|d| d.pois.iter().any(|p| &p.id == id))
+                    {
                         return Err(format!("{at}.placement.pois: no point of interest {id:?}"));
                     }
                 }
@@ -298,14 +361,23 @@ pub fn validate(groups: &[GroupSpec], ship: &Ship) -> Result<(), String> {
             }
             Placement::Points(pts) => {
                 if pts.len() != g.count {
-                    return Err(format!("{at}.placement.points: {} points for {} people", pts.len(), g.count));
+                    return Err(format!(
+                        "{at}.placement.points: {} points for {} people",
+                        pts.len(),
+                        g.count
+                    ));
                 }
                 for (k, p) in pts.iter().enumerate() {
                     let Some(d) = ship.deck_index(&p.deck) else {
-                        return Err(format!("{at}.placement.points[{k}].deck: no deck {:?}", p.deck));
+                        return Err(format!(
+                            "{at}.placement.points[{k}].deck: no deck {:?}",
+                            p.deck
+                        ));
                     };
                     if !is_free(&ship.decks[d], p.at) {
-                        return Err(format!("{at}.placement.points[{k}].at: not in free walkable space"));
+                        return Err(format!(
+                            "{at}.placement.points[{k}].at: not in free walkable space"
+                        ));
                     }
                 }
             }
@@ -315,15 +387,24 @@ pub fn validate(groups: &[GroupSpec], ship: &Ship) -> Result<(), String> {
 }
 
 /// Draw the people of one replication. `rng` is the replication's population stream.
-pub fn draw(groups: &[GroupSpec], ship: &Ship, maps: &[DeckMap], rng: &mut ChaCha8Rng) -> Vec<AgentSpec> {
-    let mut placer = Placer::new(ship, maps);
+pub fn draw(
+    groups: &[GroupSpec],
+    ship: &Ship,
+    routes: &Routes,
+    rng: &mut ChaCha8Rng,
+) -> Vec<AgentSpec> {
+    let mut placer = Placer::new(ship, routes);
     let mut cabin_queue = cabin_slots(ship, groups, rng);
     let mut agents = Vec::new();
     for (gi, g) in groups.iter().enumerate() {
         for k in 0..g.count {
             let group = match &g.demographic {
                 Demographic::ImoPassengers => Some(pick_passenger_group(rng)),
-                Demographic::Crew => Some(if rng.random_bool(0.5) { ImoGroup::CrewFemale } else { ImoGroup::CrewMale }),
+                Demographic::Crew => Some(if rng.random_bool(0.5) {
+                    ImoGroup::CrewFemale
+                } else {
+                    ImoGroup::CrewMale
+                }),
                 Demographic::Group(grp) => Some(*grp),
                 Demographic::Custom(_) => None,
             };
@@ -339,14 +420,22 @@ pub fn draw(groups: &[GroupSpec], ship: &Ship, maps: &[DeckMap], rng: &mut ChaCh
                 }
                 Placement::Cabins => {
                     let (d, poi) = cabin_queue.pop().expect("validated berth count");
-                    (d, placer.place(d, &[&ship.decks[d].pois[poi].polygon], radius, rng))
+                    (
+                        d,
+                        placer.place(d, &[&ship.decks[d].pois[poi].polygon], radius, rng),
+                    )
                 }
                 Placement::Pois(ids) => {
                     let regions: Vec<(usize, &Polygon)> = ship
                         .decks
                         .iter()
                         .enumerate()
-                        .flat_map(|(d, deck)| deck.pois.iter().filter(|p| ids.contains(&p.id)).map(move |p| (d, &p.polygon)))
+                        .flat_map(|(d, deck)| {
+                            deck.pois
+                                .iter()
+                                .filter(|p| ids.contains(&p.id))
+                                .map(move |p| (d, &p.polygon))
+                        })
                         .collect();
                     let (d, poly) = regions[rng.random_range(0..regions.len())];
                     (d, placer.place(d, &[poly], radius, rng))
@@ -394,7 +483,11 @@ fn pick_passenger_group(rng: &mut ChaCha8Rng) -> ImoGroup {
 /// (one where a cabin has one berth); remaining people then fill the spare berths.
 /// Returned as a stack (popped from the end).
 fn cabin_slots(ship: &Ship, groups: &[GroupSpec], rng: &mut ChaCha8Rng) -> Vec<(usize, usize)> {
-    let need: usize = groups.iter().filter(|g| g.placement == Placement::Cabins).map(|g| g.count).sum();
+    let need: usize = groups
+        .iter()
+        .filter(|g| g.placement == Placement::Cabins)
+        .map(|g| g.count)
+        .sum();
     if need == 0 {
         return Vec::new();
     }
@@ -432,15 +525,15 @@ fn cabin_slots(ship: &Ship, groups: &[GroupSpec], rng: &mut ChaCha8Rng) -> Vec<(
 /// Rejection sampling of non-overlapping positions, with a spatial hash of placed bodies.
 struct Placer<'a> {
     ship: &'a Ship,
-    maps: &'a [DeckMap],
+    routes: &'a Routes,
     placed: std::collections::HashMap<(usize, i64, i64), Vec<(Vec2, f64)>>,
 }
 
 impl<'a> Placer<'a> {
-    fn new(ship: &'a Ship, maps: &'a [DeckMap]) -> Self {
+    fn new(ship: &'a Ship, routes: &'a Routes) -> Self {
         Placer {
             ship,
-            maps,
+            routes,
             placed: Default::default(),
         }
     }
@@ -450,12 +543,15 @@ impl<'a> Placer<'a> {
     }
 
     fn occupy(&mut self, deck: usize, p: Vec2, r: f64) {
-        self.placed.entry(Self::key(deck, p)).or_default().push((p, r));
+        self.placed
+            .entry(Self::key(deck, p))
+            .or_default()
+            .push((p, r));
     }
 
     /// Smallest gap between a body at p and its walls and neighbours [m] (< 0: overlap).
     fn gap(&self, deck: usize, p: Vec2, r: f64) -> f64 {
-        let map = &self.maps[deck];
+        let map = &self.routes.decks[deck].map;
         let mut gap = map
             .walls_near(p)
             .iter()
@@ -480,7 +576,10 @@ impl<'a> Placer<'a> {
         for _ in 0..300 {
             let poly = regions[rng.random_range(0..regions.len())];
             let b = Aabb::of_points(poly);
-            let p = Vec2::new(rng.random_range(b.min.x..=b.max.x), rng.random_range(b.min.y..=b.max.y));
+            let p = Vec2::new(
+                rng.random_range(b.min.x..=b.max.x),
+                rng.random_range(b.min.y..=b.max.y),
+            );
             if !ring_contains(poly, p) || !is_free(d, p) {
                 continue;
             }
@@ -493,7 +592,8 @@ impl<'a> Placer<'a> {
             }
         }
         // A crowded region: the least overlapping spot; the body forces spread them out.
-        best.map(|b| b.1).unwrap_or_else(|| centroid_fallback(d, regions[0]))
+        best.map(|b| b.1)
+            .unwrap_or_else(|| centroid_fallback(d, regions[0]))
     }
 }
 

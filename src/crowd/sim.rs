@@ -65,7 +65,9 @@ impl SimSettings {
             if v.is_finite() && v >= lo && v <= hi {
                 Ok(())
             } else {
-                Err(format!("sim.{name}: must be between {lo} and {hi}, got {v}"))
+                Err(format!(
+                    "sim.{name}: must be between {lo} and {hi}, got {v}"
+                ))
             }
         };
         range("dt", self.dt, 0.001, 0.02)?;
@@ -73,7 +75,12 @@ impl SimSettings {
         range("route_interval_s", self.route_interval_s, self.dt, 5.0)?;
         range("curve_dt", self.curve_dt, 0.1, 60.0)?;
         range("grid.min_cell", self.grid.min_cell, 0.05, 2.0)?;
-        range("grid.max_cell", self.grid.max_cell, self.grid.min_cell, 50.0)?;
+        range(
+            "grid.max_cell",
+            self.grid.max_cell,
+            self.grid.min_cell,
+            50.0,
+        )?;
         if let Some(t) = self.trajectory_dt {
             range("trajectory_dt", t, self.dt, 60.0)?;
         }
@@ -133,7 +140,10 @@ impl World {
         keys.sort();
         keys.dedup();
         let routes = Routes::build(&ship, settings.grid, &keys);
-        let fields: Vec<RouteField> = keys.iter().map(|k| routes.field(k).expect("built").clone()).collect();
+        let fields: Vec<RouteField> = keys
+            .iter()
+            .map(|k| routes.field(k).expect("built").clone())
+            .collect();
         let group_field = groups
             .iter()
             .map(|g| keys.iter().position(|k| *k == g.route_group).expect("key"))
@@ -161,9 +171,32 @@ impl World {
         })
     }
 
+    /// The people of one replication, as drawn from its seed.
+    pub fn draw_population(&self, seed: u64) -> Vec<AgentSpec> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        population::draw(&self.groups, &self.ship, &self.routes, &mut rng)
+    }
+
     /// Run one replication with its own seed.
     pub fn run(&self, seed: u64) -> Outcome {
         Sim::new(self, seed).run()
+    }
+}
+
+/// Move from p with velocity v for dt; on hitting a wall, keep only the velocity along
+/// it and try again; if that is blocked too, stay put.
+fn slide(p: Vec2, v: Vec2, dt: f64, hit: impl Fn(Vec2, Vec2) -> Option<Segment>) -> (Vec2, Vec2) {
+    let q = p + v * dt;
+    let Some(wall) = hit(p, q) else {
+        return (q, v);
+    };
+    let along = (wall.b - wall.a).normalized();
+    let v2 = along * v.dot(along);
+    let q2 = p + v2 * dt;
+    if hit(p, q2).is_none() {
+        (q2, v2)
+    } else {
+        (p, Vec2::ZERO)
     }
 }
 
@@ -171,7 +204,11 @@ impl World {
 fn inward_normal(ship: &Ship, deck: usize, seg: &Segment) -> Vec2 {
     let n = (seg.b - seg.a).perp().normalized();
     let m = seg.midpoint();
-    if is_free(&ship.decks[deck], m + n * 0.2) { n } else { -n }
+    if is_free(&ship.decks[deck], m + n * 0.2) {
+        n
+    } else {
+        -n
+    }
 }
 
 /// Neighbour grid over all decks: agents sorted by cell, rebuilt every step.
@@ -221,7 +258,11 @@ impl NeighbourGrid {
         self.start.iter_mut().for_each(|s| *s = 0);
         cell_of.clear();
         for i in 0..pos.len() {
-            let c = if on_deck[i] { self.index(deck[i] as usize, pos[i]) as u32 } else { u32::MAX };
+            let c = if on_deck[i] {
+                self.index(deck[i] as usize, pos[i]) as u32
+            } else {
+                u32::MAX
+            };
             cell_of.push(c);
             if c != u32::MAX {
                 self.start[c as usize + 1] += 1;
@@ -230,7 +271,8 @@ impl NeighbourGrid {
         for k in 1..self.start.len() {
             self.start[k] += self.start[k - 1];
         }
-        self.items.resize(*self.start.last().unwrap_or(&0) as usize, 0);
+        self.items
+            .resize(*self.start.last().unwrap_or(&0) as usize, 0);
         let mut fill = self.start.clone();
         for (i, &c) in cell_of.iter().enumerate() {
             if c != u32::MAX {
@@ -266,6 +308,8 @@ struct Sim<'w> {
     target: Vec<Vec2>,
     goal: Vec<Option<Opening>>,
     no_route: Vec<u32>,
+    /// Smoothed speed along the desired direction [m/s] (time constant `PROGRESS_TAU`).
+    progress: Vec<f64>,
     out: Vec<AgentOutcome>,
     /// Next time each exit (per deck) may let someone through [s].
     exit_free_at: Vec<Vec<f64>>,
@@ -284,14 +328,26 @@ struct Sim<'w> {
 /// An agent counts as at an opening when its body touches the opening's line (within
 /// this margin) [m].
 const REACH_MARGIN: f64 = 0.02;
+/// Passages a door may bank while nobody is at it (token bucket size - 1), so that the
+/// step up to the door does not eat into its flow.
+const DOOR_BURST: f64 = 1.0;
+/// Time constant of the smoothed progress that measures frustration [s].
+const PROGRESS_TAU: f64 = 2.0;
+/// Progress below this share of the desired speed frustrates [-].
+const FRUSTRATED_BELOW: f64 = 0.5;
+/// How far a frustrated agent facing oncoming people turns to its right [rad] (≈ 70°).
+const SIDESTEP_ANGLE: f64 = 1.2;
+/// How much narrower two stuck people passing each other become [-] (shoulders turned:
+/// a body 0.5 m wide is ≈ 0.25–0.3 m deep).
+const SQUEEZE: f64 = 0.5;
+/// How much a frustrated agent's random fluctuation grows [-].
+const FRUSTRATED_NOISE_GAIN: f64 = 4.0;
 /// Speed above which an agent counts as moving [m/s] (IMO test 5).
 const MOVING_SPEED: f64 = 0.05;
 
 impl<'w> Sim<'w> {
     fn new(w: &'w World, seed: u64) -> Self {
-        let mut pop_rng = ChaCha8Rng::seed_from_u64(seed);
-        let maps: Vec<_> = w.routes.decks.iter().map(|d| d.map.clone()).collect();
-        let specs = population::draw(&w.groups, &w.ship, &maps, &mut pop_rng);
+        let specs = w.draw_population(seed);
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(1);
         let n = specs.len();
@@ -355,11 +411,19 @@ impl<'w> Sim<'w> {
             target: specs.iter().map(|s| s.pos).collect(),
             goal: vec![None; n],
             no_route: vec![0; n],
+            progress: specs.iter().map(|s| s.v_flat).collect(),
             out,
-            exit_free_at: w.ship.decks.iter().map(|d| vec![0.0; d.exits.len()]).collect(),
+            exit_free_at: w
+                .ship
+                .decks
+                .iter()
+                .map(|d| vec![0.0; d.exits.len()])
+                .collect(),
             exit_stats,
             stair_free_at: vec![[0.0; 2]; ns],
-            stair_queue: (0..ns).map(|_| [VecDeque::new(), VecDeque::new()]).collect(),
+            stair_queue: (0..ns)
+                .map(|_| [VecDeque::new(), VecDeque::new()])
+                .collect(),
             stair_last_arrival: vec![[0.0; 2]; ns],
             stair_stats,
             noise_rng,
@@ -382,6 +446,7 @@ impl<'w> Sim<'w> {
         let mut remaining = self.specs.len();
         let mut evacuated = 0usize;
         let mut step = 0u64;
+        let mut agent_steps = 0u64;
         let mut acc = vec![Vec2::ZERO; self.specs.len()];
         if frame_every.is_some() {
             frames.push(self.frame(0.0));
@@ -397,8 +462,13 @@ impl<'w> Sim<'w> {
                 }
             }
             self.stair_arrivals(t, route_every as u32);
-            let on_deck: Vec<bool> = self.state.iter().map(|&s| matches!(s, State::Waiting | State::Walking)).collect();
-            self.grid.rebuild(&on_deck, &self.deck, &self.pos, &mut self.cell_of);
+            let on_deck: Vec<bool> = self
+                .state
+                .iter()
+                .map(|&s| matches!(s, State::Waiting | State::Walking))
+                .collect();
+            self.grid
+                .rebuild(&on_deck, &self.deck, &self.pos, &mut self.cell_of);
             for i in 0..self.specs.len() {
                 if self.state[i] == State::Walking && (step + i as u64) % route_every == 0 {
                     self.replan(i, route_every as u32);
@@ -408,7 +478,12 @@ impl<'w> Sim<'w> {
                 }
             }
             for i in 0..self.specs.len() {
-                acc[i] = if self.state[i] == State::Walking { self.acceleration(i) } else { Vec2::ZERO };
+                acc[i] = if self.state[i] == State::Walking {
+                    agent_steps += 1;
+                    self.acceleration(i)
+                } else {
+                    Vec2::ZERO
+                };
             }
             for i in 0..self.specs.len() {
                 if self.state[i] != State::Walking {
@@ -442,7 +517,11 @@ impl<'w> Sim<'w> {
         if step % curve_every != 0 {
             curve.push(evacuated as u32);
         }
-        let evacuation_time_s = self.out.iter().filter_map(|o| o.exit_time_s).reduce(f64::max);
+        let evacuation_time_s = self
+            .out
+            .iter()
+            .filter_map(|o| o.exit_time_s)
+            .reduce(f64::max);
         Outcome {
             seed: self.seed,
             evacuated,
@@ -455,6 +534,7 @@ impl<'w> Sim<'w> {
             stairs: self.stair_stats,
             sim_time_s: t_end,
             steps: step,
+            agent_steps,
             frames,
         }
     }
@@ -464,10 +544,20 @@ impl<'w> Sim<'w> {
         for i in 0..self.specs.len() {
             match self.state[i] {
                 State::Waiting | State::Walking => {
-                    agents.push((i as u32, self.deck[i] as u16, self.pos[i].x as f32, self.pos[i].y as f32));
+                    agents.push((
+                        i as u32,
+                        self.deck[i] as u16,
+                        self.pos[i].x as f32,
+                        self.pos[i].y as f32,
+                    ));
                 }
                 State::OnStair => {
-                    agents.push((i as u32, self.deck[i] as u16, self.pos[i].x as f32, self.pos[i].y as f32));
+                    agents.push((
+                        i as u32,
+                        self.deck[i] as u16,
+                        self.pos[i].x as f32,
+                        self.pos[i].y as f32,
+                    ));
                 }
                 _ => {}
             }
@@ -482,7 +572,13 @@ impl<'w> Sim<'w> {
         // Bodies are soft (HFV): a line of sight that keeps half the radius off the walls
         // is walkable, and lets people aim through doors only a little wider than they are.
         let clearance = 0.5 * self.specs[i].radius;
-        match w.routes.steer(field, &w.ship, self.deck[i] as usize, self.pos[i], clearance) {
+        match w.routes.steer(
+            field,
+            &w.ship,
+            self.deck[i] as usize,
+            self.pos[i],
+            clearance,
+        ) {
             Some(s) => {
                 self.target[i] = s.target;
                 self.goal[i] = s.goal;
@@ -506,11 +602,38 @@ impl<'w> Sim<'w> {
         let dt = self.w.settings.dt;
         let d = self.deck[i] as usize;
         let (pi, vi, ri) = (self.pos[i], self.vel[i], self.specs[i].radius);
-        let e = (self.target[i] - pi).normalized();
-        let mut f = forces::driving(p, MASS, self.specs[i].v_flat, e, vi);
+        let v0 = self.specs[i].v_flat;
+        let mut e = (self.target[i] - pi).normalized();
+        // Frustration: 0 while the agent makes headway, 1 when it has been stuck for a few
+        // seconds. Stuck people shuffle more (larger fluctuation, which breaks arches at
+        // doors) and, facing someone coming the other way, step aside to their right.
+        let frustration = (1.0 - self.progress[i] / (FRUSTRATED_BELOW * v0)).clamp(0.0, 1.0);
         let cos_half_fov = (p.field_of_view_deg.to_radians() * 0.5).cos();
         let cutoff2 = p.agent_cutoff * p.agent_cutoff;
-        let (pos, vel, state, specs, deck) = (&self.pos, &self.vel, &self.state, &self.specs, &self.deck);
+        let (pos, vel, state, specs, deck, target, progress) = (
+            &self.pos,
+            &self.vel,
+            &self.state,
+            &self.specs,
+            &self.deck,
+            &self.target,
+            &self.progress,
+        );
+        if frustration > 0.0 {
+            let mut oncoming = false;
+            self.grid.for_near(d, pi, |j| {
+                if j != i && deck[j] as usize == d && state[j] == State::Walking {
+                    let dp = pos[j] - pi;
+                    let ej = (target[j] - pos[j]).normalized();
+                    oncoming |= dp.norm2() < cutoff2 && dp.dot(e) > 0.0 && ej.dot(e) < -0.5;
+                }
+            });
+            if oncoming {
+                let a = -SIDESTEP_ANGLE * frustration;
+                e = Vec2::new(e.x * a.cos() - e.y * a.sin(), e.x * a.sin() + e.y * a.cos());
+            }
+        }
+        let mut f = forces::driving(p, MASS, v0, e, vi);
         self.grid.for_near(d, pi, |j| {
             if j == i || deck[j] as usize != d {
                 return;
@@ -522,11 +645,27 @@ impl<'w> Sim<'w> {
             }
             let dist = dist2.sqrt().max(1e-6);
             // Coincident centres: push apart along a fixed, deterministic direction.
-            let n = if dist2 > 1e-12 { dp * (1.0 / dist) } else { Vec2::new(1.0, 0.0) };
+            let n = if dist2 > 1e-12 {
+                dp * (1.0 / dist)
+            } else {
+                Vec2::new(1.0, 0.0)
+            };
             let wgt = forces::anisotropy(p, cos_half_fov, e, -n);
-            let vj = if state[j] == State::Walking { vel[j] } else { Vec2::ZERO };
-            f += forces::agent_pair(p, MASS, dt, ri + specs[j].radius, dist, n, vj - vi, wgt);
-            f += forces::evasion(p, ri + specs[j].radius, dist, n, e, vj - vi);
+            let mut r_sum = ri + specs[j].radius;
+            let mut vj = Vec2::ZERO;
+            if state[j] == State::Walking {
+                vj = vel[j];
+                let ej = (target[j] - pos[j]).normalized();
+                if e.dot(ej) < -0.5 {
+                    // Two stuck people heading opposite ways turn their shoulders and
+                    // squeeze past each other (bodies 0.5 m wide are ~0.3 m deep).
+                    let fj =
+                        (1.0 - progress[j] / (FRUSTRATED_BELOW * specs[j].v_flat)).clamp(0.0, 1.0);
+                    r_sum *= 1.0 - SQUEEZE * frustration.min(fj);
+                }
+                f += forces::evasion(p, r_sum, dist, n, e, ej);
+            }
+            f += forces::agent_pair(p, MASS, dt, r_sum, dist, n, vj - vi, wgt);
         });
         let map = &self.w.routes.decks[d].map;
         let wall_scale = self.specs[i].v_flat / forces::WALL_REFERENCE_SPEED;
@@ -554,7 +693,7 @@ impl<'w> Sim<'w> {
             f += forces::wall(p, MASS, dt, ri, dist, dp * (1.0 / dist), vi, wall_scale);
         }
         if p.noise > 0.0 {
-            let s = p.noise / dt.sqrt() * MASS;
+            let s = p.noise * (1.0 + FRUSTRATED_NOISE_GAIN * frustration) / dt.sqrt() * MASS;
             let nx: f64 = StandardNormal.sample(&mut self.noise_rng);
             let ny: f64 = StandardNormal.sample(&mut self.noise_rng);
             f += Vec2::new(nx, ny) * s;
@@ -577,31 +716,32 @@ impl<'w> Sim<'w> {
             v = v * (vmax / speed);
         }
         let p = self.pos[i];
-        let mut q = p + v * dt;
-        // Hard constraint: the centre never crosses a wall. A blocked move is dropped and
-        // the velocity into the wall removed; the old position is free by induction.
-        if map.move_hits_wall(p, q) {
-            q = p;
-            v = Vec2::ZERO;
-        }
+        // Hard constraint: the centre never crosses a wall. A move into a wall slides along
+        // it; if the slide is blocked too (a corner), the agent stays where it was, which
+        // is free by induction.
+        let (mut q, mut v) = slide(p, v, dt, |a, b| map.wall_hit(a, b));
         // Openings: the goal opening admits when the body touches it and it has room;
         // every other opening (and a full goal) is a wall to this agent.
         let mut admitted = None;
-        let mv = Segment::new(p, q);
         for &o in map.openings_near(p) {
             let (seg, op) = map.openings[o as usize];
-            let is_goal = self.goal[i] == Some(op);
-            if is_goal && seg.distance_to(q) <= radius + REACH_MARGIN {
-                if self.try_admit(i, op, t) {
-                    admitted = Some(op);
-                    break;
-                }
+            if self.goal[i] == Some(op)
+                && seg.distance_to(q) <= radius + REACH_MARGIN
+                && self.try_admit(i, op, t)
+            {
+                admitted = Some(op);
+                break;
             }
-            if seg.intersects(&mv) {
-                q = p;
-                v = Vec2::ZERO;
+            if seg.intersects(&Segment::new(p, q)) {
+                (q, v) = slide(p, v, dt, |a, b| {
+                    map.wall_hit(a, b)
+                        .or_else(|| seg.intersects(&Segment::new(a, b)).then_some(seg))
+                });
             }
         }
+        let heading = (self.target[i] - p).normalized();
+        let k = dt / PROGRESS_TAU;
+        self.progress[i] += k * (v.dot(heading) - self.progress[i]);
         self.out[i].distance_m += (q - p).norm();
         if self.out[i].moving_since_s.is_none() && v.norm() > MOVING_SPEED {
             self.out[i].moving_since_s = Some(t);
@@ -626,7 +766,9 @@ impl<'w> Sim<'w> {
                     return false;
                 }
                 if let Some(f) = w.params.door_specific_flow {
-                    self.exit_free_at[d][e] = t + 1.0 / (f * exit.segment.length());
+                    let headway = 1.0 / (f * exit.segment.length());
+                    self.exit_free_at[d][e] =
+                        self.exit_free_at[d][e].max(t - DOOR_BURST * headway) + headway;
                 }
                 self.state[i] = State::Done;
                 self.out[i].exit_time_s = Some(t);
@@ -644,13 +786,26 @@ impl<'w> Sim<'w> {
                     return false;
                 }
                 let stair = &w.ship.stairs[s];
-                let specific = if up { w.params.stair_up_specific_flow } else { w.params.stair_down_specific_flow };
+                let specific = if up {
+                    w.params.stair_up_specific_flow
+                } else {
+                    w.params.stair_down_specific_flow
+                };
                 let headway = 1.0 / (specific * stair.width);
                 self.stair_free_at[s][dir] = t + headway;
-                let v = if up { self.specs[i].v_up } else { self.specs[i].v_down };
-                let arrives = (t + stair.length() / v).max(self.stair_last_arrival[s][dir] + headway);
+                let v = if up {
+                    self.specs[i].v_up
+                } else {
+                    self.specs[i].v_down
+                };
+                let arrives =
+                    (t + stair.length() / v).max(self.stair_last_arrival[s][dir] + headway);
                 self.stair_last_arrival[s][dir] = arrives;
-                self.stair_queue[s][dir].push_back(OnStair { agent: i, entered: t, arrives });
+                self.stair_queue[s][dir].push_back(OnStair {
+                    agent: i,
+                    entered: t,
+                    arrives,
+                });
                 self.state[i] = State::OnStair;
                 let end = if up { &stair.to } else { &stair.from };
                 self.deck[i] = w.ship.deck_index(&end.deck).expect("validated") as u32;
@@ -699,8 +854,12 @@ impl<'w> Sim<'w> {
             .filter(|&i| {
                 self.state[i] == State::Walking
                     && match self.goal[i] {
-                        Some(Opening::StairFrom(k)) if k == s => stair.from.segment.distance_to(self.pos[i]) < 2.0,
-                        Some(Opening::StairTo(k)) if k == s => stair.to.segment.distance_to(self.pos[i]) < 2.0,
+                        Some(Opening::StairFrom(k)) if k == s => {
+                            stair.from.segment.distance_to(self.pos[i]) < 2.0
+                        }
+                        Some(Opening::StairTo(k)) if k == s => {
+                            stair.to.segment.distance_to(self.pos[i]) < 2.0
+                        }
                         _ => false,
                     }
             })
@@ -722,12 +881,18 @@ impl<'w> Sim<'w> {
         for k in 0..7 {
             let frac = [0.5, 0.3, 0.7, 0.15, 0.85, 0.0, 1.0][k];
             let q = seg.point_at(inset + (1.0 - 2.0 * inset) * frac) + normal * (r + 0.05);
-            if map.move_hits_wall(seg.point_at(inset + (1.0 - 2.0 * inset) * frac) + normal * 0.01, q) {
+            if map.move_hits_wall(
+                seg.point_at(inset + (1.0 - 2.0 * inset) * frac) + normal * 0.01,
+                q,
+            ) {
                 continue;
             }
             let mut gap = f64::INFINITY;
             for j in 0..self.specs.len() {
-                if j != i && self.deck[j] as usize == d && matches!(self.state[j], State::Walking | State::Waiting) {
+                if j != i
+                    && self.deck[j] as usize == d
+                    && matches!(self.state[j], State::Walking | State::Waiting)
+                {
                     gap = gap.min((self.pos[j] - q).norm() - r - self.specs[j].radius);
                 }
             }

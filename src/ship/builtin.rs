@@ -9,6 +9,10 @@ pub const NAMES: &[&str] = &[];
 pub fn get(name: &str) -> Result<Ship, String> {
     Err(format!(
         "ship: no built-in ship {name:?} (available: {})",
-        if NAMES.is_empty() { "none".to_string() } else { NAMES.join(", ") }
+        if NAMES.is_empty() {
+            "none".to_string()
+        } else {
+            NAMES.join(", ")
+        }
     ))
 }

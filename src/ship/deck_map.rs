@@ -91,13 +91,16 @@ impl DeckMap {
     /// Add `seg` to every cell it comes within `WALL_REACH` of.
     fn register(&mut self, seg: &Segment, mut add: impl FnMut(&mut Self, usize)) {
         let half_diag = WALL_CELL * std::f64::consts::FRAC_1_SQRT_2;
-        let lo = Vec2::new(seg.a.x.min(seg.b.x), seg.a.y.min(seg.b.y)) - Vec2::new(WALL_REACH, WALL_REACH);
-        let hi = Vec2::new(seg.a.x.max(seg.b.x), seg.a.y.max(seg.b.y)) + Vec2::new(WALL_REACH, WALL_REACH);
+        let lo = Vec2::new(seg.a.x.min(seg.b.x), seg.a.y.min(seg.b.y))
+            - Vec2::new(WALL_REACH, WALL_REACH);
+        let hi = Vec2::new(seg.a.x.max(seg.b.x), seg.a.y.max(seg.b.y))
+            + Vec2::new(WALL_REACH, WALL_REACH);
         let (x0, y0) = self.cell_xy(lo);
         let (x1, y1) = self.cell_xy(hi);
         for cy in y0..=y1 {
             for cx in x0..=x1 {
-                let centre = self.bounds.min + Vec2::new((cx as f64 + 0.5) * WALL_CELL, (cy as f64 + 0.5) * WALL_CELL);
+                let centre = self.bounds.min
+                    + Vec2::new((cx as f64 + 0.5) * WALL_CELL, (cy as f64 + 0.5) * WALL_CELL);
                 if seg.distance_to(centre) <= half_diag + WALL_REACH {
                     add(self, cy * self.nx + cx);
                 }
@@ -131,8 +134,16 @@ impl DeckMap {
 
     /// Whether the straight move p → q (short, ≤ `WALL_REACH`) crosses or touches a wall.
     pub fn move_hits_wall(&self, p: Vec2, q: Vec2) -> bool {
+        self.wall_hit(p, q).is_some()
+    }
+
+    /// The first wall (in index order) that the short move p → q crosses or touches.
+    pub fn wall_hit(&self, p: Vec2, q: Vec2) -> Option<Segment> {
         let m = Segment::new(p, q);
-        self.walls_near(p).iter().any(|&w| self.walls[w as usize].intersects(&m))
+        self.walls_near(p)
+            .iter()
+            .map(|&w| self.walls[w as usize])
+            .find(|w| w.intersects(&m))
     }
 
     /// Whether a disc of radius `clearance` can slide from p to q without touching a wall.
@@ -200,10 +211,16 @@ fn boundary_edges(deck: &Deck) -> Vec<Segment> {
     // Two rings sharing an edge the same way round would list it twice.
     out.sort_by(|a, b| {
         let key = |s: &Segment| {
-            let (p, q) = if (s.a.x, s.a.y) <= (s.b.x, s.b.y) { (s.a, s.b) } else { (s.b, s.a) };
+            let (p, q) = if (s.a.x, s.a.y) <= (s.b.x, s.b.y) {
+                (s.a, s.b)
+            } else {
+                (s.b, s.a)
+            };
             [p.x, p.y, q.x, q.y]
         };
-        key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal)
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
     });
     out.dedup_by(|a, b| (a.a == b.a && a.b == b.b) || (a.a == b.b && a.b == b.a));
     out

@@ -68,7 +68,9 @@ impl QuadTree {
             .collect();
         let all: Vec<u32> = (0..edges.len() as u32).collect();
         let mut cells = Vec::new();
-        split(deck, &edges, &all, bounds.min, root, min_cell, max_cell, &mut cells);
+        split(
+            deck, &edges, &all, bounds.min, root, min_cell, max_cell, &mut cells,
+        );
 
         let nx = ((bounds.width() / min_cell).ceil() as usize).max(1);
         let ny = ((bounds.height() / min_cell).ceil() as usize).max(1);
@@ -92,7 +94,9 @@ impl QuadTree {
             ny,
             raster,
         };
-        tree.neighbours = (0..tree.cells.len()).map(|i| tree.find_neighbours(i, map)).collect();
+        tree.neighbours = (0..tree.cells.len())
+            .map(|i| tree.find_neighbours(i, map))
+            .collect();
         tree
     }
 
@@ -177,7 +181,11 @@ fn segment_meets_box(s: &Segment, min: Vec2, size: f64) -> bool {
     if inside(s.a) || inside(s.b) {
         return true;
     }
-    if s.a.x.max(s.b.x) < min.x || s.a.x.min(s.b.x) > max.x || s.a.y.max(s.b.y) < min.y || s.a.y.min(s.b.y) > max.y {
+    if s.a.x.max(s.b.x) < min.x
+        || s.a.x.min(s.b.x) > max.x
+        || s.a.y.max(s.b.y) < min.y
+        || s.a.y.min(s.b.y) > max.y
+    {
         return false;
     }
     let c = [min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)];
@@ -219,6 +227,15 @@ fn split(
     }
     let h = size * 0.5;
     for (dx, dy) in [(0.0, 0.0), (h, 0.0), (0.0, h), (h, h)] {
-        split(deck, edges, &inside, min + Vec2::new(dx, dy), h, min_cell, max_cell, out);
+        split(
+            deck,
+            edges,
+            &inside,
+            min + Vec2::new(dx, dy),
+            h,
+            min_cell,
+            max_cell,
+            out,
+        );
     }
 }

@@ -40,12 +40,24 @@ impl Default for GridParams {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Node {
-    Cell { deck: u32, leaf: u32 },
-    Exit { deck: u32, exit: u32 },
+    Cell {
+        deck: u32,
+        leaf: u32,
+    },
+    Exit {
+        deck: u32,
+        exit: u32,
+    },
     /// Stepping onto stair `stair` at its `from` (upper = false) or `to` (upper = true) end.
-    StairEntry { stair: u32, upper: bool },
+    StairEntry {
+        stair: u32,
+        upper: bool,
+    },
     /// Stepping off stair `stair` at one of its ends.
-    StairLanding { stair: u32, upper: bool },
+    StairLanding {
+        stair: u32,
+        upper: bool,
+    },
 }
 
 /// Where an agent is heading now.
@@ -100,14 +112,25 @@ impl Routes {
             let map = DeckMap::new(ship, d);
             let tree = QuadTree::build(&ship.decks[d], &map, grid.min_cell, grid.max_cell);
             let first_node = nodes.len();
-            nodes.extend((0..tree.cells.len() as u32).map(|leaf| Node::Cell { deck: d as u32, leaf }));
-            decks.push(DeckRoutes { map, tree, first_node });
+            nodes.extend((0..tree.cells.len() as u32).map(|leaf| Node::Cell {
+                deck: d as u32,
+                leaf,
+            }));
+            decks.push(DeckRoutes {
+                map,
+                tree,
+                first_node,
+            });
         }
         let mut edges: Vec<(u32, u32, f64)> = Vec::new();
         for dr in &decks {
             for (i, ns) in dr.tree.neighbours.iter().enumerate() {
                 for &(j, w) in ns {
-                    edges.push(((dr.first_node + i) as u32, (dr.first_node + j as usize) as u32, w));
+                    edges.push((
+                        (dr.first_node + i) as u32,
+                        (dr.first_node + j as usize) as u32,
+                        w,
+                    ));
                 }
             }
         }
@@ -117,7 +140,10 @@ impl Routes {
             let mut ids = Vec::new();
             for (e, exit) in deck.exits.iter().enumerate() {
                 let n = nodes.len() as u32;
-                nodes.push(Node::Exit { deck: d as u32, exit: e as u32 });
+                nodes.push(Node::Exit {
+                    deck: d as u32,
+                    exit: e as u32,
+                });
                 for (cell, w) in cells_touching(&decks[d], &exit.segment) {
                     edges.push((cell, n, w));
                 }
@@ -131,16 +157,25 @@ impl Routes {
             let base = nodes.len() as u32;
             for (upper, entry) in [(false, true), (true, true), (false, false), (true, false)] {
                 nodes.push(if entry {
-                    Node::StairEntry { stair: s as u32, upper }
+                    Node::StairEntry {
+                        stair: s as u32,
+                        upper,
+                    }
                 } else {
-                    Node::StairLanding { stair: s as u32, upper }
+                    Node::StairLanding {
+                        stair: s as u32,
+                        upper,
+                    }
                 });
             }
             let [entry_lo, entry_hi, land_lo, land_hi] = [base, base + 1, base + 2, base + 3];
             let length = stair.length();
             edges.push((entry_lo, land_hi, length * FLAT_REF / STAIR_UP_REF));
             edges.push((entry_hi, land_lo, length * FLAT_REF / STAIR_DOWN_REF));
-            for (end, entry, landing) in [(&stair.from, entry_lo, land_lo), (&stair.to, entry_hi, land_hi)] {
+            for (end, entry, landing) in [
+                (&stair.from, entry_lo, land_lo),
+                (&stair.to, entry_hi, land_hi),
+            ] {
                 if let Some(d) = ship.deck_index(&end.deck) {
                     for (cell, w) in cells_touching(&decks[d], &end.segment) {
                         edges.push((cell, entry, w));
@@ -214,7 +249,11 @@ impl Routes {
                 }
             }
         }
-        RouteField { cost, next, leaves_by }
+        RouteField {
+            cost,
+            next,
+            leaves_by,
+        }
     }
 
     /// Node of a stair's entry (`upper` = at its `to` end) or landing.
@@ -232,7 +271,14 @@ impl Routes {
 
     /// Where an agent of radius `clearance` at `p` on `deck` should walk now: the furthest
     /// node down its route that it can see with that clearance.
-    pub fn steer(&self, field: &RouteField, ship: &Ship, deck: usize, p: Vec2, clearance: f64) -> Option<Steer> {
+    pub fn steer(
+        &self,
+        field: &RouteField,
+        ship: &Ship,
+        deck: usize,
+        p: Vec2,
+        clearance: f64,
+    ) -> Option<Steer> {
         let dr = &self.decks[deck];
         let leaf = dr.tree.locate_near(p, 2)?;
         let start = (dr.first_node + leaf as usize) as u32;
@@ -242,7 +288,10 @@ impl Routes {
         }
         let goal = match self.nodes[field.leaves_by[start as usize] as usize] {
             Node::Exit { exit, .. } => Some(Opening::Exit(exit as usize)),
-            Node::StairEntry { stair, upper: false } => Some(Opening::StairFrom(stair as usize)),
+            Node::StairEntry {
+                stair,
+                upper: false,
+            } => Some(Opening::StairFrom(stair as usize)),
             Node::StairEntry { stair, upper: true } => Some(Opening::StairTo(stair as usize)),
             _ => None,
         };
@@ -258,7 +307,11 @@ impl Routes {
                 }
                 Node::StairEntry { stair, upper } => {
                     let st = &ship.stairs[stair as usize];
-                    let seg = if upper { st.to.segment } else { st.from.segment };
+                    let seg = if upper {
+                        st.to.segment
+                    } else {
+                        st.from.segment
+                    };
                     chain.push(aim_point(&seg, p, clearance));
                     break;
                 }
@@ -287,7 +340,11 @@ impl Routes {
 /// away from the door posts.
 pub fn aim_point(seg: &Segment, p: Vec2, clearance: f64) -> Vec2 {
     let len = seg.length();
-    let margin = if len > 2.0 * clearance { clearance / len } else { 0.5 };
+    let margin = if len > 2.0 * clearance {
+        clearance / len
+    } else {
+        0.5
+    };
     seg.point_at(seg.closest_t(p).clamp(margin, 1.0 - margin))
 }
 
@@ -300,8 +357,9 @@ fn cells_touching(dr: &DeckRoutes, seg: &Segment) -> Vec<(u32, f64)> {
         .filter_map(|(i, c)| {
             let q = aim_point(seg, c.centre, 0.05);
             let d = (q - c.centre).norm();
-            (seg.distance_to(c.centre) <= c.size * 0.75 + 0.3 && dr.map.line_of_sight(c.centre, q, 0.0))
-                .then_some(((dr.first_node + i) as u32, d))
+            (seg.distance_to(c.centre) <= c.size * 0.75 + 0.3
+                && dr.map.line_of_sight(c.centre, q, 0.0))
+            .then_some(((dr.first_node + i) as u32, d))
         })
         .collect()
 }

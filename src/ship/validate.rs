@@ -52,8 +52,14 @@ impl Report {
         });
     }
     fn polygon(&mut self, path: String, ring: &[Vec2]) -> bool {
-        if let Some(p) = ring.iter().find(|p| p.x.abs() > MAX_COORD || p.y.abs() > MAX_COORD) {
-            self.add(path, format!("coordinate ({}, {}) is beyond ±{MAX_COORD} m", p.x, p.y));
+        if let Some(p) = ring
+            .iter()
+            .find(|p| p.x.abs() > MAX_COORD || p.y.abs() > MAX_COORD)
+        {
+            self.add(
+                path,
+                format!("coordinate ({}, {}) is beyond ±{MAX_COORD} m", p.x, p.y),
+            );
             return false;
         }
         match ring_problem(ring) {
@@ -101,7 +107,10 @@ fn check_segment(r: &mut Report, path: String, s: &Segment, deck: &Deck) {
     if !s.a.is_finite() || !s.b.is_finite() {
         r.add(path, "segment has a non-finite coordinate");
     } else if s.length() < 0.1 {
-        r.add(path, format!("segment is {:.3} m long; at least 0.1 m needed", s.length()));
+        r.add(
+            path,
+            format!("segment is {:.3} m long; at least 0.1 m needed", s.length()),
+        );
     } else if !segment_on_deck(deck, s) {
         r.add(path, "segment is not on the walkable area of its deck");
     }
@@ -113,17 +122,24 @@ fn check_deck(r: &mut Report, i: usize, deck: &Deck) {
         r.add(format!("{at}.id"), "must not be empty");
     }
     if !deck.z.is_finite() || deck.z.abs() > 200.0 {
-        r.add(format!("{at}.z"), format!("must be a finite height within ±200 m, got {}", deck.z));
+        r.add(
+            format!("{at}.z"),
+            format!("must be a finite height within ±200 m, got {}", deck.z),
+        );
     }
     if deck.walkable.is_empty() {
-        r.add(format!("{at}.walkable"), "a deck needs at least one walkable area");
+        r.add(
+            format!("{at}.walkable"),
+            "a deck needs at least one walkable area",
+        );
     }
     let mut areas_ok = true;
     for (a, area) in deck.walkable.iter().enumerate() {
         areas_ok &= r.polygon(format!("{at}.walkable[{a}].outer"), &area.outer);
         for (h, hole) in area.holes.iter().enumerate() {
             let path = format!("{at}.walkable[{a}].holes[{h}]");
-            if r.polygon(path.clone(), hole) && !hole.iter().all(|&p| ring_contains(&area.outer, p)) {
+            if r.polygon(path.clone(), hole) && !hole.iter().all(|&p| ring_contains(&area.outer, p))
+            {
                 r.add(path, "hole is not inside its outer boundary");
             }
         }
@@ -145,29 +161,47 @@ fn check_deck(r: &mut Report, i: usize, deck: &Deck) {
     for (e, exit) in deck.exits.iter().enumerate() {
         let path = format!("{at}.exits[{e}]");
         if !ids.insert(exit.id.as_str()) {
-            r.add(format!("{path}.id"), format!("duplicate exit id {:?}", exit.id));
+            r.add(
+                format!("{path}.id"),
+                format!("duplicate exit id {:?}", exit.id),
+            );
         }
         check_segment(r, format!("{path}.segment"), &exit.segment, deck);
         if exit.groups.as_ref().is_some_and(|g| g.is_empty()) {
-            r.add(format!("{path}.groups"), "an empty list would close the exit to everyone; omit it instead");
+            r.add(
+                format!("{path}.groups"),
+                "an empty list would close the exit to everyone; omit it instead",
+            );
         }
     }
     let mut poi_ids = HashSet::new();
     for (p, poi) in deck.pois.iter().enumerate() {
         let path = format!("{at}.pois[{p}]");
         if !poi_ids.insert(poi.id.as_str()) {
-            r.add(format!("{path}.id"), format!("duplicate poi id {:?}", poi.id));
+            r.add(
+                format!("{path}.id"),
+                format!("duplicate poi id {:?}", poi.id),
+            );
         }
         if r.polygon(format!("{path}.polygon"), &poi.polygon)
-            && !poi.polygon.iter().all(|&q| distance_to_walkable(&deck.walkable, q) <= EDGE_TOLERANCE)
+            && !poi
+                .polygon
+                .iter()
+                .all(|&q| distance_to_walkable(&deck.walkable, q) <= EDGE_TOLERANCE)
         {
-            r.add(format!("{path}.polygon"), "point of interest is not inside the walkable area");
+            r.add(
+                format!("{path}.polygon"),
+                "point of interest is not inside the walkable area",
+            );
         }
         if poi.kind == PoiKind::Cabin && poi.berths == 0 {
             r.add(format!("{path}.berths"), "a cabin needs at least one berth");
         }
         if poi.kind == PoiKind::Public && poi.capacity == 0 {
-            r.add(format!("{path}.capacity"), "a public space needs a capacity of at least 1");
+            r.add(
+                format!("{path}.capacity"),
+                "a public space needs a capacity of at least 1",
+            );
         }
     }
     for (h, rail) in deck.handrails.iter().enumerate() {
@@ -189,7 +223,10 @@ pub fn validate(ship: &Ship) -> Result<(), Problems> {
     let mut deck_ids = HashSet::new();
     for (i, deck) in ship.decks.iter().enumerate() {
         if !deck_ids.insert(deck.id.as_str()) {
-            r.add(format!("decks[{i}].id"), format!("duplicate deck id {:?}", deck.id));
+            r.add(
+                format!("decks[{i}].id"),
+                format!("duplicate deck id {:?}", deck.id),
+            );
         }
         check_deck(&mut r, i, deck);
     }
@@ -197,16 +234,28 @@ pub fn validate(ship: &Ship) -> Result<(), Problems> {
     for (s, stair) in ship.stairs.iter().enumerate() {
         let at = format!("stairs[{s}]");
         if !stair_ids.insert(stair.id.as_str()) {
-            r.add(format!("{at}.id"), format!("duplicate stair id {:?}", stair.id));
+            r.add(
+                format!("{at}.id"),
+                format!("duplicate stair id {:?}", stair.id),
+            );
         }
         if !(stair.width.is_finite() && (0.5..=10.0).contains(&stair.width)) {
-            r.add(format!("{at}.width"), format!("must be between 0.5 and 10 m, got {}", stair.width));
+            r.add(
+                format!("{at}.width"),
+                format!("must be between 0.5 and 10 m, got {}", stair.width),
+            );
         }
         if !(stair.run.is_finite() && (0.0..=100.0).contains(&stair.run)) {
-            r.add(format!("{at}.run"), format!("must be between 0 and 100 m, got {}", stair.run));
+            r.add(
+                format!("{at}.run"),
+                format!("must be between 0 and 100 m, got {}", stair.run),
+            );
         }
         if !(stair.rise.is_finite() && stair.rise > 0.0 && stair.rise <= 50.0) {
-            r.add(format!("{at}.rise"), format!("must be above 0 and at most 50 m, got {}", stair.rise));
+            r.add(
+                format!("{at}.rise"),
+                format!("must be above 0 and at most 50 m, got {}", stair.rise),
+            );
         }
         if stair.length() < 0.5 {
             r.add(at.clone(), "stair is shorter than 0.5 m along its incline");
@@ -214,13 +263,28 @@ pub fn validate(ship: &Ship) -> Result<(), Problems> {
         for (end_name, end) in [("from", &stair.from), ("to", &stair.to)] {
             let path = format!("{at}.{end_name}");
             match ship.deck_index(&end.deck) {
-                None => r.add(format!("{path}.deck"), format!("no deck with id {:?}", end.deck)),
-                Some(d) => check_segment(&mut r, format!("{path}.segment"), &end.segment, &ship.decks[d]),
+                None => r.add(
+                    format!("{path}.deck"),
+                    format!("no deck with id {:?}", end.deck),
+                ),
+                Some(d) => check_segment(
+                    &mut r,
+                    format!("{path}.segment"),
+                    &end.segment,
+                    &ship.decks[d],
+                ),
             }
         }
         if stair.from.deck == stair.to.deck {
-            r.add(format!("{at}.to.deck"), "a stair must join two different decks");
+            r.add(
+                format!("{at}.to.deck"),
+                "a stair must join two different decks",
+            );
         }
     }
-    if r.0.is_empty() { Ok(()) } else { Err(Problems(r.0)) }
+    if r.0.is_empty() {
+        Ok(())
+    } else {
+        Err(Problems(r.0))
+    }
 }
