@@ -1,13 +1,17 @@
 //! The scenario request and `run`: replications of one evacuation, in parallel, each a
 //! pure function of the scenario and its own seed.
 
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::stats::{Summary, summarize};
 use crate::crowd::outcome::Outcome;
-use crate::crowd::population::GroupSpec;
+use crate::crowd::population::{Demographic, GroupSpec, Placement, ResponseTime};
+use crate::crowd::sim::MAX_SIM_TIME_S;
 use crate::crowd::{SimSettings, SocialForceParams, World};
+use crate::sea::{Hull, SeaSpec, SpectrumKind};
 use crate::ship::layout::Ship;
 
 /// Most replications one scenario may ask for.
@@ -21,21 +25,181 @@ pub enum ShipRef {
     Inline(Box<Ship>),
 }
 
-/// Who is on board.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Who is on board: either `count` people of the IMO passenger mix in cabins (with a
+/// response-time preset or distribution), or explicit `groups`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PopulationSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub response: Option<ResponseInput>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub groups: Vec<GroupSpec>,
 }
 
-/// A scenario file: ship, population, settings, seed and number of replications.
+/// A response-time preset or an explicit distribution.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ResponseInput {
+    Preset(ResponsePreset),
+    Distribution(ResponseTime),
+}
+
+/// Named response-time distributions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResponsePreset {
+    /// Everyone starts at once (the seed paper's assumption; the default).
+    AllAtOnce,
+    /// Passengers awake and about: uniform 300–500 s.
+    Day,
+    /// Passengers asleep in cabins: uniform 420–700 s.
+    Night,
+}
+
+impl ResponsePreset {
+    /// The distribution of a preset. Day and night follow the spread of the IMO
+    /// (MSC/Circ.1238) advanced-analysis cases as documented in docs/scenario.md.
+    pub fn distribution(self) -> ResponseTime {
+        match self {
+            ResponsePreset::AllAtOnce => ResponseTime::Fixed(0.0),
+            ResponsePreset::Day => ResponseTime::Uniform([300.0, 500.0]),
+            ResponsePreset::Night => ResponseTime::Uniform([420.0, 700.0]),
+        }
+    }
+}
+
+impl PopulationSpec {
+    /// The groups this spec stands for.
+    pub fn groups(&self) -> Result<Vec<GroupSpec>, String> {
+        match (self.count, self.groups.is_empty()) {
+            (Some(_), false) => Err("population: give either count or groups, not both".into()),
+            (None, true) => Err("population: give count (people in cabins) or groups".into()),
+            (None, false) => {
+                if self.response.is_some() {
+                    return Err(
+                        "population.response: set the response per group when groups are given"
+                            .into(),
+                    );
+                }
+                Ok(self.groups.clone())
+            }
+            (Some(count), true) => Ok(vec![GroupSpec {
+                name: Some("passengers".into()),
+                count,
+                demographic: Demographic::ImoPassengers,
+                placement: Placement::Cabins,
+                response: match self.response {
+                    None => ResponseTime::default(),
+                    Some(ResponseInput::Preset(p)) => p.distribution(),
+                    Some(ResponseInput::Distribution(d)) => d,
+                },
+                route_group: None,
+            }]),
+        }
+    }
+}
+
+/// The sea: a sea state in points (table in docs/sea-and-motion.md), or Hs / Tp directly.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SeaInput {
+    Points {
+        points: u8,
+    },
+    Parameters {
+        hs_m: f64,
+        tp_s: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gamma: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        spreading_s: Option<f64>,
+    },
+}
+
+impl Default for SeaInput {
+    fn default() -> Self {
+        SeaInput::Points { points: 0 }
+    }
+}
+
+impl SeaInput {
+    /// The validated sea state; errors name the field (`sea.hs_m: …`).
+    pub fn spec(&self) -> Result<SeaSpec, String> {
+        let spec = match *self {
+            SeaInput::Points { points } => SeaSpec::from_points(points),
+            SeaInput::Parameters {
+                hs_m,
+                tp_s,
+                gamma,
+                spreading_s,
+            } => {
+                let base = SeaSpec::jonswap(hs_m, tp_s).map_err(|e| format!("sea.{e}"))?;
+                SeaSpec::new(
+                    hs_m,
+                    tp_s,
+                    SpectrumKind::Jonswap,
+                    gamma.unwrap_or(base.gamma),
+                    spreading_s.unwrap_or(base.spreading_s),
+                )
+            }
+        };
+        spec.map_err(|e| format!("sea.{e}"))
+    }
+}
+
+/// Replay frames to keep for one replication.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryRequest {
+    /// Which replication (0-based).
+    #[serde(default)]
+    pub replication: u32,
+    /// Sampling interval [s].
+    #[serde(default = "one_f64")]
+    pub dt_s: f64,
+}
+
+fn one_f64() -> f64 {
+    1.0
+}
+
+/// A scenario: ship, population, sea and ship handling, settings, seed, replications.
+/// The same document is a scenario file for `shipevac run` and the body of
+/// `POST /api/v1/scenarios`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     #[serde(default)]
     pub name: String,
+    #[serde(default = "default_ship")]
     pub ship: ShipRef,
     pub population: PopulationSpec,
+    #[serde(default)]
+    pub sea: SeaInput,
+    /// Ship speed through the water [kn].
+    #[serde(default)]
+    pub speed_kn: f64,
+    /// Where the waves come from, off the bow [deg]: 0 head, 90 beam from starboard,
+    /// 180 following.
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// Static heel, positive to starboard [deg] (a damaged, listing ship).
+    #[serde(default)]
+    pub heel_deg: f64,
+    /// Static trim, positive bow down [deg].
+    #[serde(default)]
+    pub trim_deg: f64,
+    /// Hull particulars; the Costa Allegra default when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull: Option<Hull>,
+    /// Time limit of each replication [s]; overrides `sim.max_time_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit_s: Option<f64>,
+    /// Keep replay frames of one replication.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectories: Option<TrajectoryRequest>,
     #[serde(default)]
     pub sim: SimSettings,
     #[serde(default)]
@@ -44,6 +208,10 @@ pub struct Scenario {
     pub seed: u64,
     #[serde(default = "one_u32")]
     pub replications: u32,
+}
+
+fn default_ship() -> ShipRef {
+    ShipRef::Named("builtin:costa-allegra".into())
 }
 
 fn one() -> u64 {
@@ -75,8 +243,62 @@ impl Scenario {
                 self.replications
             ));
         }
-        World::new(ship, self.population.groups.clone(), self.params, self.sim)
+        let mut sim = self.sim;
+        if let Some(t) = self.time_limit_s {
+            if !(t.is_finite() && t > 0.0 && t <= MAX_SIM_TIME_S) {
+                return Err(format!(
+                    "time_limit_s: must be above 0 and at most {MAX_SIM_TIME_S} s, got {t}"
+                ));
+            }
+            sim.max_time_s = t;
+        }
+        World::new(ship, self.population.groups()?, self.params, sim)
     }
+}
+
+/// Everything `evaluate` returns for a scenario; stored and served by the service.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScenarioReport {
+    pub summary: RunSummary,
+}
+
+/// Why an evaluation stopped without a report.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    /// Bad input; the message starts with the path of the field.
+    #[error("{0}")]
+    Invalid(String),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// Run a whole scenario: its replications in parallel, reporting progress (0–1) after each
+/// and stopping early when `cancel` is set. Deterministic for any thread count.
+pub fn evaluate(
+    sc: &Scenario,
+    ship: Ship,
+    progress: &(dyn Fn(f64) + Sync),
+    cancel: &AtomicBool,
+) -> Result<ScenarioReport, EvalError> {
+    let world = sc.world(ship).map_err(EvalError::Invalid)?;
+    let done = AtomicU32::new(0);
+    let n = sc.replications;
+    let outcomes: Option<Vec<Outcome>> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let o = world.run(replication_seed(sc.seed, k));
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(f64::from(d) / f64::from(n));
+            Some(o)
+        })
+        .collect();
+    let outcomes = outcomes.ok_or(EvalError::Cancelled)?;
+    Ok(ScenarioReport {
+        summary: RunSummary::new(&sc.name, &outcomes),
+    })
 }
 
 /// Run `n` replications of a world; outcome k uses `replication_seed(seed, k)`. The

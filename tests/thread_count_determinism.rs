@@ -1,0 +1,33 @@
+//! Guarantee: the same scenario and seed give bit-identical outcomes whatever the number
+//! of threads running the replications.
+
+use shipevac::scenario::run_replications;
+use shipevac::verification::scenario;
+
+fn outcomes_json(threads: usize) -> String {
+    let (mut sc, ship) = scenario(4);
+    sc.sim.trajectory_dt = Some(0.5);
+    let world = sc.world(ship).expect("valid scenario");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    let outs = pool.install(|| run_replications(&world, 42, 4));
+    serde_json::to_string(&outs).expect("serialises")
+}
+
+#[test]
+fn outcomes_are_bit_identical_for_one_two_and_four_threads() {
+    let one = outcomes_json(1);
+    assert_eq!(one, outcomes_json(2));
+    assert_eq!(one, outcomes_json(4));
+}
+
+#[test]
+fn different_seeds_give_different_outcomes() {
+    let (sc, ship) = scenario(4);
+    let world = sc.world(ship).expect("valid scenario");
+    let a = run_replications(&world, 1, 1);
+    let b = run_replications(&world, 2, 1);
+    assert_ne!(a[0].evacuation_time_s, b[0].evacuation_time_s);
+}
