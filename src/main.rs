@@ -36,6 +36,8 @@ enum Command {
         /// Write every replication's full outcome (per agent, flows, frames) as JSON.
         #[arg(long)]
         outcomes: Option<PathBuf>,
+        #[command(flatten)]
+        overrides: Overrides,
     },
     /// Run the IMO MSC.1/Circ.1533 verification tests 1–11 and print the table.
     Verify {
@@ -54,6 +56,61 @@ enum Command {
     },
     /// Simulate the ship's roll, pitch and heave in an irregular sea.
     Motion(MotionArgs),
+}
+
+/// Sea and ship-handling overrides of a scenario file.
+#[derive(clap::Args, Default)]
+struct Overrides {
+    /// Sea state in points (0–9).
+    #[arg(long, conflicts_with_all = ["hs", "tp"])]
+    sea_state: Option<u8>,
+    /// Significant wave height [m] (with --tp).
+    #[arg(long, requires = "tp")]
+    hs: Option<f64>,
+    /// Peak period [s] (with --hs).
+    #[arg(long, requires = "hs")]
+    tp: Option<f64>,
+    /// Ship speed [kn].
+    #[arg(long)]
+    speed_kn: Option<f64>,
+    /// Where the waves come from, off the bow [deg]: 0 head, 90 beam (starboard), 180 following.
+    #[arg(long, allow_negative_numbers = true)]
+    heading_deg: Option<f64>,
+    /// Static heel, positive to starboard [deg].
+    #[arg(long, allow_negative_numbers = true)]
+    heel_deg: Option<f64>,
+    /// Static trim, positive bow down [deg].
+    #[arg(long, allow_negative_numbers = true)]
+    trim_deg: Option<f64>,
+}
+
+impl Overrides {
+    fn apply(&self, sc: &mut shipevac::scenario::Scenario) {
+        use shipevac::scenario::SeaInput;
+        if let Some(points) = self.sea_state {
+            sc.sea = SeaInput::Points { points };
+        }
+        if let (Some(hs_m), Some(tp_s)) = (self.hs, self.tp) {
+            sc.sea = SeaInput::Parameters {
+                hs_m,
+                tp_s,
+                gamma: None,
+                spreading_s: None,
+            };
+        }
+        if let Some(v) = self.speed_kn {
+            sc.speed_kn = v;
+        }
+        if let Some(v) = self.heading_deg {
+            sc.heading_deg = v;
+        }
+        if let Some(v) = self.heel_deg {
+            sc.heel_deg = v;
+        }
+        if let Some(v) = self.trim_deg {
+            sc.trim_deg = v;
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -101,7 +158,15 @@ fn main() -> ExitCode {
             replications,
             json,
             outcomes,
-        } => run(&scenario, seed, replications, json, outcomes.as_deref()),
+            overrides,
+        } => run(
+            &scenario,
+            seed,
+            replications,
+            json,
+            outcomes.as_deref(),
+            &overrides,
+        ),
         Command::Verify { json, tests } => verify(json, &tests),
         Command::Bench { seconds } => bench(seconds),
         Command::Motion(args) => motion(&args),
@@ -113,7 +178,9 @@ fn run(
     seed: Option<u64>,
     replications: Option<u32>,
     json: bool,
+
     dump: Option<&Path>,
+    overrides: &Overrides,
 ) -> ExitCode {
     let (mut sc, ship) = match files::load_scenario(path) {
         Ok(x) => x,
@@ -125,6 +192,7 @@ fn run(
     if let Some(r) = replications {
         sc.replications = r;
     }
+    overrides.apply(&mut sc);
     let world = match sc.world(ship) {
         Ok(w) => w,
         Err(e) => return bad_input(&e),
@@ -170,6 +238,25 @@ fn print_summary(s: &RunSummary) {
         "evacuated {:.1}, failed {:.1} per run",
         s.evacuated, s.failed
     );
+    if s.holding.share > 0.0 {
+        println!(
+            "lost footing: {:.1} % of people, {:.1} s on average, {:.1} s at most",
+            s.holding.share * 100.0,
+            s.holding.mean_s,
+            s.holding.max_s
+        );
+    }
+    if let Some(m) = &s.motion {
+        println!(
+            "motion: roll rms {:.1}° max {:.1}°, pitch rms {:.1}° max {:.1}°, heave rms {:.2} m max {:.2} m",
+            m.roll_deg.rms,
+            m.roll_deg.max,
+            m.pitch_deg.rms,
+            m.pitch_deg.max,
+            m.heave_m.rms,
+            m.heave_m.max
+        );
+    }
 }
 
 fn bad_input(msg: &str) -> ExitCode {

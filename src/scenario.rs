@@ -7,11 +7,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::stats::{Summary, summarize};
+use crate::crowd::inertial::MotionParams;
 use crate::crowd::outcome::Outcome;
 use crate::crowd::population::{Demographic, GroupSpec, Placement, ResponseTime};
 use crate::crowd::sim::MAX_SIM_TIME_S;
-use crate::crowd::{SimSettings, SocialForceParams, World};
-use crate::sea::{Hull, SeaSpec, SpectrumKind};
+use crate::crowd::sim::MotionStats;
+use crate::crowd::{DeckMotion, SimSettings, SocialForceParams, World};
+use crate::sea::{Hull, KNOT_M_S, SeaSpec, SpectrumKind, Stat};
 use crate::ship::layout::Ship;
 
 /// Most replications one scenario may ask for.
@@ -200,6 +202,9 @@ pub struct Scenario {
     /// Keep replay frames of one replication.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectories: Option<TrajectoryRequest>,
+    /// Friction and balance of people on the moving deck.
+    #[serde(default)]
+    pub motion: MotionParams,
     #[serde(default)]
     pub sim: SimSettings,
     #[serde(default)]
@@ -235,6 +240,19 @@ pub fn replication_seed(seed: u64, k: u32) -> u64 {
 }
 
 impl Scenario {
+    /// How the ship moves in this scenario (SI units; degrees and knots converted here).
+    pub fn deck_motion(&self) -> Result<DeckMotion, String> {
+        Ok(DeckMotion {
+            sea: self.sea.spec()?,
+            hull: self.hull.unwrap_or_default(),
+            speed_m_s: self.speed_kn * KNOT_M_S,
+            heading_rad: self.heading_deg.to_radians(),
+            heel_rad: self.heel_deg.to_radians(),
+            trim_rad: self.trim_deg.to_radians(),
+            params: self.motion,
+        })
+    }
+
     /// Build the world of this scenario around a resolved ship.
     pub fn world(&self, ship: Ship) -> Result<World, String> {
         if self.replications == 0 || self.replications > MAX_REPLICATIONS {
@@ -252,7 +270,13 @@ impl Scenario {
             }
             sim.max_time_s = t;
         }
-        World::new(ship, self.population.groups()?, self.params, sim)
+        World::new(
+            ship,
+            self.population.groups()?,
+            self.params,
+            sim,
+            Some(self.deck_motion()?),
+        )
     }
 }
 
@@ -319,6 +343,55 @@ pub struct RunLine {
     pub failed: usize,
 }
 
+/// How much people had to hold on.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Holding {
+    /// Share of people who lost their footing at least once [-].
+    pub share: f64,
+    /// Mean time without footing of those who lost it [s].
+    pub mean_s: f64,
+    /// Longest time without footing [s].
+    pub max_s: f64,
+}
+
+impl Holding {
+    fn of(outcomes: &[Outcome]) -> Self {
+        let held: Vec<f64> = outcomes
+            .iter()
+            .flat_map(|o| &o.agents)
+            .filter(|a| a.slip_events > 0)
+            .map(|a| a.hold_time_s)
+            .collect();
+        let people: usize = outcomes.iter().map(|o| o.agents.len()).sum();
+        Holding {
+            share: held.len() as f64 / people.max(1) as f64,
+            mean_s: if held.is_empty() {
+                0.0
+            } else {
+                held.iter().sum::<f64>() / held.len() as f64
+            },
+            max_s: held.iter().copied().fold(0.0, f64::max),
+        }
+    }
+}
+
+fn mean_motion(outcomes: &[Outcome]) -> Option<MotionStats> {
+    let all: Vec<&MotionStats> = outcomes.iter().filter_map(|o| o.motion.as_ref()).collect();
+    if all.is_empty() {
+        return None;
+    }
+    let n = all.len() as f64;
+    let avg = |f: &dyn Fn(&MotionStats) -> Stat| Stat {
+        rms: all.iter().map(|m| f(m).rms).sum::<f64>() / n,
+        max: all.iter().map(|m| f(m).max).sum::<f64>() / n,
+    };
+    Some(MotionStats {
+        roll_deg: avg(&|m| m.roll_deg),
+        pitch_deg: avg(&|m| m.pitch_deg),
+        heave_m: avg(&|m| m.heave_m),
+    })
+}
+
 /// The summary `shipevac run --json` prints.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunSummary {
@@ -330,6 +403,11 @@ pub struct RunSummary {
     /// Mean per run of people who reached safety / failed.
     pub evacuated: f64,
     pub failed: f64,
+    /// Losing footing on the moving deck, over all people of all runs.
+    pub holding: Holding,
+    /// The ship motion (mean over runs of each run's RMS and maximum), if it moved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionStats>,
     pub runs: Vec<RunLine>,
 }
 
@@ -347,6 +425,8 @@ impl RunSummary {
             evacuation_time_s: summarize(&times),
             evacuated: outcomes.iter().map(|o| o.evacuated as f64).sum::<f64>() / n,
             failed: outcomes.iter().map(|o| o.failed as f64).sum::<f64>() / n,
+            holding: Holding::of(outcomes),
+            motion: mean_motion(outcomes),
             runs: outcomes
                 .iter()
                 .map(|o| RunLine {

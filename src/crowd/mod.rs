@@ -1,6 +1,7 @@
 //! The crowd: population, social forces and the evacuation simulation.
 
 pub mod forces;
+pub mod inertial;
 pub mod outcome;
 pub mod params;
 pub mod population;
@@ -8,4 +9,4 @@ pub mod sim;
 
 pub use outcome::Outcome;
 pub use params::SocialForceParams;
-pub use sim::{SimSettings, World};
+pub use sim::{DeckMotion, SimSettings, World};

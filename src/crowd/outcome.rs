@@ -33,6 +33,10 @@ pub struct AgentOutcome {
     pub distance_m: f64,
     /// Time spent on stairs [s].
     pub stair_time_s: f64,
+    /// Time without footing (making for or holding a handrail) [s].
+    pub hold_time_s: f64,
+    /// Times the agent lost its footing.
+    pub slip_events: u32,
     /// Desired flat speed drawn for the agent [m/s].
     pub speed_flat: f64,
     pub speed_stairs_down: f64,
@@ -89,6 +93,9 @@ pub struct Outcome {
     pub steps: u64,
     /// Agent updates computed (walking agents × steps): the unit of crowd work.
     pub agent_steps: u64,
+    /// The ship motion this replication ran in, over its duration (None: still and level).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<crate::crowd::sim::MotionStats>,
     /// Frames for replay, when asked for.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub frames: Vec<Frame>,

@@ -70,7 +70,7 @@ impl Default for SocialForceParams {
             max_speed_factor: 1.3,
             noise: 0.04,
             evasion: 0.5,
-            attraction_strength: 300.0,
+            attraction_strength: 100.0,
             attraction_range: 0.5,
             agent_cutoff: 1.3,
             door_specific_flow: Some(1.33),

@@ -13,11 +13,16 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use nalgebra::Vector3;
+
 use crate::crowd::forces;
+use crate::crowd::inertial::{DeckState, Footing, MotionParams};
 use crate::crowd::outcome::{AgentOutcome, FailureReason, FlowStats, Frame, Outcome};
 use crate::crowd::params::SocialForceParams;
 use crate::crowd::population::{self, AgentSpec, GroupSpec, MASS};
 use crate::geometry::{Segment, Vec2};
+use crate::sea::sea_state::G;
+use crate::sea::{Hull, MotionSeries, SeaSpec, Stat};
 use crate::ship::deck_map::{Opening, WALL_REACH};
 use crate::ship::layout::Ship;
 use crate::ship::routes::{GridParams, RouteField, Routes};
@@ -104,6 +109,41 @@ pub struct World {
     fields: Vec<RouteField>,
     /// Inward unit normal of each stair end's landing: [from, to].
     landing_normals: Vec<[Vec2; 2]>,
+    /// The moving deck, if the ship moves or lists.
+    pub motion: Option<DeckMotion>,
+    /// Handrail segments of each deck.
+    handrails: Vec<Vec<Segment>>,
+}
+
+/// How the ship moves: a sea, the hull, speed and heading, static heel and trim. Each
+/// replication draws its own sea from its seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeckMotion {
+    pub sea: SeaSpec,
+    pub hull: Hull,
+    /// [m/s]
+    pub speed_m_s: f64,
+    /// Where the waves come from, off the bow [rad].
+    pub heading_rad: f64,
+    /// Static heel (> 0 starboard down) and trim (> 0 bow down) [rad].
+    pub heel_rad: f64,
+    pub trim_rad: f64,
+    pub params: MotionParams,
+}
+
+impl DeckMotion {
+    /// Whether this is no motion at all (calm, upright): the crowd core alone.
+    pub fn is_still_and_level(&self) -> bool {
+        self.sea.is_calm() && self.heel_rad == 0.0 && self.trim_rad == 0.0
+    }
+}
+
+/// Statistics of the motion a replication ran in.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MotionStats {
+    pub roll_deg: Stat,
+    pub pitch_deg: Stat,
+    pub heave_m: Stat,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -131,10 +171,47 @@ impl World {
         groups: Vec<GroupSpec>,
         params: SocialForceParams,
         settings: SimSettings,
+        motion: Option<DeckMotion>,
     ) -> Result<World, String> {
         crate::ship::validate::validate(&ship).map_err(|p| format!("ship: {p}"))?;
         params.validate()?;
         settings.validate()?;
+        if let Some(m) = &motion {
+            m.params.validate()?;
+            m.sea.validate().map_err(|e| format!("sea.{e}"))?;
+            m.hull.validate().map_err(|e| format!("hull.{e}"))?;
+            for (name, v, lim) in [
+                ("heel_deg", m.heel_rad, 45.0f64),
+                ("trim_deg", m.trim_rad, 20.0),
+            ] {
+                if !(v.is_finite() && v.abs() <= lim.to_radians()) {
+                    return Err(format!(
+                        "{name}: must be within ±{lim}°, got {}",
+                        v.to_degrees()
+                    ));
+                }
+            }
+            if !(m.speed_m_s.is_finite() && (0.0..=25.0 * 0.514_444).contains(&m.speed_m_s)) {
+                return Err(format!(
+                    "speed_kn: must be between 0 and 25 kn, got {}",
+                    m.speed_m_s / 0.514_444
+                ));
+            }
+            if !m.heading_rad.is_finite() {
+                return Err("heading_deg: must be a finite angle".into());
+            }
+        }
+        let motion = motion.filter(|m| !m.is_still_and_level());
+        let handrails = ship
+            .decks
+            .iter()
+            .map(|d| {
+                d.handrails
+                    .iter()
+                    .flat_map(|rail| rail.windows(2).map(|w| Segment::new(w[0], w[1])))
+                    .collect()
+            })
+            .collect();
         population::validate(&groups, &ship)?;
         let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
         keys.sort();
@@ -168,6 +245,8 @@ impl World {
             group_field,
             fields,
             landing_normals,
+            motion,
+            handrails,
         })
     }
 
@@ -310,6 +389,17 @@ struct Sim<'w> {
     no_route: Vec<u32>,
     /// Smoothed speed along the desired direction [m/s] (time constant `PROGRESS_TAU`).
     progress: Vec<f64>,
+    /// Deck motion of this replication: its series (None in a calm sea) and the state now.
+    series: Option<MotionSeries>,
+    deck_state: Option<DeckState>,
+    /// Per agent: in-plane pull of the moving deck [m/s²], losing footing, holding point,
+    /// time the demand has been back under the release level [s].
+    pull: Vec<Vec2>,
+    /// Walking-speed factor from the deck's accelerations (1 on a still deck).
+    gait: Vec<f64>,
+    slipping: Vec<bool>,
+    rail_point: Vec<Option<Vec2>>,
+    calm_for: Vec<f64>,
     out: Vec<AgentOutcome>,
     /// Next time each exit (per deck) may let someone through [s].
     exit_free_at: Vec<Vec<f64>>,
@@ -331,6 +421,18 @@ const REACH_MARGIN: f64 = 0.02;
 /// Passages a door may bank while nobody is at it (token bucket size - 1), so that the
 /// step up to the door does not eat into its flow.
 const DOOR_BURST: f64 = 1.0;
+/// IMO stair speeds that turn the along-stair pull into a speed factor [m/s]
+/// (MSC.1/Circ.1533 Annex 2: 0.8 up, 1.0 down).
+const IMO_STAIR_UP: f64 = 0.8;
+const IMO_STAIR_DOWN: f64 = 1.0;
+/// Time step of the ship-motion integration [s] (RK4; sampled by linear interpolation).
+const MOTION_DT: f64 = 0.05;
+/// Mixed into the replication seed for its sea, so sea and crowd streams differ.
+const MOTION_SEED_SALT: u64 = 0x5EA5_7A7E_0000_0001;
+/// Slowest gait the deck's motion alone brings people to [-].
+const MIN_GAIT: f64 = 0.5;
+/// A slipping agent this close to its handrail point holds on [m] (beyond its radius).
+const GRIP_REACH: f64 = 0.1;
 /// Time constant of the smoothed progress that measures frustration [s].
 const PROGRESS_TAU: f64 = 2.0;
 /// Progress below this share of the desired speed frustrates [-].
@@ -348,6 +450,21 @@ const MOVING_SPEED: f64 = 0.05;
 impl<'w> Sim<'w> {
     fn new(w: &'w World, seed: u64) -> Self {
         let specs = w.draw_population(seed);
+        // The sea of this replication gets its own stream of the seed.
+        let series = w.motion.as_ref().and_then(|m| {
+            (!m.sea.is_calm()).then(|| {
+                crate::sea::simulate(
+                    &m.hull,
+                    &m.sea,
+                    m.speed_m_s,
+                    m.heading_rad,
+                    w.settings.max_time_s + 1.0,
+                    MOTION_DT,
+                    seed ^ MOTION_SEED_SALT,
+                )
+                .expect("motion inputs validated by World::new")
+            })
+        });
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(1);
         let n = specs.len();
@@ -365,6 +482,8 @@ impl<'w> Sim<'w> {
                 failure: None,
                 distance_m: 0.0,
                 stair_time_s: 0.0,
+                hold_time_s: 0.0,
+                slip_events: 0,
                 speed_flat: s.v_flat,
                 speed_stairs_down: s.v_down,
                 speed_stairs_up: s.v_up,
@@ -412,6 +531,13 @@ impl<'w> Sim<'w> {
             goal: vec![None; n],
             no_route: vec![0; n],
             progress: specs.iter().map(|s| s.v_flat).collect(),
+            series,
+            deck_state: None,
+            pull: vec![Vec2::ZERO; n],
+            gait: vec![1.0; n],
+            slipping: vec![false; n],
+            rail_point: vec![None; n],
+            calm_for: vec![0.0; n],
             out,
             exit_free_at: w
                 .ship
@@ -477,6 +603,7 @@ impl<'w> Sim<'w> {
                     }
                 }
             }
+            self.motion_stage(t, route_every as u32);
             for i in 0..self.specs.len() {
                 acc[i] = if self.state[i] == State::Walking {
                     agent_steps += 1;
@@ -522,6 +649,15 @@ impl<'w> Sim<'w> {
             .iter()
             .filter_map(|o| o.exit_time_s)
             .reduce(f64::max);
+        let motion = self.series.as_ref().map(|series| {
+            let upto = || series.samples.iter().take_while(|s| s.t <= t_end);
+            let deg = 180.0 / std::f64::consts::PI;
+            MotionStats {
+                roll_deg: Stat::of(upto().map(|s| s.roll), deg),
+                pitch_deg: Stat::of(upto().map(|s| s.pitch), deg),
+                heave_m: Stat::of(upto().map(|s| s.heave), 1.0),
+            }
+        });
         Outcome {
             seed: self.seed,
             evacuated,
@@ -535,6 +671,7 @@ impl<'w> Sim<'w> {
             sim_time_s: t_end,
             steps: step,
             agent_steps,
+            motion,
             frames,
         }
     }
@@ -563,6 +700,85 @@ impl<'w> Sim<'w> {
             }
         }
         Frame { t, agents }
+    }
+
+    /// Deck-motion stage: the pull of the moving deck on each walker, and who loses their
+    /// footing (drops the route and makes for the nearest handrail) or gets it back.
+    fn motion_stage(&mut self, t: f64, route_every: u32) {
+        let Some(m) = &self.w.motion else {
+            return;
+        };
+        let state = match &self.series {
+            Some(series) => DeckState::from_sample(m.heel_rad, m.trim_rad, &series.at(t)),
+            None => DeckState::still(m.heel_rad, m.trim_rad),
+        };
+        self.deck_state = Some(state);
+        let mp = m.params;
+        let dt = self.w.settings.dt;
+        let level = DeckState::still(m.heel_rad, m.trim_rad);
+        for i in 0..self.specs.len() {
+            if self.state[i] != State::Walking {
+                continue;
+            }
+            let d = self.deck[i] as usize;
+            let (p, v) = (self.pos[i], self.vel[i]);
+            let r = Vector3::new(p.x, p.y, self.w.ship.decks[d].z);
+            let footing = Footing::at(&state, r, Vector3::new(v.x, v.y, 0.0));
+            let pull = Vec2::new(footing.in_plane[0], footing.in_plane[1]);
+            self.pull[i] = pull;
+            // Gait: what the motion adds to the static pull, and a static pull across the
+            // way one walks, make people shorten their steps and widen their stance.
+            let steady = Footing::at(&level, r, Vector3::zeros());
+            let steady = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
+            let unsteady = (pull - steady).norm();
+            let across = steady.cross((self.target[i] - p).normalized()).abs();
+            self.gait[i] = (1.0
+                - (mp.gait_slowdown * unsteady + mp.cross_slope_slowdown * across) / G)
+                .max(MIN_GAIT);
+            let ratio = footing.demand_ratio(mp.friction);
+            let uncomfortable = |share: f64| {
+                mp.comfort_threshold
+                    .is_some_and(|a| pull.norm() > share * a)
+            };
+            if !self.slipping[i] {
+                if ratio > 1.0 || uncomfortable(1.0) {
+                    self.slipping[i] = true;
+                    self.calm_for[i] = 0.0;
+                    self.out[i].slip_events += 1;
+                    self.rail_point[i] = self.nearest_rail(d, p);
+                }
+            } else {
+                self.out[i].hold_time_s += dt;
+                if ratio < mp.release_ratio && !uncomfortable(mp.release_ratio) {
+                    self.calm_for[i] += dt;
+                    if self.calm_for[i] >= mp.release_after_s {
+                        self.slipping[i] = false;
+                        self.rail_point[i] = None;
+                        self.replan(i, route_every);
+                    }
+                } else {
+                    self.calm_for[i] = 0.0;
+                }
+            }
+            if self.slipping[i] {
+                self.target[i] = self.rail_point[i].unwrap_or(p);
+            }
+        }
+    }
+
+    /// The nearest point of a handrail on deck `d`, if the deck has any.
+    fn nearest_rail(&self, d: usize, p: Vec2) -> Option<Vec2> {
+        self.w.handrails[d]
+            .iter()
+            .map(|s| s.closest_point(p))
+            .min_by(|a, b| (*a - p).norm2().total_cmp(&(*b - p).norm2()))
+    }
+
+    /// Whether a slipping agent holds still: at its handrail, or with none to go to.
+    fn holding(&self, i: usize) -> bool {
+        self.slipping[i]
+            && self.rail_point[i]
+                .is_none_or(|q| (q - self.pos[i]).norm() <= self.specs[i].radius + GRIP_REACH)
     }
 
     /// Strategic/tactical stage: the next visible waypoint down the route.
@@ -602,7 +818,7 @@ impl<'w> Sim<'w> {
         let dt = self.w.settings.dt;
         let d = self.deck[i] as usize;
         let (pi, vi, ri) = (self.pos[i], self.vel[i], self.specs[i].radius);
-        let v0 = self.specs[i].v_flat;
+        let v0 = self.specs[i].v_flat * self.gait[i];
         let mut e = (self.target[i] - pi).normalized();
         // Frustration: 0 while the agent makes headway, 1 when it has been stuck for a few
         // seconds. Stuck people shuffle more (larger fluctuation, which breaks arches at
@@ -633,7 +849,17 @@ impl<'w> Sim<'w> {
                 e = Vec2::new(e.x * a.cos() - e.y * a.sin(), e.x * a.sin() + e.y * a.cos());
             }
         }
-        let mut f = forces::driving(p, MASS, v0, e, vi);
+        let mut f = if self.slipping[i] {
+            // Lost footing: no walking drive; pulled to the handrail (the seed's F_ki),
+            // steadied by the relaxation term.
+            forces::attraction(p, pi, self.target[i]) - vi * (MASS / p.tau)
+        } else {
+            forces::driving(p, MASS, v0, e, vi)
+        };
+        if let Some(m) = &self.w.motion {
+            // The deck's pull, less what the walker cancels by leaning into it.
+            f += self.pull[i] * (MASS * (1.0 - m.params.balance));
+        }
         self.grid.for_near(d, pi, |j| {
             if j == i || deck[j] as usize != d {
                 return;
@@ -708,8 +934,12 @@ impl<'w> Sim<'w> {
         let dt = w.settings.dt;
         let d = self.deck[i] as usize;
         let map = &w.routes.decks[d].map;
+        if self.holding(i) {
+            self.vel[i] = Vec2::ZERO;
+            return None;
+        }
         let (radius, v_flat) = (self.specs[i].radius, self.specs[i].v_flat);
-        let vmax = v_flat * w.params.max_speed_factor;
+        let vmax = v_flat * self.gait[i] * w.params.max_speed_factor;
         let mut v = self.vel[i] + a * dt;
         let speed = v.norm();
         if speed > vmax {
@@ -766,7 +996,8 @@ impl<'w> Sim<'w> {
                     return false;
                 }
                 if let Some(f) = w.params.door_specific_flow {
-                    let headway = 1.0 / (f * exit.segment.length());
+                    // Specific flow scales with walking speed (hydraulic F = D·S).
+                    let headway = 1.0 / (f * exit.segment.length() * self.gait[i]);
                     self.exit_free_at[d][e] =
                         self.exit_free_at[d][e].max(t - DOOR_BURST * headway) + headway;
                 }
@@ -791,13 +1022,13 @@ impl<'w> Sim<'w> {
                 } else {
                     w.params.stair_down_specific_flow
                 };
-                let headway = 1.0 / (specific * stair.width);
+                let headway = 1.0 / (specific * stair.width * self.gait[i]);
                 self.stair_free_at[s][dir] = t + headway;
                 let v = if up {
                     self.specs[i].v_up
                 } else {
                     self.specs[i].v_down
-                };
+                } * self.stair_factor(s, up);
                 let arrives =
                     (t + stair.length() / v).max(self.stair_last_arrival[s][dir] + headway);
                 self.stair_last_arrival[s][dir] = arrives;
@@ -818,6 +1049,38 @@ impl<'w> Sim<'w> {
                 true
             }
         }
+    }
+
+    /// Speed factor on stair `s` for the present inclination of the ship: the in-plane
+    /// pull along the direction of travel, less the share walkers cancel, adds to the stair
+    /// speed as it does on the flat (v = v_stair + τ (1 − c) a_along), kept within
+    /// 0.3–1.3. A listing ship makes one direction of a stair steeper and the other less
+    /// so; TNO measured stairs up to 40 % slower up and 30 % down under motion (Bles,
+    /// Nooij & Boer 2002).
+    fn stair_factor(&self, s: usize, up: bool) -> f64 {
+        let (Some(state), Some(m)) = (&self.deck_state, &self.w.motion) else {
+            return 1.0;
+        };
+        let stair = &self.w.ship.stairs[s];
+        let (a, b) = if up {
+            (stair.from.segment.midpoint(), stair.to.segment.midpoint())
+        } else {
+            (stair.to.segment.midpoint(), stair.from.segment.midpoint())
+        };
+        let along = (b - a).normalized();
+        let mid = (a + b) * 0.5;
+        let decks = &self.w.ship.decks;
+        let z = 0.5
+            * (decks[self.deck_index(&stair.from.deck)].z
+                + decks[self.deck_index(&stair.to.deck)].z);
+        let f = Footing::at(state, Vector3::new(mid.x, mid.y, z), Vector3::zeros());
+        let a_along = f.in_plane[0] * along.x + f.in_plane[1] * along.y;
+        let v_ref = if up { IMO_STAIR_UP } else { IMO_STAIR_DOWN };
+        (1.0 + self.w.params.tau * (1.0 - m.params.balance) * a_along / v_ref).clamp(0.3, 1.3)
+    }
+
+    fn deck_index(&self, id: &str) -> usize {
+        self.w.ship.deck_index(id).expect("validated stair deck")
     }
 
     /// Step people off stairs whose walk is over, if there is room on the landing.

@@ -1,0 +1,254 @@
+//! What the moving deck does to a person: gravity along the inclined deck, centrifugal,
+//! Coriolis, Euler and heave forces in the ship frame (the seed's eq. 5–6), the normal
+//! load that sets the friction limit, and the slip trigger.
+//!
+//! Ship frame (DESIGN.md): x forward, y to port, z up, origin at the centre of rotation.
+//! Roll θ about +x (> 0 starboard down), pitch ψ about +y (> 0 bow down), heave ζ up.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::sea::MotionSample;
+use crate::sea::sea_state::G;
+
+/// Deck-motion parameters of the crowd.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionParams {
+    /// μ [-]: friction coefficient of shoe on deck, the seed's k. 0.4: a wet painted steel
+    /// deck (dry rubber soles on steel reach 0.6–0.8); people lose their footing on a
+    /// static list above atan(0.4) ≈ 22°.
+    pub friction: f64,
+    /// c [-]: share of a steady in-plane pull a walker cancels by leaning and bracing.
+    /// 0.8 makes walking across a 20° list about a third slower, as the TNO simulator
+    /// trials found (Bles, Nooij & Boer 2002: "up to ~35 %").
+    pub balance: f64,
+    /// k_gait [-]: slowing of walkers per unit of deck acceleration beyond the static
+    /// pull, in g: v0' = v0 (1 − k_gait |a_dyn| / g). 1.5 gives 15 % slower walking at
+    /// 0.1 g — the top of the TNO dynamic range ("up to 15 %"); the Dalian training ship's
+    /// 3.8–10.3 % under roll lie inside it.
+    pub gait_slowdown: f64,
+    /// k_cross [-]: slowing of walkers by a steady pull across their way (a list when
+    /// walking along it), per g: 0.75 makes walking across a 20° list ≈ 30 % slower with
+    /// the drift it causes — TNO's "up to ~35 %, depending on direction".
+    pub cross_slope_slowdown: f64,
+    /// Optional comfort threshold [m/s²]: people reach for support when the in-plane
+    /// acceleration exceeds it (TNO: ≈ 0.5 m/s²). `None`: only the friction trigger.
+    pub comfort_threshold: Option<f64>,
+    /// A slipping person lets go once the demand has stayed below this share of the limit
+    /// for `release_after_s` [-].
+    pub release_ratio: f64,
+    /// [s]
+    pub release_after_s: f64,
+}
+
+impl Default for MotionParams {
+    fn default() -> Self {
+        MotionParams {
+            friction: 0.4,
+            balance: 0.8,
+            gait_slowdown: 1.5,
+            cross_slope_slowdown: 0.75,
+            comfort_threshold: None,
+            release_ratio: 0.9,
+            release_after_s: 1.0,
+        }
+    }
+}
+
+impl MotionParams {
+    pub fn validate(&self) -> Result<(), String> {
+        let checks = [
+            ("friction", self.friction, 0.05, 2.0),
+            ("balance", self.balance, 0.0, 1.0),
+            ("gait_slowdown", self.gait_slowdown, 0.0, 5.0),
+            ("cross_slope_slowdown", self.cross_slope_slowdown, 0.0, 5.0),
+            ("release_ratio", self.release_ratio, 0.1, 1.0),
+            ("release_after_s", self.release_after_s, 0.0, 60.0),
+        ];
+        for (name, v, lo, hi) in checks {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(format!(
+                    "motion.{name}: must be between {lo} and {hi}, got {v}"
+                ));
+            }
+        }
+        if let Some(a) = self.comfort_threshold
+            && !(a.is_finite() && a > 0.0 && a <= 10.0)
+        {
+            return Err(format!(
+                "motion.comfort_threshold: must be above 0 and at most 10 m/s², got {a}"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Attitude and rates of the ship at one instant: static heel / trim plus the motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeckState {
+    /// Total roll θ and pitch ψ [rad].
+    pub roll: f64,
+    pub pitch: f64,
+    /// ω = (θ', ψ', 0) [rad/s] (small-angle body rates).
+    pub omega: Vector3<f64>,
+    /// dω/dt [rad/s²].
+    pub alpha: Vector3<f64>,
+    /// ζ'' [m/s²].
+    pub heave_acc: f64,
+}
+
+impl DeckState {
+    /// A ship at rest with a static heel and trim [rad].
+    pub fn still(heel: f64, trim: f64) -> Self {
+        DeckState {
+            roll: heel,
+            pitch: trim,
+            omega: Vector3::zeros(),
+            alpha: Vector3::zeros(),
+            heave_acc: 0.0,
+        }
+    }
+
+    /// Static heel and trim plus a motion sample.
+    pub fn from_sample(heel: f64, trim: f64, s: &MotionSample) -> Self {
+        DeckState {
+            roll: heel + s.roll,
+            pitch: trim + s.pitch,
+            omega: Vector3::new(s.roll_rate, s.pitch_rate, 0.0),
+            alpha: Vector3::new(s.roll_acc, s.pitch_acc, 0.0),
+            heave_acc: s.heave_acc,
+        }
+    }
+
+    /// Earth's vertical (up) expressed in the ship frame, for the attitude R = R_y(ψ) R_x(θ).
+    fn up(&self) -> Vector3<f64> {
+        let (st, ct) = self.roll.sin_cos();
+        let (sp, cp) = self.pitch.sin_cos();
+        // Rᵀ ẑ: roll > 0 tips +y (port) up, so "up" leans to port; pitch > 0 (bow down)
+        // leans it aft.
+        Vector3::new(-sp, st * cp, ct * cp)
+    }
+
+    /// Apparent acceleration felt by a person at `r` moving at `v` (ship frame) [m/s²]:
+    /// a = g − ζ'' ẑ − ω × (ω × r) − 2 ω × v − ω̇ × r (Newton in the rotating ship frame;
+    /// seed eq. 5–6, with the fictitious forces' physical signs).
+    pub fn apparent(&self, r: Vector3<f64>, v: Vector3<f64>) -> Vector3<f64> {
+        let up = self.up();
+        let gravity = -up * G;
+        let heave = -up * self.heave_acc;
+        let w = self.omega;
+        gravity + heave - w.cross(&w.cross(&r)) - 2.0 * w.cross(&v) - self.alpha.cross(&r)
+    }
+}
+
+/// The deck-plane pull and the footing of a person at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footing {
+    /// In-plane apparent acceleration (x, y) [m/s²]: what pulls the person along the deck.
+    pub in_plane: [f64; 2],
+    /// Normal load per unit mass N/m [m/s²] (g cos θ cos ψ at rest).
+    pub normal: f64,
+}
+
+impl Footing {
+    pub fn at(state: &DeckState, r: Vector3<f64>, v: Vector3<f64>) -> Self {
+        let a = state.apparent(r, v);
+        Footing {
+            in_plane: [a.x, a.y],
+            normal: -a.z,
+        }
+    }
+
+    /// |in-plane demand| / (μ N): above 1 friction cannot hold the person (the seed's
+    /// trigger k m g cos θ cos ψ < m g √(1 − cos²θ cos²ψ), generalised to any motion).
+    pub fn demand_ratio(&self, friction: f64) -> f64 {
+        let pull = self.in_plane[0].hypot(self.in_plane[1]);
+        if self.normal <= 0.0 {
+            f64::INFINITY
+        } else {
+            pull / (friction * self.normal)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(state: &DeckState, x: f64, y: f64, z: f64) -> Footing {
+        Footing::at(state, Vector3::new(x, y, z), Vector3::zeros())
+    }
+
+    #[test]
+    fn level_ship_at_rest_pulls_nowhere_and_loads_with_g() {
+        let f = at(&DeckState::still(0.0, 0.0), 10.0, -3.0, 12.0);
+        assert_eq!(f.in_plane, [0.0, 0.0]);
+        assert!((f.normal - G).abs() < 1e-12);
+    }
+
+    #[test]
+    fn heel_to_starboard_pushes_people_to_starboard() {
+        let f = at(&DeckState::still(10f64.to_radians(), 0.0), 0.0, 0.0, 5.0);
+        assert!(f.in_plane[1] < 0.0, "−y is starboard: {:?}", f.in_plane);
+        assert!((f.in_plane[1] + G * 10f64.to_radians().sin()).abs() < 1e-12);
+        assert!(f.in_plane[0].abs() < 1e-12);
+    }
+
+    #[test]
+    fn bow_down_trim_pulls_people_forward() {
+        let f = at(&DeckState::still(0.0, 5f64.to_radians()), 0.0, 0.0, 0.0);
+        assert!(f.in_plane[0] > 0.0);
+    }
+
+    #[test]
+    fn static_trigger_matches_the_seed_formula() {
+        // Seed: slip when tan(inclination) > k; for roll alone inclination = θ.
+        let k = 0.4;
+        let below = at(&DeckState::still(k.atan() - 0.01, 0.0), 0.0, 0.0, 0.0);
+        let above = at(&DeckState::still(k.atan() + 0.01, 0.0), 0.0, 0.0, 0.0);
+        assert!(below.demand_ratio(k) < 1.0 && above.demand_ratio(k) > 1.0);
+        // Combined roll and pitch: √(1 − cos²θ cos²ψ) / (cos θ cos ψ).
+        let (th, ps) = (0.2f64, 0.15f64);
+        let f = at(&DeckState::still(th, ps), 0.0, 0.0, 0.0);
+        let c = th.cos() * ps.cos();
+        let seed = (1.0 - c * c).sqrt() / c / k;
+        assert!((f.demand_ratio(k) - seed).abs() < 1e-12);
+    }
+
+    #[test]
+    fn upper_deck_feels_more_lateral_acceleration_in_the_same_roll() {
+        let s = DeckState {
+            roll: 0.0,
+            pitch: 0.0,
+            omega: Vector3::new(0.05, 0.0, 0.0),
+            alpha: Vector3::new(0.03, 0.0, 0.0),
+            heave_acc: 0.0,
+        };
+        let low = at(&s, 0.0, 0.0, 3.0).in_plane[1].abs();
+        let high = at(&s, 0.0, 0.0, 20.0).in_plane[1].abs();
+        assert!(high > 5.0 * low, "{high} vs {low}");
+        // Euler term: −ω̇ × r has y-component +θ'' z.
+        assert!((at(&s, 0.0, 0.0, 20.0).in_plane[1] - 0.03 * 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn heave_up_presses_people_onto_the_deck() {
+        let s = DeckState {
+            heave_acc: 1.5,
+            ..DeckState::still(0.0, 0.0)
+        };
+        assert!((at(&s, 0.0, 0.0, 0.0).normal - (G + 1.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn coriolis_deflects_a_walker_in_a_rolling_ship() {
+        let s = DeckState {
+            omega: Vector3::new(0.1, 0.0, 0.0),
+            ..DeckState::still(0.0, 0.0)
+        };
+        // Walking to port (+y) while rolling: −2 ω × v = −2 (0.1 x̂ × 1 ŷ) = −0.2 ẑ.
+        let a = s.apparent(Vector3::zeros(), Vector3::new(0.0, 1.0, 0.0));
+        assert!((a.z - (-G - 0.2)).abs() < 1e-12);
+    }
+}

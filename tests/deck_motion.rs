@@ -1,0 +1,223 @@
+//! The moving deck acts on people: signs, friction limit, handrails, slowing and the
+//! comparison of sea states and decks. Physics: `crowd::inertial`.
+
+use shipevac::crowd::outcome::Outcome;
+use shipevac::crowd::{DeckMotion, World};
+use shipevac::files::parse_json;
+use shipevac::scenario::{Scenario, ShipRef, run_replications};
+use shipevac::ship::Ship;
+
+fn scenario(json: &str) -> (Scenario, Ship) {
+    let sc: Scenario = parse_json(json).expect("scenario parses");
+    let ship = match &sc.ship {
+        ShipRef::Inline(s) => (**s).clone(),
+        ShipRef::Named(_) => panic!("inline ship expected"),
+    };
+    (sc, ship)
+}
+
+fn run(sc: &Scenario, ship: &Ship, n: u32) -> Vec<Outcome> {
+    run_replications(&sc.world(ship.clone()).expect("valid"), sc.seed, n)
+}
+
+/// One walker (1.0 m/s on the flat) in a 2 m wide, 42 m long corridor along `axis`
+/// ("x" forward, "y" to port), walking towards +axis; deck 5 m up.
+fn corridor(axis: &str, heel_deg: f64) -> (Scenario, Ship) {
+    let (outer, exit, start) = if axis == "x" {
+        (
+            "[[0,-1],[42,-1],[42,1],[0,1]]",
+            "[[42,-1],[42,1]]",
+            "[1.0,0.0]",
+        )
+    } else {
+        (
+            "[[-1,-21],[1,-21],[1,21],[-1,21]]",
+            "[[-1,21],[1,21]]",
+            "[0.0,-20.0]",
+        )
+    };
+    scenario(&format!(
+        r#"{{"ship": {{"name": "corridor", "decks": [{{"id": "d", "z": 5, "walkable": [{{"outer": {outer}}}],
+            "exits": [{{"id": "end", "segment": {exit}}}]}}]}},
+          "population": {{"groups": [{{"count": 1, "demographic": {{"custom": {{"flat": [1,1], "stairs_down": [1,1], "stairs_up": [1,1]}}}},
+            "placement": {{"points": [{{"deck": "d", "at": {start}}}]}}}}]}},
+          "heel_deg": {heel_deg}, "params": {{"noise": 0}}}}"#
+    ))
+}
+
+fn walk_time(axis: &str, heel_deg: f64) -> f64 {
+    let (sc, ship) = corridor(axis, heel_deg);
+    run(&sc, &ship, 1)[0]
+        .evacuation_time_s
+        .expect("walker gets out")
+}
+
+#[test]
+fn calm_level_water_gives_the_crowd_core_outcome_bit_for_bit() {
+    let (mut sc, ship) = shipevac::verification::scenario(4);
+    sc.speed_kn = 12.0;
+    sc.heading_deg = 45.0;
+    let with_motion = run(&sc, &ship, 2);
+    let core = World::new(
+        ship,
+        sc.population.groups().unwrap(),
+        sc.params,
+        sc.sim,
+        None,
+    )
+    .unwrap();
+    let alone = run_replications(&core, sc.seed, 2);
+    assert_eq!(
+        serde_json::to_string(&with_motion).unwrap(),
+        serde_json::to_string(&alone).unwrap()
+    );
+}
+
+#[test]
+fn a_heel_steeper_than_the_friction_angle_stops_everyone() {
+    let (mut sc, ship) = shipevac::verification::scenario(4);
+    let mu: f64 = sc.motion.friction;
+    sc.heel_deg = mu.atan().to_degrees() + 3.0;
+    sc.time_limit_s = Some(20.0);
+    let o = &run(&sc, &ship, 1)[0];
+    assert_eq!(
+        o.evacuated, 0,
+        "nobody walks out on a {}° heel",
+        sc.heel_deg
+    );
+    for a in &o.agents {
+        assert!(a.slip_events >= 1, "everyone loses footing");
+        assert!(
+            a.hold_time_s > 19.0,
+            "and holds on for the whole time: {}",
+            a.hold_time_s
+        );
+        assert!(
+            a.distance_m < 0.05,
+            "nobody walks (no handrail in this room): {} m",
+            a.distance_m
+        );
+    }
+}
+
+#[test]
+fn a_heel_just_below_the_friction_angle_lets_people_walk() {
+    let (mut sc, ship) = shipevac::verification::scenario(4);
+    sc.heel_deg = sc.motion.friction.atan().to_degrees() - 3.0;
+    let o = &run(&sc, &ship, 1)[0];
+    assert!(
+        o.agents.iter().all(|a| a.slip_events == 0),
+        "nobody loses footing"
+    );
+    // The slowest IMO group may not manage the climb to the door at this list.
+    assert!(o.evacuated >= 95, "{} of 100 out", o.evacuated);
+}
+
+#[test]
+fn a_slipping_person_reaches_and_holds_the_nearest_handrail() {
+    let (sc, ship) = scenario(
+        r#"{"ship": {"name": "room with a rail", "decks": [{"id": "d", "z": 0,
+              "walkable": [{"outer": [[0,0],[10,0],[10,6],[0,6]]}],
+              "exits": [{"id": "door", "segment": [[10,2],[10,3]]}],
+              "handrails": [[[1,5.9],[9,5.9]]]}]},
+            "population": {"groups": [{"count": 1, "placement": {"points": [{"deck": "d", "at": [5,2]}]}}]},
+            "heel_deg": -26, "time_limit_s": 30}"#,
+    );
+    let world = sc.world(ship).unwrap();
+    let mut s = sc.clone();
+    s.sim.trajectory_dt = Some(1.0);
+    let world_frames = s.world(world.ship.clone()).unwrap();
+    let o = world_frames.run(3);
+    let last = o.frames.last().unwrap().agents[0];
+    assert!(
+        (f64::from(last.3) - 5.9).abs() < 0.6,
+        "holds at the rail y = 5.9: at y = {}",
+        last.3
+    );
+    assert!(
+        (f64::from(last.2) - 5.0).abs() < 0.5,
+        "the nearest point of it: x = {}",
+        last.2
+    );
+    assert_eq!(o.evacuated, 0);
+    assert!(o.agents[0].hold_time_s > 29.0);
+}
+
+#[test]
+fn a_gentle_heel_slows_walking_up_and_across_and_speeds_it_down() {
+    let level = walk_time("x", 0.0);
+    let across = walk_time("x", 10.0);
+    // Heel to starboard (> 0) lowers the starboard (−y) side: walking to +y is uphill.
+    let up = walk_time("y", 10.0);
+    let down = walk_time("y", -10.0);
+    assert!(across > level * 1.05, "across {across} vs level {level}");
+    assert!(up > level * 1.05, "up {up} vs level {level}");
+    assert!(down < level * 0.97, "down {down} vs level {level}");
+}
+
+fn rolling_room(points: u8, z: f64) -> (Scenario, Ship) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/rolling-room.json"
+    ))
+    .unwrap();
+    let (mut sc, mut ship) = scenario(&text);
+    sc.sea = shipevac::scenario::SeaInput::Points { points };
+    sc.speed_kn = 15.0;
+    sc.heading_deg = 90.0;
+    ship.decks[0].z = z;
+    (sc, ship)
+}
+
+fn mean_time(o: &[Outcome]) -> f64 {
+    o.iter().map(|o| o.evacuation_time_s.unwrap()).sum::<f64>() / o.len() as f64
+}
+
+#[test]
+fn sea_state_9_in_beam_seas_evacuates_the_rolling_room_slower_than_calm_water() {
+    let (calm, ship) = rolling_room(0, 12.0);
+    let (storm, _) = rolling_room(9, 12.0);
+    let (t_calm, t_storm) = (
+        mean_time(&run(&calm, &ship, 2)),
+        mean_time(&run(&storm, &ship, 2)),
+    );
+    assert!(
+        t_storm > 1.1 * t_calm,
+        "storm {t_storm} s vs calm {t_calm} s"
+    );
+}
+
+#[test]
+fn a_lower_deck_is_less_affected_than_an_upper_one() {
+    let (low, low_ship) = rolling_room(9, 2.0);
+    let (high, high_ship) = rolling_room(9, 20.0);
+    let (t_low, t_high) = (
+        mean_time(&run(&low, &low_ship, 2)),
+        mean_time(&run(&high, &high_ship, 2)),
+    );
+    assert!(
+        t_high > t_low,
+        "deck 20 m up: {t_high} s; deck 2 m up: {t_low} s"
+    );
+}
+
+#[test]
+fn motion_inputs_out_of_range_are_rejected_with_their_field() {
+    let (mut sc, ship) = shipevac::verification::scenario(4);
+    sc.heel_deg = 60.0;
+    assert!(
+        sc.world(ship.clone())
+            .err()
+            .unwrap()
+            .starts_with("heel_deg:")
+    );
+    sc.heel_deg = 0.0;
+    sc.sea = shipevac::scenario::SeaInput::Parameters {
+        hs_m: -1.0,
+        tp_s: 8.0,
+        gamma: None,
+        spreading_s: None,
+    };
+    assert!(sc.world(ship).err().unwrap().starts_with("sea.hs_m"));
+    let _ = DeckMotion::is_still_and_level;
+}
