@@ -323,6 +323,23 @@ fn bench(seconds: f64) -> ExitCode {
         o.agent_steps as f64 / wall,
         wall / o.sim_time_s
     );
+    // The same room on a moving deck (sea state 7, 15 kn, beam seas): the cost of F_ship.
+    let mut moving = sc.clone();
+    moving.sea = shipevac::scenario::SeaInput::Points { points: 7 };
+    moving.speed_kn = 15.0;
+    moving.heading_deg = 90.0;
+    let mworld = match moving.world(ship.clone()) {
+        Ok(w) => w,
+        Err(e) => return bad_input(&e),
+    };
+    let start = Instant::now();
+    let mo = mworld.run(1);
+    let mwall = start.elapsed().as_secs_f64();
+    println!(
+        "crowd on a moving deck (sea state 7, 15 kn, beam): {:.3e} agent-steps/s (motion series included), {:+.1} % per agent-step",
+        mo.agent_steps as f64 / mwall,
+        ((mwall / mo.agent_steps as f64) / (wall / o.agent_steps as f64) - 1.0) * 100.0
+    );
     // Time-step convergence on test 9: default dt against half of it, 3 seeds.
     let mean_time = |dt: f64| {
         let mut s = sc.clone();
