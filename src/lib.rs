@@ -11,4 +11,5 @@ pub mod geometry;
 pub mod scenario;
 pub mod sea;
 pub mod ship;
+pub mod sweep;
 pub mod verification;

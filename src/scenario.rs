@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::imo::AssessmentInput;
 use crate::analysis::stats::{Summary, summarize};
 use crate::crowd::inertial::MotionParams;
 use crate::crowd::outcome::Outcome;
@@ -202,6 +203,9 @@ pub struct Scenario {
     /// Keep replay frames of one replication.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectories: Option<TrajectoryRequest>,
+    /// Inputs of the IMO assessment beyond the simulation (R, E + L, the limit).
+    #[serde(default)]
+    pub assessment: AssessmentInput,
     /// Friction and balance of people on the moving deck.
     #[serde(default)]
     pub motion: MotionParams,
@@ -280,11 +284,7 @@ impl Scenario {
     }
 }
 
-/// Everything `evaluate` returns for a scenario; stored and served by the service.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ScenarioReport {
-    pub summary: RunSummary,
-}
+pub use crate::analysis::report::ScenarioReport;
 
 /// Why an evaluation stopped without a report.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -304,7 +304,21 @@ pub fn evaluate(
     progress: &(dyn Fn(f64) + Sync),
     cancel: &AtomicBool,
 ) -> Result<ScenarioReport, EvalError> {
-    let world = sc.world(ship).map_err(EvalError::Invalid)?;
+    sc.assessment.validate().map_err(EvalError::Invalid)?;
+    let mut world = sc.world(ship).map_err(EvalError::Invalid)?;
+    if let Some(t) = sc.trajectories {
+        if t.replication >= sc.replications {
+            return Err(EvalError::Invalid(format!(
+                "trajectories.replication: must be below replications ({}), got {}",
+                sc.replications, t.replication
+            )));
+        }
+        world.settings.trajectory_dt = Some(t.dt_s);
+        world
+            .settings
+            .validate()
+            .map_err(|e| EvalError::Invalid(e.replace("sim.trajectory_dt", "trajectories.dt_s")))?;
+    }
     let done = AtomicU32::new(0);
     let n = sc.replications;
     let outcomes: Option<Vec<Outcome>> = (0..n)
@@ -313,16 +327,21 @@ pub fn evaluate(
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
-            let o = world.run(replication_seed(sc.seed, k));
+            let frames = sc.trajectories.is_some_and(|t| t.replication == k);
+            let o = world.run_with(replication_seed(sc.seed, k), frames);
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(f64::from(d) / f64::from(n));
             Some(o)
         })
         .collect();
     let outcomes = outcomes.ok_or(EvalError::Cancelled)?;
-    Ok(ScenarioReport {
-        summary: RunSummary::new(&sc.name, &outcomes),
-    })
+    Ok(crate::analysis::report::build(
+        &sc.name,
+        &world,
+        &outcomes,
+        &sc.assessment,
+        sc.trajectories.map(|t| t.replication),
+    ))
 }
 
 /// Run `n` replications of a world; outcome k uses `replication_seed(seed, k)`. The

@@ -1,3 +1,10 @@
-//! Turning replications into answers: statistics over runs.
+//! Turning replications into answers: statistics, densities of evacuation time, density
+//! and bottleneck maps, the IMO assessment, advice on speed and heading.
 
+pub mod advice;
+pub mod density;
+pub mod figures;
+pub mod imo;
+pub mod kde;
+pub mod report;
 pub mod stats;

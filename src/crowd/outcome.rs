@@ -96,6 +96,9 @@ pub struct Outcome {
     /// The ship motion this replication ran in, over its duration (None: still and level).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motion: Option<crate::crowd::sim::MotionStats>,
+    /// Density record per deck (cell counts; see `analysis::density`).
+    #[serde(skip)]
+    pub density: Vec<crate::analysis::density::DeckDensity>,
     /// Frames for replay, when asked for.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub frames: Vec<Frame>,

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use nalgebra::Vector3;
 
+use crate::analysis::density::{DENSITY_DT, DeckDensity};
 use crate::crowd::forces;
 use crate::crowd::inertial::{DeckState, Footing, MotionParams};
 use crate::crowd::outcome::{AgentOutcome, FailureReason, FlowStats, Frame, Outcome};
@@ -256,9 +257,14 @@ impl World {
         population::draw(&self.groups, &self.ship, &self.routes, &mut rng)
     }
 
-    /// Run one replication with its own seed.
+    /// Run one replication with its own seed (with replay frames if the settings ask).
     pub fn run(&self, seed: u64) -> Outcome {
-        Sim::new(self, seed).run()
+        self.run_with(seed, self.settings.trajectory_dt.is_some())
+    }
+
+    /// Run one replication, keeping replay frames only if `frames`.
+    pub fn run_with(&self, seed: u64, frames: bool) -> Outcome {
+        Sim::new(self, seed).run(frames)
     }
 }
 
@@ -397,6 +403,9 @@ struct Sim<'w> {
     pull: Vec<Vec2>,
     /// Walking-speed factor from the deck's accelerations (1 on a still deck).
     gait: Vec<f64>,
+    /// Density record per deck, and scratch counts for it.
+    density: Vec<DeckDensity>,
+    density_counts: Vec<u16>,
     slipping: Vec<bool>,
     rail_point: Vec<Option<Vec2>>,
     calm_for: Vec<f64>,
@@ -535,6 +544,13 @@ impl<'w> Sim<'w> {
             deck_state: None,
             pull: vec![Vec2::ZERO; n],
             gait: vec![1.0; n],
+            density: w
+                .routes
+                .decks
+                .iter()
+                .map(|d| DeckDensity::new(d.map.bounds.min, d.map.bounds.max))
+                .collect(),
+            density_counts: Vec::new(),
             slipping: vec![false; n],
             rail_point: vec![None; n],
             calm_for: vec![0.0; n],
@@ -560,13 +576,17 @@ impl<'w> Sim<'w> {
         }
     }
 
-    fn run(mut self) -> Outcome {
+    fn run(mut self, keep_frames: bool) -> Outcome {
         let s = self.w.settings;
         let dt = s.dt;
         let max_steps = (s.max_time_s / dt).round() as u64;
         let route_every = ((s.route_interval_s / dt).round() as u64).max(1);
         let curve_every = ((s.curve_dt / dt).round() as u64).max(1);
-        let frame_every = s.trajectory_dt.map(|f| ((f / dt).round() as u64).max(1));
+        let density_every = ((DENSITY_DT / dt).round() as u64).max(1);
+        let frame_every = s
+            .trajectory_dt
+            .filter(|_| keep_frames)
+            .map(|f| ((f / dt).round() as u64).max(1));
         let mut curve = vec![0u32];
         let mut frames = Vec::new();
         let mut remaining = self.specs.len();
@@ -625,6 +645,9 @@ impl<'w> Sim<'w> {
                     Some(_) => unreachable!("advance ends on a deck, a stair or safety"),
                 }
             }
+            if step % density_every == 0 {
+                self.record_density();
+            }
             if step % curve_every == 0 {
                 curve.push(evacuated as u32);
             }
@@ -672,6 +695,7 @@ impl<'w> Sim<'w> {
             steps: step,
             agent_steps,
             motion,
+            density: self.density,
             frames,
         }
     }
@@ -700,6 +724,19 @@ impl<'w> Sim<'w> {
             }
         }
         Frame { t, agents }
+    }
+
+    /// Count everyone on each deck into its density grid.
+    fn record_density(&mut self) {
+        for d in 0..self.density.len() {
+            let (state, deck, pos) = (&self.state, &self.deck, &self.pos);
+            let on = (0..pos.len())
+                .filter(|&i| {
+                    deck[i] as usize == d && matches!(state[i], State::Walking | State::Waiting)
+                })
+                .map(|i| pos[i]);
+            self.density[d].sample(on, &mut self.density_counts);
+        }
     }
 
     /// Deck-motion stage: the pull of the moving deck on each walker, and who loses their

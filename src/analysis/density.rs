@@ -1,0 +1,273 @@
+//! Density and bottleneck maps. Method: cell counts — every `DENSITY_DT` the people on
+//! each deck are counted in square cells of `DENSITY_CELL` (1 m², so a count is a density
+//! in p/m²); per cell we keep the peak and the time spent above the IMO congestion
+//! density (4 p/m², MSC.1/Circ.1533). Cells at walls are counted over their whole area,
+//! which under-reads density there (a conservative choice for a flag).
+
+use serde::Serialize;
+
+use crate::geometry::Vec2;
+
+/// Cell side [m].
+pub const DENSITY_CELL: f64 = 1.0;
+/// Sampling interval [s].
+pub const DENSITY_DT: f64 = 0.5;
+/// IMO congestion density [p/m²] (MSC.1/Circ.1533, advanced analysis).
+pub const CONGESTION_DENSITY: f64 = 4.0;
+/// IMO congestion duration as a share of the assembly time [-].
+pub const CONGESTION_SHARE: f64 = 0.1;
+
+/// Density record of one deck over one replication.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DeckDensity {
+    /// Lower-left corner of cell (0, 0) [m].
+    pub origin: [f64; 2],
+    pub cell_m: f64,
+    pub nx: usize,
+    pub ny: usize,
+    /// Highest count per cell seen in any sample (row-major, y outer).
+    pub peak: Vec<u16>,
+    /// Time each cell spent at or above 4 p/m² [s].
+    pub congested_s: Vec<f32>,
+    /// Sum of counts over samples, for the mean density [p·samples].
+    pub occupancy: Vec<u32>,
+    pub samples: u32,
+}
+
+impl DeckDensity {
+    pub fn new(min: Vec2, max: Vec2) -> Self {
+        let nx = (((max.x - min.x) / DENSITY_CELL).ceil() as usize).max(1);
+        let ny = (((max.y - min.y) / DENSITY_CELL).ceil() as usize).max(1);
+        DeckDensity {
+            origin: [min.x, min.y],
+            cell_m: DENSITY_CELL,
+            nx,
+            ny,
+            peak: vec![0; nx * ny],
+            congested_s: vec![0.0; nx * ny],
+            occupancy: vec![0; nx * ny],
+            samples: 0,
+        }
+    }
+
+    fn cell(&self, p: Vec2) -> Option<usize> {
+        let i = ((p.x - self.origin[0]) / self.cell_m).floor();
+        let j = ((p.y - self.origin[1]) / self.cell_m).floor();
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.nx && (j as usize) < self.ny)
+            .then(|| j as usize * self.nx + i as usize)
+    }
+
+    /// Add one sample: the positions of everyone on this deck now; `counts` is scratch.
+    pub fn sample(&mut self, positions: impl Iterator<Item = Vec2>, counts: &mut Vec<u16>) {
+        counts.clear();
+        counts.resize(self.nx * self.ny, 0);
+        for p in positions {
+            if let Some(c) = self.cell(p) {
+                counts[c] = counts[c].saturating_add(1);
+            }
+        }
+        let area = self.cell_m * self.cell_m;
+        for (c, &n) in counts.iter().enumerate() {
+            if n > 0 {
+                self.peak[c] = self.peak[c].max(n);
+                self.occupancy[c] += u32::from(n);
+                if f64::from(n) / area >= CONGESTION_DENSITY {
+                    self.congested_s[c] += DENSITY_DT as f32;
+                }
+            }
+        }
+        self.samples += 1;
+    }
+}
+
+/// Fruin's level of service for walkways (Fruin 1971), from density [p/m²]:
+/// A < 0.31, B < 0.43, C < 0.72, D < 1.08, E < 2.17, F above.
+pub fn fruin_level(density: f64) -> char {
+    match density {
+        d if d < 0.31 => 'A',
+        d if d < 0.43 => 'B',
+        d if d < 0.72 => 'C',
+        d if d < 1.08 => 'D',
+        d if d < 2.17 => 'E',
+        _ => 'F',
+    }
+}
+
+/// A deck's density map over all replications.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DensityMap {
+    pub deck: String,
+    pub origin: [f64; 2],
+    pub cell_m: f64,
+    pub nx: usize,
+    pub ny: usize,
+    /// Mean over replications of each cell's peak density [p/m²].
+    pub peak_density: Vec<f32>,
+    /// Mean over replications of the time at ≥ 4 p/m² [s].
+    pub congested_s: Vec<f32>,
+    /// Fruin level of service of the mean peak density, per cell.
+    pub level_of_service: String,
+}
+
+/// One place where people jam.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Bottleneck {
+    pub deck: String,
+    /// The nearest exit, stair or point of interest, and where the jam is [m].
+    pub place: String,
+    pub at: [f64; 2],
+    /// Mean over replications of the peak density in its worst cell [p/m²].
+    pub peak_density: f64,
+    /// Mean time at ≥ 4 p/m² in its worst cell [s].
+    pub congested_s: f64,
+    /// Share of the assembly time (mean evacuation time) at ≥ 4 p/m².
+    pub congested_share: f64,
+    /// IMO rule: more than 4 p/m² for more than 10 % of the assembly time.
+    pub imo_congestion: bool,
+    pub level_of_service: char,
+}
+
+/// Average per-replication records of one deck (all with the same grid).
+pub fn aggregate(deck: &str, runs: &[&DeckDensity]) -> Option<DensityMap> {
+    let first = runs.first()?;
+    let n = runs.len() as f32;
+    let area = (first.cell_m * first.cell_m) as f32;
+    let cells = first.nx * first.ny;
+    let mut peak = vec![0f32; cells];
+    let mut congested = vec![0f32; cells];
+    for r in runs {
+        for c in 0..cells {
+            peak[c] += f32::from(r.peak[c]) / area / n;
+            congested[c] += r.congested_s[c] / n;
+        }
+    }
+    Some(DensityMap {
+        deck: deck.to_string(),
+        origin: first.origin,
+        cell_m: first.cell_m,
+        nx: first.nx,
+        ny: first.ny,
+        level_of_service: peak.iter().map(|&d| fruin_level(f64::from(d))).collect(),
+        peak_density: peak,
+        congested_s: congested,
+    })
+}
+
+/// Ranked bottlenecks of a map: cells at or above `min_density` grouped into 8-connected
+/// clusters, each reported at its worst cell, worst first (by congested time, then peak).
+pub fn bottlenecks(
+    map: &DensityMap,
+    assembly_s: f64,
+    min_density: f64,
+    name: impl Fn(Vec2) -> String,
+) -> Vec<Bottleneck> {
+    let (nx, ny) = (map.nx, map.ny);
+    let hot: Vec<bool> = map
+        .peak_density
+        .iter()
+        .map(|&d| f64::from(d) >= min_density)
+        .collect();
+    let mut seen = vec![false; nx * ny];
+    let mut out = Vec::new();
+    for start in 0..nx * ny {
+        if !hot[start] || seen[start] {
+            continue;
+        }
+        let mut stack = vec![start];
+        seen[start] = true;
+        let mut worst = start;
+        while let Some(c) = stack.pop() {
+            let key = |k: usize| (map.congested_s[k], map.peak_density[k]);
+            if key(c) > key(worst) {
+                worst = c;
+            }
+            let (x, y) = ((c % nx) as isize, (c / nx) as isize);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (u, v) = (x + dx, y + dy);
+                    if u >= 0 && v >= 0 && (u as usize) < nx && (v as usize) < ny {
+                        let k = v as usize * nx + u as usize;
+                        if hot[k] && !seen[k] {
+                            seen[k] = true;
+                            stack.push(k);
+                        }
+                    }
+                }
+            }
+        }
+        let at = Vec2::new(
+            map.origin[0] + ((worst % nx) as f64 + 0.5) * map.cell_m,
+            map.origin[1] + ((worst / nx) as f64 + 0.5) * map.cell_m,
+        );
+        let peak = f64::from(map.peak_density[worst]);
+        let congested_s = f64::from(map.congested_s[worst]);
+        let share = if assembly_s > 0.0 {
+            congested_s / assembly_s
+        } else {
+            0.0
+        };
+        out.push(Bottleneck {
+            deck: map.deck.clone(),
+            place: name(at),
+            at: [at.x, at.y],
+            peak_density: peak,
+            congested_s,
+            congested_share: share,
+            imo_congestion: share > CONGESTION_SHARE,
+            level_of_service: fruin_level(peak),
+        });
+    }
+    out.sort_by(|a, b| {
+        b.congested_s
+            .total_cmp(&a.congested_s)
+            .then(b.peak_density.total_cmp(&a.peak_density))
+    });
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_per_square_metre_and_congestion_time() {
+        let mut d = DeckDensity::new(Vec2::new(0.0, 0.0), Vec2::new(3.0, 2.0));
+        let mut scratch = Vec::new();
+        let crowd = [Vec2::new(0.5, 0.5); 5];
+        for _ in 0..4 {
+            d.sample(crowd.iter().copied(), &mut scratch);
+        }
+        d.sample([Vec2::new(2.5, 1.5)].into_iter(), &mut scratch);
+        assert_eq!(d.peak[0], 5);
+        assert!((d.congested_s[0] - 4.0 * DENSITY_DT as f32).abs() < 1e-6);
+        assert_eq!(d.peak[d.nx + 2], 1);
+        assert_eq!(d.samples, 5);
+    }
+
+    #[test]
+    fn fruin_levels_bracket_the_published_limits() {
+        assert_eq!(fruin_level(0.2), 'A');
+        assert_eq!(fruin_level(0.5), 'C');
+        assert_eq!(fruin_level(1.5), 'E');
+        assert_eq!(fruin_level(4.5), 'F');
+    }
+
+    #[test]
+    fn one_cluster_is_one_bottleneck_flagged_by_the_imo_rule() {
+        let mut d = DeckDensity::new(Vec2::new(0.0, 0.0), Vec2::new(5.0, 5.0));
+        let mut s = Vec::new();
+        for _ in 0..40 {
+            d.sample(
+                [Vec2::new(1.5, 1.5); 5]
+                    .into_iter()
+                    .chain([Vec2::new(2.5, 1.5); 4]),
+                &mut s,
+            );
+        }
+        let map = aggregate("d", &[&d]).unwrap();
+        let b = bottlenecks(&map, 100.0, CONGESTION_DENSITY, |_| "door".into());
+        assert_eq!(b.len(), 1);
+        assert!(b[0].imo_congestion, "20 s of 100 s above 4 p/m²");
+        assert_eq!(b[0].at, [1.5, 1.5]);
+    }
+}

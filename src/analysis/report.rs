@@ -1,0 +1,228 @@
+//! Everything a scenario's replications add up to: the report stored and served.
+
+use serde::Serialize;
+
+use crate::analysis::density::{self, Bottleneck, CONGESTION_DENSITY, DensityMap};
+use crate::analysis::imo::{Assessment, AssessmentInput};
+use crate::analysis::kde::{Kde, kde};
+use crate::analysis::stats::percentile_sorted;
+use crate::crowd::World;
+use crate::crowd::outcome::{FailureReason, Frame, Outcome};
+use crate::crowd::sim::MotionStats;
+use crate::geometry::Vec2;
+use crate::scenario::RunSummary;
+
+/// Grid points of the density estimates.
+const KDE_POINTS: usize = 200;
+/// Cells from this density on form bottleneck clusters [p/m²] (Fruin level E and worse).
+const BOTTLENECK_DENSITY: f64 = 2.17;
+
+/// Evacuated share against time: mean and the 5–95 % band over replications.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ShareCurve {
+    pub dt_s: f64,
+    pub mean: Vec<f64>,
+    pub p05: Vec<f64>,
+    pub p95: Vec<f64>,
+}
+
+/// Mean number per run of people who failed, by reason.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Failures {
+    pub no_route: f64,
+    pub time_limit: f64,
+    pub total: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Bottlenecks {
+    pub maps: Vec<DensityMap>,
+    /// Worst first.
+    pub ranked: Vec<Bottleneck>,
+}
+
+/// Replay of one replication.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trajectories {
+    pub replication: u32,
+    pub dt_s: f64,
+    /// Deck ids in the order of the deck index of each frame entry.
+    pub decks: Vec<String>,
+    pub frames: Vec<Frame>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScenarioReport {
+    pub summary: RunSummary,
+    /// Density of the evacuation time over replications [1/s] (the seed's Fig. 3).
+    pub evacuation_time_kde: Option<Kde>,
+    /// Density of the evacuated share over replications [1/%] (the seed's Fig. 4).
+    pub evacuated_share_kde: Option<Kde>,
+    pub evacuated_share: ShareCurve,
+    pub failures: Failures,
+    pub imo: Option<Assessment>,
+    pub bottlenecks: Bottlenecks,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectories: Option<Trajectories>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionStats>,
+}
+
+fn share_curve(outcomes: &[Outcome]) -> ShareCurve {
+    let dt_s = outcomes.first().map_or(1.0, |o| o.curve_dt);
+    let len = outcomes
+        .iter()
+        .map(|o| o.evacuated_curve.len())
+        .max()
+        .unwrap_or(0);
+    let mut mean = Vec::with_capacity(len);
+    let (mut p05, mut p95) = (Vec::with_capacity(len), Vec::with_capacity(len));
+    for k in 0..len {
+        let mut v: Vec<f64> = outcomes
+            .iter()
+            .map(|o| {
+                let c = o
+                    .evacuated_curve
+                    .get(k)
+                    .or(o.evacuated_curve.last())
+                    .copied()
+                    .unwrap_or(0);
+                f64::from(c) / o.agents.len().max(1) as f64
+            })
+            .collect();
+        v.sort_by(f64::total_cmp);
+        mean.push(v.iter().sum::<f64>() / v.len() as f64);
+        p05.push(percentile_sorted(&v, 0.05));
+        p95.push(percentile_sorted(&v, 0.95));
+    }
+    ShareCurve {
+        dt_s,
+        mean,
+        p05,
+        p95,
+    }
+}
+
+fn failures(outcomes: &[Outcome]) -> Failures {
+    let n = outcomes.len().max(1) as f64;
+    let count = |r: FailureReason| {
+        outcomes
+            .iter()
+            .flat_map(|o| &o.agents)
+            .filter(|a| a.failure == Some(r))
+            .count() as f64
+            / n
+    };
+    let (no_route, time_limit) = (
+        count(FailureReason::NoRoute),
+        count(FailureReason::TimeLimit),
+    );
+    Failures {
+        no_route,
+        time_limit,
+        total: no_route + time_limit,
+    }
+}
+
+/// Name of the place at `p` on deck `d`: the nearest exit, stair end or point of interest.
+fn place_name(world: &World, d: usize, p: Vec2) -> String {
+    let deck = &world.ship.decks[d];
+    let mut best: Option<(f64, String)> = None;
+    let mut consider = |dist: f64, name: String| {
+        if best.as_ref().is_none_or(|(b, _)| dist < *b) {
+            best = Some((dist, name));
+        }
+    };
+    for e in &deck.exits {
+        consider(e.segment.distance_to(p), format!("exit {}", e.id));
+    }
+    for s in &world.ship.stairs {
+        for end in [&s.from, &s.to] {
+            if end.deck == deck.id {
+                consider(end.segment.distance_to(p), format!("stair {}", s.id));
+            }
+        }
+    }
+    for poi in &deck.pois {
+        let c = poi.polygon.iter().fold(Vec2::ZERO, |a, &q| a + q)
+            * (1.0 / poi.polygon.len().max(1) as f64);
+        consider((c - p).norm(), format!("near {}", poi.id));
+    }
+    match best {
+        Some((d, name)) if d < 15.0 => format!("{name} ({:.0} m)", d),
+        _ => format!("({:.1}, {:.1})", p.x, p.y),
+    }
+}
+
+fn bottleneck_maps(world: &World, outcomes: &[Outcome], assembly_s: f64) -> Bottlenecks {
+    let mut maps = Vec::new();
+    let mut ranked = Vec::new();
+    for (d, deck) in world.ship.decks.iter().enumerate() {
+        let runs: Vec<_> = outcomes.iter().filter_map(|o| o.density.get(d)).collect();
+        if let Some(map) = density::aggregate(&deck.id, &runs) {
+            ranked.extend(density::bottlenecks(
+                &map,
+                assembly_s,
+                BOTTLENECK_DENSITY,
+                |p| place_name(world, d, p),
+            ));
+            maps.push(map);
+        }
+    }
+    ranked.sort_by(|a, b| {
+        b.congested_s
+            .total_cmp(&a.congested_s)
+            .then(b.peak_density.total_cmp(&a.peak_density))
+    });
+    ranked.truncate(50);
+    let _ = CONGESTION_DENSITY;
+    Bottlenecks { maps, ranked }
+}
+
+/// Build the report of `outcomes` (replication k at index k).
+pub fn build(
+    name: &str,
+    world: &World,
+    outcomes: &[Outcome],
+    assessment: &AssessmentInput,
+    trajectories_of: Option<u32>,
+) -> ScenarioReport {
+    let summary = RunSummary::new(name, outcomes);
+    let times: Vec<f64> = outcomes
+        .iter()
+        .filter_map(|o| o.evacuation_time_s)
+        .collect();
+    let shares: Vec<f64> = outcomes
+        .iter()
+        .map(|o| 100.0 * o.evacuated as f64 / o.agents.len().max(1) as f64)
+        .collect();
+    let simulated_response = world.groups.iter().any(
+        |g| !matches!(g.response, crate::crowd::population::ResponseTime::Fixed(r) if r == 0.0),
+    );
+    let imo = summary
+        .evacuation_time_s
+        .map(|t| assessment.assess(t.p95, simulated_response));
+    let assembly_s = summary.evacuation_time_s.map_or(0.0, |t| t.mean);
+    let trajectories = trajectories_of.and_then(|k| {
+        outcomes
+            .get(k as usize)
+            .filter(|o| !o.frames.is_empty())
+            .map(|o| Trajectories {
+                replication: k,
+                dt_s: world.settings.trajectory_dt.unwrap_or(1.0),
+                decks: world.ship.decks.iter().map(|d| d.id.clone()).collect(),
+                frames: o.frames.clone(),
+            })
+    });
+    ScenarioReport {
+        evacuation_time_kde: kde(&times, KDE_POINTS),
+        evacuated_share_kde: kde(&shares, KDE_POINTS),
+        evacuated_share: share_curve(outcomes),
+        failures: failures(outcomes),
+        imo,
+        bottlenecks: bottleneck_maps(world, outcomes, assembly_s),
+        trajectories,
+        motion: summary.motion,
+        summary,
+    }
+}
