@@ -1,18 +1,33 @@
 //! Ships compiled into the binary, named `builtin:NAME` in scenarios.
 
+use crate::ship::generator::{ExitPlan, ShipParams, generate};
 use crate::ship::layout::Ship;
 
 /// Names of the built-in ships.
-pub const NAMES: &[&str] = &[];
+pub const NAMES: &[&str] = &["costa-allegra", "costa-allegra-embarkation"];
+
+/// The parameters of a built-in generated ship.
+pub fn params(name: &str) -> Option<ShipParams> {
+    match name {
+        // The seed's ship and assumption: an exit on each deck.
+        "costa-allegra" => Some(ShipParams::default()),
+        // The same ship with muster stations and exits on the embarkation deck only.
+        "costa-allegra-embarkation" => Some(ShipParams {
+            name: "Costa Allegra (generated, muster on the embarkation deck)".into(),
+            exits: ExitPlan::EmbarkationDeck,
+            ..ShipParams::default()
+        }),
+        _ => None,
+    }
+}
 
 /// The built-in ship `name` (without the `builtin:` prefix).
 pub fn get(name: &str) -> Result<Ship, String> {
-    Err(format!(
-        "ship: no built-in ship {name:?} (available: {})",
-        if NAMES.is_empty() {
-            "none".to_string()
-        } else {
+    match params(name) {
+        Some(p) => generate(&p).map_err(|e| format!("ship: builtin:{name}: {e}")),
+        None => Err(format!(
+            "ship: no built-in ship {name:?} (available: {})",
             NAMES.join(", ")
-        }
-    ))
+        )),
+    }
 }

@@ -15,6 +15,19 @@ pub struct Ship {
     pub decks: Vec<Deck>,
     #[serde(default)]
     pub stairs: Vec<Stair>,
+    /// Main vertical zones (SOLAS II-2/9.2: fire zones ≤ 48 m long), as longitudinal
+    /// ranges of the ship frame; drawn on plans, not used by the crowd.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vertical_zones: Vec<VerticalZone>,
+}
+
+/// A main vertical zone: the part of every deck between two fire-zone bulkheads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerticalZone {
+    pub id: String,
+    /// Aft and forward bulkhead positions along x [m], aft first.
+    pub x: [f64; 2],
 }
 
 /// One deck: a 2D plane at height `z` above the centre of rotation [m].

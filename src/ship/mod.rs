@@ -1,9 +1,12 @@
 //! The ship: its file format, validation, compiled deck maps, quadtree and routes.
 
 pub mod builtin;
+pub mod check;
 pub mod deck_map;
+pub mod generator;
 pub mod layout;
 pub mod quadtree;
+pub mod render;
 pub mod routes;
 pub mod validate;
 

@@ -1,0 +1,437 @@
+//! Validation of a ship file beyond its geometry, and its summary: obstacles inside the
+//! walkable area, every cabin and public space reachable from an exit (on the route
+//! graph the crowd uses), stairs joining existing decks in the right order, capacities
+//! consistent with floor areas. `shipevac ship validate` prints the result.
+
+use std::collections::BTreeSet;
+
+use serde::Serialize;
+
+use crate::geometry::{Aabb, Vec2, ring_area, ring_contains};
+use crate::ship::generator::MUSTER_M2_PER_PERSON;
+use crate::ship::layout::{Deck, PoiKind, Ship};
+use crate::ship::routes::{GridParams, Node, RouteField, Routes, aim_point};
+use crate::ship::validate::{Problem, Problems, in_walkable, is_free, validate};
+
+/// Least floor area per berth of a cabin [m²] (assumed: a berth is about 0.8 m × 1.9 m,
+/// plus room to stand beside it).
+pub const MIN_M2_PER_BERTH: f64 = 2.0;
+/// Least floor area per person of a public space's capacity [m²] (4 persons/m² is
+/// crush density, Fruin level of service F).
+pub const MIN_M2_PER_PERSON: f64 = 0.25;
+/// Largest difference between a stair's rise and the height between its decks [m].
+const RISE_TOLERANCE: f64 = 0.5;
+
+/// Summary of one deck.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DeckSummary {
+    pub id: String,
+    pub name: String,
+    /// Height above the centre of rotation [m].
+    pub z_m: f64,
+    /// Walkable area, holes taken out [m²] (areas assumed not to overlap).
+    pub walkable_m2: f64,
+    /// Walkable area minus obstacles [m²].
+    pub free_m2: f64,
+    pub cabins: usize,
+    pub berths: u64,
+    pub public_spaces: usize,
+    pub public_capacity: u64,
+    pub muster_stations: usize,
+    pub muster_capacity: u64,
+    pub lifts: usize,
+    pub obstacles: usize,
+    pub exits: usize,
+    /// Stair flights leaving this deck upwards / downwards.
+    pub stairs_up: usize,
+    pub stairs_down: usize,
+    /// Longest walk to safety from a cabin or public space on this deck [m].
+    pub longest_route_m: Option<f64>,
+}
+
+/// The farthest start from safety.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LongestRoute {
+    /// JSON path of the point of interest (`decks[0].pois[17]`).
+    pub path: String,
+    pub poi: String,
+    pub deck: String,
+    /// Walking distance along the route, stairs along their incline [m].
+    pub length_m: f64,
+    /// Route cost: stairs as equivalent flat distance, wall penalties [m].
+    pub cost_m: f64,
+    /// Stair flights on the way.
+    pub stairs: usize,
+}
+
+/// What `shipevac ship validate` prints for a valid ship.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ShipSummary {
+    pub name: String,
+    pub decks: Vec<DeckSummary>,
+    pub cabins: usize,
+    pub berths: u64,
+    pub public_spaces: usize,
+    pub public_capacity: u64,
+    pub muster_stations: usize,
+    pub muster_capacity: u64,
+    pub lifts: usize,
+    pub stairs: usize,
+    pub exits: usize,
+    pub vertical_zones: usize,
+    pub walkable_m2: f64,
+    /// Nodes of the route graph (quadtree leaves of all decks, exits, stair ends).
+    pub route_nodes: usize,
+    pub longest_route: Option<LongestRoute>,
+}
+
+/// Check `ship` with the default quadtree resolution.
+pub fn check(ship: &Ship) -> Result<ShipSummary, Problems> {
+    check_with(ship, GridParams::default())
+}
+
+/// Check `ship`: every problem with its path, or the summary.
+pub fn check_with(ship: &Ship, grid: GridParams) -> Result<ShipSummary, Problems> {
+    let mut problems: Vec<Problem> = match validate(ship) {
+        Ok(()) => Vec::new(),
+        Err(p) => p.0,
+    };
+    let mut add = |path: String, message: String| {
+        if !problems.iter().any(|p| p.path == path) {
+            problems.push(Problem { path, message });
+        }
+    };
+    for (i, deck) in ship.decks.iter().enumerate() {
+        for (o, ob) in deck.obstacles.iter().enumerate() {
+            if !ob.iter().all(|&p| near_walkable(deck, p)) {
+                add(
+                    format!("decks[{i}].obstacles[{o}]"),
+                    "obstacle is not inside the walkable area".into(),
+                );
+            }
+        }
+        for (j, poi) in deck.pois.iter().enumerate() {
+            let path = format!("decks[{i}].pois[{j}]");
+            let area = ring_area(&poi.polygon).abs();
+            if poi.kind != PoiKind::Cabin && poi.berths > 0 {
+                add(
+                    format!("{path}.berths"),
+                    format!("only cabins have berths; this is a {:?} space", poi.kind),
+                );
+            }
+            let limit = match poi.kind {
+                PoiKind::Cabin => Some((f64::from(poi.berths), MIN_M2_PER_BERTH, "berths")),
+                PoiKind::Public => Some((f64::from(poi.capacity), MIN_M2_PER_PERSON, "capacity")),
+                PoiKind::Muster => Some((
+                    f64::from(poi.capacity),
+                    MUSTER_M2_PER_PERSON,
+                    "capacity",
+                )),
+                PoiKind::Lift => None,
+            };
+            if let Some((n, per, field)) = limit
+                && n * per > area + 1e-9
+            {
+                add(
+                    format!("{path}.{field}"),
+                    format!(
+                        "{n} in {area:.1} m² is more than one per {per} m²"
+                    ),
+                );
+            }
+            if poi.kind == PoiKind::Muster && poi.capacity == 0 {
+                add(
+                    format!("{path}.capacity"),
+                    "a muster station needs a capacity of at least 1".into(),
+                );
+            }
+        }
+    }
+    for (s, st) in ship.stairs.iter().enumerate() {
+        if let (Some(a), Some(b)) = (ship.deck_index(&st.from.deck), ship.deck_index(&st.to.deck))
+        {
+            let dz = ship.decks[b].z - ship.decks[a].z;
+            if dz <= 0.0 {
+                add(
+                    format!("stairs[{s}].to.deck"),
+                    format!(
+                        "deck {:?} (z {}) is not above the lower end's deck {:?} (z {})",
+                        st.to.deck, ship.decks[b].z, st.from.deck, ship.decks[a].z
+                    ),
+                );
+            } else if (dz - st.rise).abs() > RISE_TOLERANCE {
+                add(
+                    format!("stairs[{s}].rise"),
+                    format!("rise {} m but its decks are {dz:.2} m apart", st.rise),
+                );
+            }
+        }
+    }
+    let totals = totals(ship);
+    if totals.muster_stations > 0 && totals.muster_capacity < totals.berths {
+        add(
+            "decks".into(),
+            format!(
+                "muster stations hold {} people but the cabins have {} berths",
+                totals.muster_capacity, totals.berths
+            ),
+        );
+    }
+    if !ship.decks.iter().any(|d| !d.exits.is_empty()) {
+        add("decks".into(), "no deck has an exit".into());
+    }
+    let mut longest: Vec<Option<f64>> = vec![None; ship.decks.len()];
+    let mut farthest: Option<LongestRoute> = None;
+    let mut route_nodes = 0;
+    if routable(ship) {
+        let mut groups: BTreeSet<Option<String>> = BTreeSet::new();
+        groups.insert(None);
+        for d in &ship.decks {
+            for e in &d.exits {
+                for g in e.groups.iter().flatten() {
+                    groups.insert(Some(g.clone()));
+                }
+            }
+        }
+        let groups: Vec<Option<String>> = groups.into_iter().collect();
+        let routes = Routes::build(ship, grid, &groups);
+        route_nodes = routes.nodes.len();
+        let fields: Vec<&RouteField> = groups.iter().filter_map(|g| routes.field(g)).collect();
+        for (i, deck) in ship.decks.iter().enumerate() {
+            for (j, poi) in deck.pois.iter().enumerate() {
+                if !matches!(poi.kind, PoiKind::Cabin | PoiKind::Public) {
+                    continue;
+                }
+                let path = format!("decks[{i}].pois[{j}]");
+                let what = if poi.kind == PoiKind::Cabin {
+                    "cabin"
+                } else {
+                    "public space"
+                };
+                let Some(p) = free_point(deck, &poi.polygon) else {
+                    add(path, format!("{what} {:?} has no free floor inside", poi.id));
+                    continue;
+                };
+                let best = fields
+                    .iter()
+                    .filter_map(|f| routes.cost_at(f, i, p).map(|c| (c, *f)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                let Some((cost, field)) = best else {
+                    add(
+                        path,
+                        format!("{what} {:?} has no route to an exit", poi.id),
+                    );
+                    continue;
+                };
+                let Some((length, stairs)) = route_length(&routes, field, ship, i, p) else {
+                    continue;
+                };
+                longest[i] = Some(longest[i].map_or(length, |l: f64| l.max(length)));
+                if farthest.as_ref().is_none_or(|f| length > f.length_m) {
+                    farthest = Some(LongestRoute {
+                        path: path.clone(),
+                        poi: poi.id.clone(),
+                        deck: deck.id.clone(),
+                        length_m: round1(length),
+                        cost_m: round1(cost),
+                        stairs,
+                    });
+                }
+            }
+        }
+    }
+    if !problems.is_empty() {
+        return Err(Problems(problems));
+    }
+    let decks: Vec<DeckSummary> = ship
+        .decks
+        .iter()
+        .enumerate()
+        .map(|(i, d)| deck_summary(ship, d, longest[i]))
+        .collect();
+    Ok(ShipSummary {
+        name: ship.name.clone(),
+        walkable_m2: round1(decks.iter().map(|d| d.walkable_m2).sum()),
+        decks,
+        stairs: ship.stairs.len(),
+        exits: ship.decks.iter().map(|d| d.exits.len()).sum(),
+        vertical_zones: ship.vertical_zones.len(),
+        route_nodes,
+        longest_route: farthest,
+        ..totals
+    })
+}
+
+fn round1(v: f64) -> f64 {
+    (v * 10.0).round() / 10.0
+}
+
+fn near_walkable(deck: &Deck, p: Vec2) -> bool {
+    in_walkable(&deck.walkable, p)
+        || deck
+            .walkable
+            .iter()
+            .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
+            .flat_map(|r| crate::geometry::ring_edges(r))
+            .any(|e| e.distance_to(p) <= 0.05)
+}
+
+/// Whether routes can be built at all: coordinates finite and sane, every deck with a
+/// walkable area of at least one proper ring.
+fn routable(ship: &Ship) -> bool {
+    let ok = |r: &Vec<Vec2>| {
+        r.len() >= 3
+            && r
+                .iter()
+                .all(|p| p.is_finite() && p.x.abs() <= 10_000.0 && p.y.abs() <= 10_000.0)
+    };
+    ship.decks.iter().all(|d| {
+        !d.walkable.is_empty()
+            && d.walkable.iter().all(|a| ok(&a.outer) && a.holes.iter().all(ok))
+            && d.obstacles.iter().all(ok)
+            && d.pois.iter().all(|p| ok(&p.polygon))
+    })
+}
+
+/// A free point inside `poly`: its vertex centroid, else the first free point of a 9 × 9
+/// grid over its box.
+fn free_point(deck: &Deck, poly: &[Vec2]) -> Option<Vec2> {
+    let n = poly.len() as f64;
+    let c = poly.iter().fold(Vec2::ZERO, |s, &p| s + p) * (1.0 / n);
+    if ring_contains(poly, c) && is_free(deck, c) {
+        return Some(c);
+    }
+    let b = Aabb::of_points(poly);
+    (1..10)
+        .flat_map(|i| (1..10).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            b.min + Vec2::new(b.width() * f64::from(i) / 10.0, b.height() * f64::from(j) / 10.0)
+        })
+        .find(|&p| ring_contains(poly, p) && is_free(deck, p))
+}
+
+/// Walking length of the route from `p` on `deck` [m] and its number of stair flights:
+/// cell centre to cell centre down the field's next pointers, stairs along the incline.
+fn route_length(
+    routes: &Routes,
+    field: &RouteField,
+    ship: &Ship,
+    deck: usize,
+    p: Vec2,
+) -> Option<(f64, usize)> {
+    let dr = &routes.decks[deck];
+    let leaf = dr.tree.locate_near(p, 2)?;
+    let mut node = dr.first_node + leaf as usize;
+    let mut pos = p;
+    let mut len = 0.0;
+    let mut stairs = 0;
+    for _ in 0..routes.nodes.len() {
+        let nx = field.next[node] as usize;
+        if nx == node || nx >= routes.nodes.len() {
+            break;
+        }
+        match routes.nodes[nx] {
+            Node::Cell { deck, leaf } => {
+                let q = routes.decks[deck as usize].tree.cells[leaf as usize].centre;
+                len += (q - pos).norm();
+                pos = q;
+            }
+            Node::Exit { deck, exit } => {
+                let s = ship.decks[deck as usize].exits[exit as usize].segment;
+                len += (aim_point(&s, pos, 0.0) - pos).norm();
+                break;
+            }
+            Node::StairEntry { stair, upper } => {
+                let st = &ship.stairs[stair as usize];
+                let s = if upper { st.to.segment } else { st.from.segment };
+                let q = s.closest_point(pos);
+                len += (q - pos).norm();
+                pos = q;
+            }
+            Node::StairLanding { stair, upper } => {
+                let st = &ship.stairs[stair as usize];
+                len += st.length();
+                stairs += 1;
+                pos = if upper { st.to.segment } else { st.from.segment }.midpoint();
+            }
+        }
+        node = nx;
+    }
+    Some((len, stairs))
+}
+
+struct Totals {
+    cabins: usize,
+    berths: u64,
+    public_spaces: usize,
+    public_capacity: u64,
+    muster_stations: usize,
+    muster_capacity: u64,
+    lifts: usize,
+}
+
+fn count(decks: &[&Deck]) -> Totals {
+    let pois = || decks.iter().flat_map(|d| d.pois.iter());
+    let of = |k: PoiKind| pois().filter(move |p| p.kind == k);
+    Totals {
+        cabins: of(PoiKind::Cabin).count(),
+        berths: of(PoiKind::Cabin).map(|p| u64::from(p.berths)).sum(),
+        public_spaces: of(PoiKind::Public).count(),
+        public_capacity: of(PoiKind::Public).map(|p| u64::from(p.capacity)).sum(),
+        muster_stations: of(PoiKind::Muster).count(),
+        muster_capacity: of(PoiKind::Muster).map(|p| u64::from(p.capacity)).sum(),
+        lifts: of(PoiKind::Lift).count(),
+    }
+}
+
+fn totals(ship: &Ship) -> ShipSummary {
+    let t = count(&ship.decks.iter().collect::<Vec<_>>());
+    ShipSummary {
+        name: String::new(),
+        decks: Vec::new(),
+        cabins: t.cabins,
+        berths: t.berths,
+        public_spaces: t.public_spaces,
+        public_capacity: t.public_capacity,
+        muster_stations: t.muster_stations,
+        muster_capacity: t.muster_capacity,
+        lifts: t.lifts,
+        stairs: 0,
+        exits: 0,
+        vertical_zones: 0,
+        walkable_m2: 0.0,
+        route_nodes: 0,
+        longest_route: None,
+    }
+}
+
+fn deck_summary(ship: &Ship, d: &Deck, longest: Option<f64>) -> DeckSummary {
+    let t = count(&[d]);
+    let walkable: f64 = d
+        .walkable
+        .iter()
+        .map(|a| {
+            ring_area(&a.outer).abs() - a.holes.iter().map(|h| ring_area(h).abs()).sum::<f64>()
+        })
+        .sum();
+    let blocked: f64 = d.obstacles.iter().map(|o| ring_area(o).abs()).sum();
+    DeckSummary {
+        id: d.id.clone(),
+        name: d.name.clone(),
+        z_m: d.z,
+        walkable_m2: round1(walkable),
+        free_m2: round1(walkable - blocked),
+        cabins: t.cabins,
+        berths: t.berths,
+        public_spaces: t.public_spaces,
+        public_capacity: t.public_capacity,
+        muster_stations: t.muster_stations,
+        muster_capacity: t.muster_capacity,
+        lifts: t.lifts,
+        obstacles: d.obstacles.len(),
+        exits: d.exits.len(),
+        stairs_up: ship.stairs.iter().filter(|s| s.from.deck == d.id).count(),
+        stairs_down: ship.stairs.iter().filter(|s| s.to.deck == d.id).count(),
+        longest_route_m: longest.map(round1),
+    }
+}

@@ -1,0 +1,1 @@
+//! Deck plans as SVG.
