@@ -172,8 +172,10 @@ fn ship_command(c: ShipCommand) -> ExitCode {
                     if json {
                         println!(
                             "{}",
-                            serde_json::to_string_pretty(&serde_json::json!({ "problems": problems.0 }))
-                                .expect("problems serialise")
+                            serde_json::to_string_pretty(
+                                &serde_json::json!({ "problems": problems.0 })
+                            )
+                            .expect("problems serialise")
                         );
                     } else {
                         eprintln!("{}: {} problem(s)", ship, problems.0.len());
@@ -198,7 +200,9 @@ fn ship_command(c: ShipCommand) -> ExitCode {
                 return bad_input(&format!("{ship}:\n{p}"));
             }
             if !(scale.is_finite() && (0.5..=100.0).contains(&scale)) {
-                return bad_input(&format!("--scale: must be between 0.5 and 100, got {scale}"));
+                return bad_input(&format!(
+                    "--scale: must be between 0.5 and 100, got {scale}"
+                ));
             }
             let mut which = Vec::new();
             for d in &decks {
@@ -222,8 +226,9 @@ fn ship_command(c: ShipCommand) -> ExitCode {
                 None => generator::ShipParams::default(),
                 Some(path) => match std::fs::read_to_string(&path)
                     .map_err(|e| format!("{}: {e}", path.display()))
-                    .and_then(|t| files::parse_json(&t).map_err(|e| format!("{}: {e}", path.display())))
-                {
+                    .and_then(|t| {
+                        files::parse_json(&t).map_err(|e| format!("{}: {e}", path.display()))
+                    }) {
                     Ok(p) => p,
                     Err(e) => return bad_input(&e),
                 },
@@ -269,7 +274,17 @@ fn print_ship_summary(s: &shipevac::ship::check::ShipSummary) {
     );
     println!(
         "{:<6} {:>7} {:>9} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>9}  name",
-        "deck", "z [m]", "walk m²", "free m²", "cabins", "berths", "public", "exits", "up", "down", "route m"
+        "deck",
+        "z [m]",
+        "walk m²",
+        "free m²",
+        "cabins",
+        "berths",
+        "public",
+        "exits",
+        "up",
+        "down",
+        "route m"
     );
     for d in &s.decks {
         println!(

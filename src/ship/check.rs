@@ -122,11 +122,9 @@ pub fn check_with(ship: &Ship, grid: GridParams) -> Result<ShipSummary, Problems
             let limit = match poi.kind {
                 PoiKind::Cabin => Some((f64::from(poi.berths), MIN_M2_PER_BERTH, "berths")),
                 PoiKind::Public => Some((f64::from(poi.capacity), MIN_M2_PER_PERSON, "capacity")),
-                PoiKind::Muster => Some((
-                    f64::from(poi.capacity),
-                    MUSTER_M2_PER_PERSON,
-                    "capacity",
-                )),
+                PoiKind::Muster => {
+                    Some((f64::from(poi.capacity), MUSTER_M2_PER_PERSON, "capacity"))
+                }
                 PoiKind::Lift => None,
             };
             if let Some((n, per, field)) = limit
@@ -134,9 +132,7 @@ pub fn check_with(ship: &Ship, grid: GridParams) -> Result<ShipSummary, Problems
             {
                 add(
                     format!("{path}.{field}"),
-                    format!(
-                        "{n} in {area:.1} m² is more than one per {per} m²"
-                    ),
+                    format!("{n} in {area:.1} m² is more than one per {per} m²"),
                 );
             }
             if poi.kind == PoiKind::Muster && poi.capacity == 0 {
@@ -148,8 +144,7 @@ pub fn check_with(ship: &Ship, grid: GridParams) -> Result<ShipSummary, Problems
         }
     }
     for (s, st) in ship.stairs.iter().enumerate() {
-        if let (Some(a), Some(b)) = (ship.deck_index(&st.from.deck), ship.deck_index(&st.to.deck))
-        {
+        if let (Some(a), Some(b)) = (ship.deck_index(&st.from.deck), ship.deck_index(&st.to.deck)) {
             let dz = ship.decks[b].z - ship.decks[a].z;
             if dz <= 0.0 {
                 add(
@@ -209,7 +204,10 @@ pub fn check_with(ship: &Ship, grid: GridParams) -> Result<ShipSummary, Problems
                     "public space"
                 };
                 let Some(p) = free_point(deck, &poi.polygon) else {
-                    add(path, format!("{what} {:?} has no free floor inside", poi.id));
+                    add(
+                        path,
+                        format!("{what} {:?} has no free floor inside", poi.id),
+                    );
                     continue;
                 };
                 let best = fields
@@ -217,10 +215,7 @@ pub fn check_with(ship: &Ship, grid: GridParams) -> Result<ShipSummary, Problems
                     .filter_map(|f| routes.cost_at(f, i, p).map(|c| (c, *f)))
                     .min_by(|a, b| a.0.total_cmp(&b.0));
                 let Some((cost, field)) = best else {
-                    add(
-                        path,
-                        format!("{what} {:?} has no route to an exit", poi.id),
-                    );
+                    add(path, format!("{what} {:?} has no route to an exit", poi.id));
                     continue;
                 };
                 let Some((length, stairs)) = route_length(&routes, field, ship, i, p) else {
@@ -281,13 +276,14 @@ fn near_walkable(deck: &Deck, p: Vec2) -> bool {
 fn routable(ship: &Ship) -> bool {
     let ok = |r: &Vec<Vec2>| {
         r.len() >= 3
-            && r
-                .iter()
+            && r.iter()
                 .all(|p| p.is_finite() && p.x.abs() <= 10_000.0 && p.y.abs() <= 10_000.0)
     };
     ship.decks.iter().all(|d| {
         !d.walkable.is_empty()
-            && d.walkable.iter().all(|a| ok(&a.outer) && a.holes.iter().all(ok))
+            && d.walkable
+                .iter()
+                .all(|a| ok(&a.outer) && a.holes.iter().all(ok))
             && d.obstacles.iter().all(ok)
             && d.pois.iter().all(|p| ok(&p.polygon))
     })
@@ -305,7 +301,11 @@ fn free_point(deck: &Deck, poly: &[Vec2]) -> Option<Vec2> {
     (1..10)
         .flat_map(|i| (1..10).map(move |j| (i, j)))
         .map(|(i, j)| {
-            b.min + Vec2::new(b.width() * f64::from(i) / 10.0, b.height() * f64::from(j) / 10.0)
+            b.min
+                + Vec2::new(
+                    b.width() * f64::from(i) / 10.0,
+                    b.height() * f64::from(j) / 10.0,
+                )
         })
         .find(|&p| ring_contains(poly, p) && is_free(deck, p))
 }
@@ -343,7 +343,11 @@ fn route_length(
             }
             Node::StairEntry { stair, upper } => {
                 let st = &ship.stairs[stair as usize];
-                let s = if upper { st.to.segment } else { st.from.segment };
+                let s = if upper {
+                    st.to.segment
+                } else {
+                    st.from.segment
+                };
                 let q = s.closest_point(pos);
                 len += (q - pos).norm();
                 pos = q;
@@ -352,7 +356,12 @@ fn route_length(
                 let st = &ship.stairs[stair as usize];
                 len += st.length();
                 stairs += 1;
-                pos = if upper { st.to.segment } else { st.from.segment }.midpoint();
+                pos = if upper {
+                    st.to.segment
+                } else {
+                    st.from.segment
+                }
+                .midpoint();
             }
         }
         node = nx;

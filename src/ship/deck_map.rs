@@ -65,7 +65,7 @@ impl DeckMap {
             }
         }
         bounds.min = bounds.min - Vec2::new(WALL_CELL, WALL_CELL);
-        bounds.max = bounds.max + Vec2::new(WALL_CELL, WALL_CELL);
+        bounds.max += Vec2::new(WALL_CELL, WALL_CELL);
         let nx = ((bounds.width() / WALL_CELL).ceil() as usize).max(1);
         let ny = ((bounds.height() / WALL_CELL).ceil() as usize).max(1);
         let mut map = DeckMap {

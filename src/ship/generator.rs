@@ -219,7 +219,9 @@ impl ShipParams {
 
     /// Clear half-width inside the shell over [x0, x1] [m] (the narrowest point).
     fn inner(&self, x0: f64, x1: f64) -> f64 {
-        self.half_breadth(x0.max(x1)).min(self.half_breadth(x0.min(x1))) - self.shell_m
+        self.half_breadth(x0.max(x1))
+            .min(self.half_breadth(x0.min(x1)))
+            - self.shell_m
     }
 
     /// Positions across the ship (port half; starboard mirrors).
@@ -260,7 +262,12 @@ impl ShipParams {
         )?;
         range("inside_cabin_depth_m", self.inside_cabin_depth_m, 2.4, 10.0)?;
         range("corridor_width_m", self.corridor_width_m, 1.2, 5.0)?;
-        range("cabin_door_m", self.cabin_door_m, 0.9, self.cabin_width_m - 0.5)?;
+        range(
+            "cabin_door_m",
+            self.cabin_door_m,
+            0.9,
+            self.cabin_width_m - 0.5,
+        )?;
         range("public_door_m", self.public_door_m, 0.9, 4.0)?;
         range("lobby_m", self.lobby_m, 4.0, 20.0)?;
         range("stair_width_m", self.stair_width_m, 0.9, CASING - 0.3)?;
@@ -365,9 +372,10 @@ impl DeckBuilder {
         self.deck.obstacles.push(ring);
     }
     fn rail(&mut self, a: (f64, f64), b: (f64, f64)) {
-        self.deck
-            .handrails
-            .push(vec![Vec2::new(mm(a.0), mm(a.1)), Vec2::new(mm(b.0), mm(b.1))]);
+        self.deck.handrails.push(vec![
+            Vec2::new(mm(a.0), mm(a.1)),
+            Vec2::new(mm(b.0), mm(b.1)),
+        ]);
     }
 }
 
@@ -728,7 +736,14 @@ fn public(
         }
         b.deck.walkable.push(area);
         let id = format!("{did}-{}-{}", name.to_lowercase().replace(' ', "-"), s + 1);
-        b.poi(id, PoiKind::Public, room, 0, cap);
+        b.poi(id.clone(), PoiKind::Public, room.clone(), 0, cap);
+        if k == p.embarkation_deck && p.exits == ExitPlan::EmbarkationDeck {
+            // Indoor muster stations in the public rooms of the embarkation deck, as on
+            // cruise ships; 70 % of the floor counted clear of furniture.
+            let clear = 0.7 * ring_area(&room).abs();
+            let cap = (clear / MUSTER_M2_PER_PERSON).floor() as u32;
+            b.poi(format!("{id}-muster"), PoiKind::Muster, room, 0, cap);
+        }
         for xm in [rx0 + (rx1 - rx0) * 0.25, rx0 + (rx1 - rx0) * 0.75] {
             b.door_y(xm, p.public_door_m, ry1, a.c0);
             b.door_y(xm, p.public_door_m, ry0, -a.c0);

@@ -185,16 +185,58 @@ fn legend(out: &mut String, ship: &Ship, routes: bool) {
         esc(&ship.name)
     );
     let mut items: Vec<(String, &str)> = vec![
-        (format!(r#"<rect width="16" height="10" fill="{C_CABIN}" stroke="{C_WALL}" stroke-width="0.5"/>"#), "cabin"),
-        (format!(r#"<rect width="16" height="10" fill="{C_PUBLIC}" stroke="{C_WALL}" stroke-width="0.5"/>"#), "public space"),
-        (format!(r#"<rect width="16" height="10" fill="{C_MUSTER}" fill-opacity="0.6" stroke="{C_EXIT}" stroke-dasharray="2,1"/>"#), "muster station"),
-        (format!(r#"<rect width="16" height="10" fill="{C_LIFT}"/><path d="M0,0L16,10M16,0L0,10" stroke="white"/>"#), "lift (not for evacuation)"),
-        (format!(r#"<rect width="16" height="10" fill="{C_OBSTACLE}"/>"#), "furniture / obstacle"),
-        (format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_WALL}" stroke-width="1.6"/>"#), "wall"),
-        (format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_EXIT}" stroke-width="5"/>"#), "exit to safety"),
-        (format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_STAIR}" stroke-width="5"/>"#), "stair (▲ up / ▼ down)"),
-        (format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_RAIL}" stroke-width="1.5" stroke-dasharray="3,2"/>"#), "handrail"),
-        (format!(r#"<line x1="8" y1="0" x2="8" y2="10" stroke="{C_ZONE}" stroke-width="1.5" stroke-dasharray="5,3"/>"#), "main vertical zone bulkhead"),
+        (
+            format!(
+                r#"<rect width="16" height="10" fill="{C_CABIN}" stroke="{C_WALL}" stroke-width="0.5"/>"#
+            ),
+            "cabin",
+        ),
+        (
+            format!(
+                r#"<rect width="16" height="10" fill="{C_PUBLIC}" stroke="{C_WALL}" stroke-width="0.5"/>"#
+            ),
+            "public space",
+        ),
+        (
+            format!(
+                r#"<rect width="16" height="10" fill="{C_MUSTER}" fill-opacity="0.6" stroke="{C_EXIT}" stroke-dasharray="2,1"/>"#
+            ),
+            "muster station",
+        ),
+        (
+            format!(
+                r#"<rect width="16" height="10" fill="{C_LIFT}"/><path d="M0,0L16,10M16,0L0,10" stroke="white"/>"#
+            ),
+            "lift (not for evacuation)",
+        ),
+        (
+            format!(r#"<rect width="16" height="10" fill="{C_OBSTACLE}"/>"#),
+            "furniture / obstacle",
+        ),
+        (
+            format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_WALL}" stroke-width="1.6"/>"#),
+            "wall",
+        ),
+        (
+            format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_EXIT}" stroke-width="5"/>"#),
+            "exit to safety",
+        ),
+        (
+            format!(r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_STAIR}" stroke-width="5"/>"#),
+            "stair (▲ up / ▼ down)",
+        ),
+        (
+            format!(
+                r#"<line x1="0" y1="5" x2="16" y2="5" stroke="{C_RAIL}" stroke-width="1.5" stroke-dasharray="3,2"/>"#
+            ),
+            "handrail",
+        ),
+        (
+            format!(
+                r#"<line x1="8" y1="0" x2="8" y2="10" stroke="{C_ZONE}" stroke-width="1.5" stroke-dasharray="5,3"/>"#
+            ),
+            "main vertical zone bulkhead",
+        ),
     ];
     if routes {
         items.push((
@@ -243,14 +285,25 @@ fn deck_panel(
         r##"<g id="deck-{}"><text x="{MARGIN}" y="{:.1}" font-size="14" font-weight="bold">{}</text><text x="{:.1}" y="{:.1}" font-size="12" fill="#444" text-anchor="end">id {} · z = {:.2} m above the centre of rotation · {} exits · {} cabins, {} berths</text>"##,
         esc(&deck.id),
         top - 8.0,
-        esc(if deck.name.is_empty() { &deck.id } else { &deck.name }),
+        esc(if deck.name.is_empty() {
+            &deck.id
+        } else {
+            &deck.name
+        }),
         MARGIN + (b.max.x - f.x0) * s,
         top - 8.0,
         esc(&deck.id),
         deck.z,
         deck.exits.len(),
-        deck.pois.iter().filter(|p| p.kind == PoiKind::Cabin).count(),
-        deck.pois.iter().filter(|p| p.kind == PoiKind::Cabin).map(|p| u64::from(p.berths)).sum::<u64>(),
+        deck.pois
+            .iter()
+            .filter(|p| p.kind == PoiKind::Cabin)
+            .count(),
+        deck.pois
+            .iter()
+            .filter(|p| p.kind == PoiKind::Cabin)
+            .map(|p| u64::from(p.berths))
+            .sum::<u64>(),
     );
     // Background: what is not walkable.
     let (bx, by) = f.p(Vec2::new(f.x0, b.max.y));
@@ -406,9 +459,11 @@ fn room_label(id: &str) -> String {
         parts.remove(0);
     }
     if parts.len() > 1
-        && parts
-            .last()
-            .is_some_and(|p| p.trim_start_matches(['p', 's']).chars().all(|c| c.is_ascii_digit()))
+        && parts.last().is_some_and(|p| {
+            p.trim_start_matches(['p', 's'])
+                .chars()
+                .all(|c| c.is_ascii_digit())
+        })
     {
         parts.pop();
     }
