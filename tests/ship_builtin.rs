@@ -53,3 +53,16 @@ fn generated_ship_round_trips_through_json() {
     let back: shipevac::ship::Ship = shipevac::files::parse_json(&text).unwrap();
     assert_eq!(back, ship);
 }
+
+/// Route building on the big ship stays interactive (measured ≈ 0.6 s in release on
+/// the 2-core machine; the bound is loose for slower machines and debug builds).
+#[test]
+fn route_graph_of_the_big_ship_builds_quickly() {
+    use shipevac::ship::routes::{GridParams, Routes};
+    let ship = builtin::get("costa-allegra").unwrap();
+    let t = std::time::Instant::now();
+    let r = Routes::build(&ship, GridParams::default(), &[None]);
+    let s = t.elapsed().as_secs_f64();
+    eprintln!("Routes::build: {s:.3} s, {} nodes", r.nodes.len());
+    assert!(s < 20.0, "{s} s");
+}
