@@ -131,7 +131,7 @@ mod tests {
             ],
         );
         assert_eq!(svg.matches("<polyline").count(), 3);
-        assert_eq!(svg.matches(r#"stroke="#999""#).count(), 2);
+        assert_eq!(svg.matches(r##"stroke="#999""##).count(), 2);
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>"));
     }
 }

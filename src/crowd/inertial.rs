@@ -204,7 +204,7 @@ mod tests {
     #[test]
     fn static_trigger_matches_the_seed_formula() {
         // Seed: slip when tan(inclination) > k; for roll alone inclination = θ.
-        let k = 0.4;
+        let k: f64 = 0.4;
         let below = at(&DeckState::still(k.atan() - 0.01, 0.0), 0.0, 0.0, 0.0);
         let above = at(&DeckState::still(k.atan() + 0.01, 0.0), 0.0, 0.0, 0.0);
         assert!(below.demand_ratio(k) < 1.0 && above.demand_ratio(k) > 1.0);

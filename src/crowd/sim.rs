@@ -616,7 +616,8 @@ impl<'w> Sim<'w> {
             self.grid
                 .rebuild(&on_deck, &self.deck, &self.pos, &mut self.cell_of);
             for i in 0..self.specs.len() {
-                if self.state[i] == State::Walking && (step + i as u64) % route_every == 0 {
+                if self.state[i] == State::Walking && (step + i as u64).is_multiple_of(route_every)
+                {
                     self.replan(i, route_every as u32);
                     if self.state[i] == State::Failed {
                         remaining -= 1;
@@ -624,19 +625,19 @@ impl<'w> Sim<'w> {
                 }
             }
             self.motion_stage(t, route_every as u32);
-            for i in 0..self.specs.len() {
-                acc[i] = if self.state[i] == State::Walking {
+            for (i, a) in acc.iter_mut().enumerate() {
+                *a = if self.state[i] == State::Walking {
                     agent_steps += 1;
                     self.acceleration(i)
                 } else {
                     Vec2::ZERO
                 };
             }
-            for i in 0..self.specs.len() {
+            for (i, &a) in acc.iter().enumerate() {
                 if self.state[i] != State::Walking {
                     continue;
                 }
-                match self.advance(i, acc[i], t) {
+                match self.advance(i, a, t) {
                     Some(State::Done) => {
                         remaining -= 1;
                         evacuated += 1;
@@ -645,14 +646,14 @@ impl<'w> Sim<'w> {
                     Some(_) => unreachable!("advance ends on a deck, a stair or safety"),
                 }
             }
-            if step % density_every == 0 {
+            if step.is_multiple_of(density_every) {
                 self.record_density();
             }
-            if step % curve_every == 0 {
+            if step.is_multiple_of(curve_every) {
                 curve.push(evacuated as u32);
             }
             if let Some(fe) = frame_every
-                && step % fe == 0
+                && step.is_multiple_of(fe)
             {
                 frames.push(self.frame(t));
             }
@@ -664,7 +665,7 @@ impl<'w> Sim<'w> {
                 self.out[i].failure = Some(FailureReason::TimeLimit);
             }
         }
-        if step % curve_every != 0 {
+        if !step.is_multiple_of(curve_every) {
             curve.push(evacuated as u32);
         }
         let evacuation_time_s = self
@@ -950,7 +951,7 @@ impl<'w> Sim<'w> {
             }
             let dp = pi - c;
             let dist = dp.norm();
-            if dist > WALL_REACH || dist < 1e-9 {
+            if !(1e-9..=WALL_REACH).contains(&dist) {
                 continue;
             }
             f += forces::wall(p, MASS, dt, ri, dist, dp * (1.0 / dist), vi, wall_scale);
