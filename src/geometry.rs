@@ -252,9 +252,6 @@ pub fn ring_problem(ring: &[Vec2]) -> Option<&'static str> {
     if ring.iter().any(|p| !p.is_finite()) {
         return Some("polygon has a non-finite coordinate");
     }
-    if ring_area(ring).abs() < 1e-9 {
-        return Some("polygon has zero area");
-    }
     let edges: Vec<Segment> = ring_edges(ring).collect();
     for i in 0..n {
         if edges[i].length() < 1e-9 {
@@ -277,6 +274,9 @@ pub fn ring_problem(ring: &[Vec2]) -> Option<&'static str> {
                 return Some("polygon intersects itself");
             }
         }
+    }
+    if ring_area(ring).abs() < 1e-9 {
+        return Some("polygon has zero area");
     }
     None
 }

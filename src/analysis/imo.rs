@@ -116,7 +116,7 @@ mod tests {
             main_vertical_zones: 4,
             ..Default::default()
         };
-        let a = input.assess(1800.0, true);
+        let a = input.assess(2100.0, true);
         assert_eq!(a.limit_s, 4800.0);
         assert!(a.total_s > 3600.0 && a.pass);
     }

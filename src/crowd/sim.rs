@@ -268,6 +268,20 @@ impl World {
     }
 }
 
+/// The ship motion of a replication over [0, duration].
+fn motion_series(m: &DeckMotion, seed: u64, duration: f64) -> MotionSeries {
+    crate::sea::simulate(
+        &m.hull,
+        &m.sea,
+        m.speed_m_s,
+        m.heading_rad,
+        duration,
+        MOTION_DT,
+        seed ^ MOTION_SEED_SALT,
+    )
+    .expect("motion inputs validated by World::new")
+}
+
 /// Move from p with velocity v for dt; on hitting a wall, keep only the velocity along
 /// it and try again; if that is blocked too, stay put.
 fn slide(p: Vec2, v: Vec2, dt: f64, hit: impl Fn(Vec2, Vec2) -> Option<Segment>) -> (Vec2, Vec2) {
@@ -436,6 +450,8 @@ const IMO_STAIR_UP: f64 = 0.8;
 const IMO_STAIR_DOWN: f64 = 1.0;
 /// Time step of the ship-motion integration [s] (RK4; sampled by linear interpolation).
 const MOTION_DT: f64 = 0.05;
+/// First span of motion computed for a replication [s]; doubled as the evacuation goes on.
+const MOTION_FIRST_S: f64 = 600.0;
 /// Mixed into the replication seed for its sea, so sea and crowd streams differ.
 const MOTION_SEED_SALT: u64 = 0x5EA5_7A7E_0000_0001;
 /// Slowest gait the deck's motion alone brings people to [-].
@@ -460,20 +476,11 @@ impl<'w> Sim<'w> {
     fn new(w: &'w World, seed: u64) -> Self {
         let specs = w.draw_population(seed);
         // The sea of this replication gets its own stream of the seed.
-        let series = w.motion.as_ref().and_then(|m| {
-            (!m.sea.is_calm()).then(|| {
-                crate::sea::simulate(
-                    &m.hull,
-                    &m.sea,
-                    m.speed_m_s,
-                    m.heading_rad,
-                    w.settings.max_time_s + 1.0,
-                    MOTION_DT,
-                    seed ^ MOTION_SEED_SALT,
-                )
-                .expect("motion inputs validated by World::new")
-            })
-        });
+        let series = w
+            .motion
+            .as_ref()
+            .filter(|m| !m.sea.is_calm())
+            .map(|m| motion_series(m, seed, MOTION_FIRST_S.min(w.settings.max_time_s + 1.0)));
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(1);
         let n = specs.len();
@@ -743,9 +750,19 @@ impl<'w> Sim<'w> {
     /// Deck-motion stage: the pull of the moving deck on each walker, and who loses their
     /// footing (drops the route and makes for the nearest handrail) or gets it back.
     fn motion_stage(&mut self, t: f64, route_every: u32) {
-        let Some(m) = &self.w.motion else {
+        let w = self.w;
+        let Some(m) = &w.motion else {
             return;
         };
+        // The motion is computed ahead in growing spans; the integration is deterministic, so
+        // a longer series starts with the shorter one bit for bit.
+        if let Some(series) = &self.series
+            && t > series.duration() - 1.0
+            && series.duration() < self.w.settings.max_time_s + 1.0
+        {
+            let longer = (2.0 * series.duration()).min(self.w.settings.max_time_s + 1.0);
+            self.series = Some(motion_series(m, self.seed, longer));
+        }
         let state = match &self.series {
             Some(series) => DeckState::from_sample(m.heel_rad, m.trim_rad, &series.at(t)),
             None => DeckState::still(m.heel_rad, m.trim_rad),

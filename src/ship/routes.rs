@@ -336,6 +336,49 @@ impl Routes {
     }
 }
 
+impl Routes {
+    /// The polyline a point (a body of `clearance`) follows from `from` on `deck` to the
+    /// opening its route leaves the deck by, steering as agents do; `None` if no route.
+    pub fn path(
+        &self,
+        field: &RouteField,
+        ship: &Ship,
+        deck: usize,
+        from: Vec2,
+        clearance: f64,
+    ) -> Option<Vec<Vec2>> {
+        let mut points = vec![from];
+        let mut p = from;
+        for _ in 0..10_000 {
+            let s = self.steer(field, ship, deck, p, clearance)?;
+            let goal_seg = s.goal.map(|g| opening_segment(ship, deck, g));
+            if (s.target - p).norm() < 1e-9 {
+                return None; // stuck: no progress possible
+            }
+            points.push(s.target);
+            if goal_seg.is_some_and(|seg| seg.distance_to(s.target) < 1e-9) {
+                return Some(points);
+            }
+            p = s.target;
+        }
+        None
+    }
+}
+
+/// The segment of an opening of a deck.
+fn opening_segment(ship: &Ship, deck: usize, op: Opening) -> Segment {
+    match op {
+        Opening::Exit(e) => ship.decks[deck].exits[e].segment,
+        Opening::StairFrom(s) => ship.stairs[s].from.segment,
+        Opening::StairTo(s) => ship.stairs[s].to.segment,
+    }
+}
+
+/// Length of a polyline [m].
+pub fn polyline_length(points: &[Vec2]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
 /// The point of an opening an agent at `p` aims for: the closest point, kept `clearance`
 /// away from the door posts.
 pub fn aim_point(seg: &Segment, p: Vec2, clearance: f64) -> Vec2 {
