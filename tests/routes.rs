@@ -18,7 +18,10 @@ fn route_length(ship_json: &str, from: Vec2) -> f64 {
 }
 
 fn assert_within_3_percent(got: f64, truth: f64) {
-    println!("route {got:.3} m, shortest {truth:.3} m, {:+.2} %", (got / truth - 1.0) * 100.0);
+    println!(
+        "route {got:.3} m, shortest {truth:.3} m, {:+.2} %",
+        (got / truth - 1.0) * 100.0
+    );
     assert!(
         (got - truth).abs() <= 0.03 * truth,
         "route {got:.3} m vs shortest {truth:.3} m"

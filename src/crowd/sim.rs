@@ -417,6 +417,9 @@ struct Sim<'w> {
     pull: Vec<Vec2>,
     /// Walking-speed factor from the deck's accelerations (1 on a still deck).
     gait: Vec<f64>,
+    /// Desired direction and frustration (0–1) of each walker this step.
+    heading: Vec<Vec2>,
+    frustration: Vec<f64>,
     /// Density record per deck, and scratch counts for it.
     density: Vec<DeckDensity>,
     density_counts: Vec<u16>,
@@ -450,6 +453,8 @@ const IMO_STAIR_UP: f64 = 0.8;
 const IMO_STAIR_DOWN: f64 = 1.0;
 /// Time step of the ship-motion integration [s] (RK4; sampled by linear interpolation).
 const MOTION_DT: f64 = 0.05;
+/// Steps between counts of the people queueing at stairs (0.1 s at the default dt).
+const QUEUE_EVERY: u64 = 10;
 /// First span of motion computed for a replication [s]; doubled as the evacuation goes on.
 const MOTION_FIRST_S: f64 = 600.0;
 /// Mixed into the replication seed for its sea, so sea and crowd streams differ.
@@ -551,6 +556,8 @@ impl<'w> Sim<'w> {
             deck_state: None,
             pull: vec![Vec2::ZERO; n],
             gait: vec![1.0; n],
+            heading: vec![Vec2::ZERO; n],
+            frustration: vec![0.0; n],
             density: w
                 .routes
                 .decks
@@ -614,7 +621,8 @@ impl<'w> Sim<'w> {
                     self.replan(i, route_every as u32);
                 }
             }
-            self.stair_arrivals(t, route_every as u32);
+            // Queues at stairs are counted every QUEUE_EVERY steps.
+            self.stair_arrivals(t, route_every as u32, step.is_multiple_of(QUEUE_EVERY));
             let on_deck: Vec<bool> = self
                 .state
                 .iter()
@@ -632,6 +640,7 @@ impl<'w> Sim<'w> {
                 }
             }
             self.motion_stage(t, route_every as u32);
+            self.headings();
             for (i, a) in acc.iter_mut().enumerate() {
                 *a = if self.state[i] == State::Walking {
                     agent_steps += 1;
@@ -732,6 +741,18 @@ impl<'w> Sim<'w> {
             }
         }
         Frame { t, agents }
+    }
+
+    /// Desired direction and frustration of every walker, read by its neighbours' forces.
+    fn headings(&mut self) {
+        for i in 0..self.specs.len() {
+            if self.state[i] == State::Walking {
+                let v0 = self.specs[i].v_flat * self.gait[i];
+                self.heading[i] = (self.target[i] - self.pos[i]).normalized();
+                self.frustration[i] =
+                    (1.0 - self.progress[i] / (FRUSTRATED_BELOW * v0)).clamp(0.0, 1.0);
+            }
+        }
     }
 
     /// Count everyone on each deck into its density grid.
@@ -874,47 +895,24 @@ impl<'w> Sim<'w> {
         let d = self.deck[i] as usize;
         let (pi, vi, ri) = (self.pos[i], self.vel[i], self.specs[i].radius);
         let v0 = self.specs[i].v_flat * self.gait[i];
-        let mut e = (self.target[i] - pi).normalized();
+        let e = self.heading[i];
         // Frustration: 0 while the agent makes headway, 1 when it has been stuck for a few
         // seconds. Stuck people shuffle more (larger fluctuation, which breaks arches at
         // doors) and, facing someone coming the other way, step aside to their right.
-        let frustration = (1.0 - self.progress[i] / (FRUSTRATED_BELOW * v0)).clamp(0.0, 1.0);
+        let frustration = self.frustration[i];
         let cos_half_fov = (p.field_of_view_deg.to_radians() * 0.5).cos();
         let cutoff2 = p.agent_cutoff * p.agent_cutoff;
-        let (pos, vel, state, specs, deck, target, progress) = (
+        let (pos, vel, state, specs, deck, heading, frustrations) = (
             &self.pos,
             &self.vel,
             &self.state,
             &self.specs,
             &self.deck,
-            &self.target,
-            &self.progress,
+            &self.heading,
+            &self.frustration,
         );
-        if frustration > 0.0 {
-            let mut oncoming = false;
-            self.grid.for_near(d, pi, |j| {
-                if j != i && deck[j] as usize == d && state[j] == State::Walking {
-                    let dp = pos[j] - pi;
-                    let ej = (target[j] - pos[j]).normalized();
-                    oncoming |= dp.norm2() < cutoff2 && dp.dot(e) > 0.0 && ej.dot(e) < -0.5;
-                }
-            });
-            if oncoming {
-                let a = -SIDESTEP_ANGLE * frustration;
-                e = Vec2::new(e.x * a.cos() - e.y * a.sin(), e.x * a.sin() + e.y * a.cos());
-            }
-        }
-        let mut f = if self.slipping[i] {
-            // Lost footing: no walking drive; pulled to the handrail (the seed's F_ki),
-            // steadied by the relaxation term.
-            forces::attraction(p, pi, self.target[i]) - vi * (MASS / p.tau)
-        } else {
-            forces::driving(p, MASS, v0, e, vi)
-        };
-        if let Some(m) = &self.w.motion {
-            // The deck's pull, less what the walker cancels by leaning into it.
-            f += self.pull[i] * (MASS * (1.0 - m.params.balance));
-        }
+        let mut f = Vec2::ZERO;
+        let mut oncoming = false;
         self.grid.for_near(d, pi, |j| {
             if j == i || deck[j] as usize != d {
                 return;
@@ -936,18 +934,34 @@ impl<'w> Sim<'w> {
             let mut vj = Vec2::ZERO;
             if state[j] == State::Walking {
                 vj = vel[j];
-                let ej = (target[j] - pos[j]).normalized();
+                let ej = heading[j];
                 if e.dot(ej) < -0.5 {
                     // Two stuck people heading opposite ways turn their shoulders and
                     // squeeze past each other (bodies 0.5 m wide are ~0.3 m deep).
-                    let fj =
-                        (1.0 - progress[j] / (FRUSTRATED_BELOW * specs[j].v_flat)).clamp(0.0, 1.0);
-                    r_sum *= 1.0 - SQUEEZE * frustration.min(fj);
+                    r_sum *= 1.0 - SQUEEZE * frustration.min(frustrations[j]);
+                    oncoming |= n.dot(e) < 0.0;
                 }
                 f += forces::evasion(p, r_sum, dist, n, e, ej);
             }
             f += forces::agent_pair(p, MASS, dt, r_sum, dist, n, vj - vi, wgt);
         });
+        // Facing someone heading the other way, a frustrated walker turns to its right.
+        let mut drive_dir = e;
+        if oncoming && frustration > 0.0 {
+            let a = -SIDESTEP_ANGLE * frustration;
+            drive_dir = Vec2::new(e.x * a.cos() - e.y * a.sin(), e.x * a.sin() + e.y * a.cos());
+        }
+        f += if self.slipping[i] {
+            // Lost footing: no walking drive; pulled to the handrail (the seed's F_ki),
+            // steadied by the relaxation term.
+            forces::attraction(p, pi, self.target[i]) - vi * (MASS / p.tau)
+        } else {
+            forces::driving(p, MASS, v0, drive_dir, vi)
+        };
+        if let Some(m) = &self.w.motion {
+            // The deck's pull, less what the walker cancels by leaning into it.
+            f += self.pull[i] * (MASS * (1.0 - m.params.balance));
+        }
         let map = &self.w.routes.decks[d].map;
         let wall_scale = self.specs[i].v_flat / forces::WALL_REFERENCE_SPEED;
         // A corner where two walls meet is one obstacle, not two.
@@ -1139,7 +1153,7 @@ impl<'w> Sim<'w> {
     }
 
     /// Step people off stairs whose walk is over, if there is room on the landing.
-    fn stair_arrivals(&mut self, t: f64, route_every: u32) {
+    fn stair_arrivals(&mut self, t: f64, route_every: u32, count_waiting: bool) {
         for s in 0..self.stair_queue.len() {
             for dir in 0..2 {
                 while let Some(&head) = self.stair_queue[s][dir].front() {
@@ -1160,8 +1174,10 @@ impl<'w> Sim<'w> {
                     self.replan(i, route_every);
                 }
             }
-            let waiting = self.waiting_at_stair(s);
-            self.stair_stats[s].max_waiting = self.stair_stats[s].max_waiting.max(waiting);
+            if count_waiting {
+                let waiting = self.waiting_at_stair(s);
+                self.stair_stats[s].max_waiting = self.stair_stats[s].max_waiting.max(waiting);
+            }
         }
     }
 
