@@ -315,9 +315,13 @@ struct NeighbourGrid {
     cell: f64,
     /// Per deck: origin, nx, ny, offset of its first cell.
     decks: Vec<(Vec2, usize, usize, usize)>,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    /// First agent of each cell, the next agent after each agent, the cells in use.
+    head: Vec<u32>,
+    next: Vec<u32>,
+    touched: Vec<u32>,
 }
+
+const NONE: u32 = u32::MAX;
 
 impl NeighbourGrid {
     fn new(world: &World, cell: f64) -> Self {
@@ -333,8 +337,9 @@ impl NeighbourGrid {
         NeighbourGrid {
             cell,
             decks,
-            start: vec![0; total + 1],
-            items: Vec::new(),
+            head: vec![NONE; total],
+            next: Vec::new(),
+            touched: Vec::new(),
         }
     }
 
@@ -353,30 +358,23 @@ impl NeighbourGrid {
         off + cy * nx + cx
     }
 
-    fn rebuild(&mut self, on_deck: &[bool], deck: &[u32], pos: &[Vec2], cell_of: &mut Vec<u32>) {
-        self.start.iter_mut().for_each(|s| *s = 0);
-        cell_of.clear();
+    /// Rebuild as linked cell lists; only the cells used last time are cleared, so the
+    /// cost follows the number of people, not the size of the ship.
+    fn rebuild(&mut self, on_deck: &[bool], deck: &[u32], pos: &[Vec2]) {
+        for &c in &self.touched {
+            self.head[c as usize] = NONE;
+        }
+        self.touched.clear();
+        self.next.clear();
+        self.next.resize(pos.len(), NONE);
         for i in 0..pos.len() {
-            let c = if on_deck[i] {
-                self.index(deck[i] as usize, pos[i]) as u32
-            } else {
-                u32::MAX
-            };
-            cell_of.push(c);
-            if c != u32::MAX {
-                self.start[c as usize + 1] += 1;
-            }
-        }
-        for k in 1..self.start.len() {
-            self.start[k] += self.start[k - 1];
-        }
-        self.items
-            .resize(*self.start.last().unwrap_or(&0) as usize, 0);
-        let mut fill = self.start.clone();
-        for (i, &c) in cell_of.iter().enumerate() {
-            if c != u32::MAX {
-                self.items[fill[c as usize] as usize] = i as u32;
-                fill[c as usize] += 1;
+            if on_deck[i] {
+                let c = self.index(deck[i] as usize, pos[i]);
+                if self.head[c] == NONE {
+                    self.touched.push(c as u32);
+                }
+                self.next[i] = self.head[c];
+                self.head[c] = i as u32;
             }
         }
     }
@@ -387,11 +385,12 @@ impl NeighbourGrid {
         let (cx, cy) = self.coords(deck, p);
         let (_, nx, ny, off) = self.decks[deck];
         for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-            let row = off + y * nx;
-            let a = self.start[row + cx.saturating_sub(1)] as usize;
-            let b = self.start[row + (cx + 1).min(nx - 1) + 1] as usize;
-            for &j in &self.items[a..b] {
-                f(j as usize);
+            for x in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
+                let mut j = self.head[off + y * nx + x];
+                while j != NONE {
+                    f(j as usize);
+                    j = self.next[j as usize];
+                }
             }
         }
     }
@@ -438,7 +437,6 @@ struct Sim<'w> {
     noise_rng: ChaCha8Rng,
     seed: u64,
     grid: NeighbourGrid,
-    cell_of: Vec<u32>,
 }
 
 /// An agent counts as at an opening when its body touches the opening's line (within
@@ -585,7 +583,6 @@ impl<'w> Sim<'w> {
             noise_rng,
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),
-            cell_of: Vec::with_capacity(n),
             specs,
         }
     }
@@ -628,8 +625,7 @@ impl<'w> Sim<'w> {
                 .iter()
                 .map(|&s| matches!(s, State::Waiting | State::Walking))
                 .collect();
-            self.grid
-                .rebuild(&on_deck, &self.deck, &self.pos, &mut self.cell_of);
+            self.grid.rebuild(&on_deck, &self.deck, &self.pos);
             for i in 0..self.specs.len() {
                 if self.state[i] == State::Walking && (step + i as u64).is_multiple_of(route_every)
                 {

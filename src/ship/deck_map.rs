@@ -151,6 +151,10 @@ impl DeckMap {
         let seg = Segment::new(p, q);
         let len = seg.length();
         let steps = ((len / (WALL_REACH * 0.5)).ceil() as usize).max(1);
+        let margin = clearance.max(0.0) + 1e-9;
+        // The sight line's bounding box grown by the clearance.
+        let hi = Vec2::new(p.x.max(q.x) + margin, p.y.max(q.y) + margin);
+        let lo = Vec2::new(p.x.min(q.x) - margin, p.y.min(q.y) - margin);
         let mut last_cell = usize::MAX;
         for i in 0..=steps {
             let c = self.cell(seg.point_at(i as f64 / steps as f64));
@@ -159,8 +163,17 @@ impl DeckMap {
             }
             last_cell = c;
             for &w in &self.cell_walls[c] {
-                if self.walls[w as usize].distance_to_segment(&seg) < clearance
-                    || (clearance <= 0.0 && self.walls[w as usize].intersects(&seg))
+                let wall = &self.walls[w as usize];
+                // Bounding boxes further apart than the clearance cannot come closer.
+                if wall.a.x.min(wall.b.x) > hi.x
+                    || wall.a.x.max(wall.b.x) < lo.x
+                    || wall.a.y.min(wall.b.y) > hi.y
+                    || wall.a.y.max(wall.b.y) < lo.y
+                {
+                    continue;
+                }
+                if wall.distance_to_segment(&seg) < clearance
+                    || (clearance <= 0.0 && wall.intersects(&seg))
                 {
                     return false;
                 }
