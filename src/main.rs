@@ -96,13 +96,13 @@ struct Overrides {
     #[arg(long, conflicts_with_all = ["hs", "tp"])]
     sea_state: Option<u8>,
     /// Significant wave height [m] (with --tp).
-    #[arg(long, requires = "tp")]
+    #[arg(long, requires = "tp", allow_negative_numbers = true)]
     hs: Option<f64>,
     /// Peak period [s] (with --hs).
-    #[arg(long, requires = "hs")]
+    #[arg(long, requires = "hs", allow_negative_numbers = true)]
     tp: Option<f64>,
     /// Ship speed [kn].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed_kn: Option<f64>,
     /// Where the waves come from, off the bow [deg]: 0 head, 90 beam (starboard), 180 following.
     #[arg(long, allow_negative_numbers = true)]
@@ -186,16 +186,16 @@ struct MotionArgs {
     #[arg(long, conflicts_with_all = ["hs", "tp"], required_unless_present = "hs")]
     sea_state: Option<u8>,
     /// Significant wave height [m] (with --tp).
-    #[arg(long, requires = "tp")]
+    #[arg(long, requires = "tp", allow_negative_numbers = true)]
     hs: Option<f64>,
     /// Peak period [s] (with --hs).
-    #[arg(long, requires = "hs")]
+    #[arg(long, requires = "hs", allow_negative_numbers = true)]
     tp: Option<f64>,
     /// Ship speed [kn].
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     speed_kn: f64,
     /// Where the waves come from, off the bow [deg]: 0 head, 90 beam (starboard), 180 following.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     heading_deg: f64,
     /// Simulated duration [s].
     #[arg(long, default_value_t = 600.0)]

@@ -1,0 +1,141 @@
+//! The command line at its edges: bad input exits with status 2 and names the field;
+//! nothing panics.
+
+use std::process::Command;
+
+fn shipevac(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_shipevac"))
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn write(name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("shipevac-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn a_scenario_with_a_wrong_type_names_the_field_and_exits_2() {
+    let p = write(
+        "bad-type.json",
+        r#"{"ship": "builtin:costa-allegra", "population": {"count": "many"}}"#,
+    );
+    let (code, _, err) = shipevac(&["run", &p]);
+    assert_eq!(code, 2);
+    assert!(err.contains("population.count"), "{err}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn a_scenario_with_an_out_of_range_value_names_the_field_and_exits_2() {
+    let p = write(
+        "bad-value.json",
+        r#"{"ship": "builtin:costa-allegra", "population": {"count": 10}, "replications": 0}"#,
+    );
+    let (code, _, err) = shipevac(&["run", &p]);
+    assert_eq!(code, 2);
+    assert!(err.contains("replications"), "{err}");
+}
+
+#[test]
+fn a_broken_ship_reports_the_path_of_the_bad_element() {
+    let p = write(
+        "bad-ship.json",
+        r#"{"ship": {"name": "x", "decks": [{"id": "d", "z": 0, "walkable": [{"outer": [[0,0],[1,1],[1,0],[0,1]]}]}]},
+            "population": {"count": 1}}"#,
+    );
+    let (code, _, err) = shipevac(&["run", &p]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("decks[0].walkable[0].outer: polygon intersects itself"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_missing_file_and_malformed_json_exit_2() {
+    let (code, _, err) = shipevac(&["run", "/nonexistent/scenario.json"]);
+    assert_eq!(code, 2, "{err}");
+    let p = write("malformed.json", "{ not json");
+    let (code, _, err) = shipevac(&["run", &p]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn motion_rejects_negative_wave_height_and_long_durations() {
+    let (code, _, err) = shipevac(&["motion", "--hs", "-1", "--tp", "8"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("hs_m"), "{err}");
+    let (code, _, err) = shipevac(&["motion", "--sea-state", "5", "--duration-s", "100000"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("duration_s"), "{err}");
+}
+
+#[test]
+fn motion_json_has_the_documented_fields() {
+    let (code, out, err) = shipevac(&[
+        "motion",
+        "--sea-state",
+        "7",
+        "--speed-kn",
+        "15",
+        "--heading-deg",
+        "30",
+        "--duration-s",
+        "600",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "hs_m",
+        "tp_s",
+        "hs_measured_m",
+        "encounter_period_s",
+        "roll_deg",
+        "pitch_deg",
+        "heave_m",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k} in {out}");
+    }
+    assert!(v["roll_deg"]["rms"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn run_json_has_the_documented_fields() {
+    let (code, out, err) = shipevac(&[
+        "run",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/verification/imo-01.json"
+        ),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "scenario",
+        "agents",
+        "replications",
+        "evacuation_time_s",
+        "evacuated",
+        "failed",
+        "runs",
+        "holding",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    for k in ["min", "mean", "p50", "p95", "max"] {
+        assert!(v["evacuation_time_s"].get(k).is_some());
+    }
+    assert!(v["runs"][0].get("seed").is_some());
+}
