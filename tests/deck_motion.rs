@@ -1,8 +1,8 @@
 //! The moving deck acts on people: signs, friction limit, handrails, slowing and the
 //! comparison of sea states and decks. Physics: `crowd::inertial`.
 
+use shipevac::crowd::World;
 use shipevac::crowd::outcome::Outcome;
-use shipevac::crowd::{DeckMotion, World};
 use shipevac::files::parse_json;
 use shipevac::scenario::{Scenario, ShipRef, run_replications};
 use shipevac::ship::Ship;
@@ -123,11 +123,9 @@ fn a_slipping_person_reaches_and_holds_the_nearest_handrail() {
             "population": {"groups": [{"count": 1, "placement": {"points": [{"deck": "d", "at": [5,2]}]}}]},
             "heel_deg": -26, "time_limit_s": 30}"#,
     );
-    let world = sc.world(ship).unwrap();
-    let mut s = sc.clone();
-    s.sim.trajectory_dt = Some(1.0);
-    let world_frames = s.world(world.ship.clone()).unwrap();
-    let o = world_frames.run(3);
+    let mut sc = sc;
+    sc.sim.trajectory_dt = Some(1.0);
+    let o = sc.world(ship).unwrap().run(3);
     let last = o.frames.last().unwrap().agents[0];
     assert!(
         (f64::from(last.3) - 5.9).abs() < 0.6,
@@ -219,5 +217,4 @@ fn motion_inputs_out_of_range_are_rejected_with_their_field() {
         spreading_s: None,
     };
     assert!(sc.world(ship).err().unwrap().starts_with("sea.hs_m"));
-    let _ = DeckMotion::is_still_and_level;
 }

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::density::{self, Bottleneck, CONGESTION_DENSITY, DensityMap};
+use crate::analysis::density::{self, Bottleneck, DensityMap};
 use crate::analysis::imo::{Assessment, AssessmentInput};
 use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::percentile_sorted;
@@ -175,7 +175,6 @@ fn bottleneck_maps(world: &World, outcomes: &[Outcome], assembly_s: f64) -> Bott
             .then(b.peak_density.total_cmp(&a.peak_density))
     });
     ranked.truncate(50);
-    let _ = CONGESTION_DENSITY;
     Bottlenecks { maps, ranked }
 }
 
