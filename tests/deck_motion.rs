@@ -218,3 +218,13 @@ fn motion_inputs_out_of_range_are_rejected_with_their_field() {
     };
     assert!(sc.world(ship).err().unwrap().starts_with("sea.hs_m"));
 }
+
+#[test]
+fn the_seeds_top_speed_of_25_knots_is_accepted_and_31_is_not() {
+    let (mut sc, ship) = shipevac::verification::scenario(4);
+    sc.sea = shipevac::scenario::SeaInput::Points { points: 5 };
+    sc.speed_kn = 25.0;
+    assert!(sc.world(ship.clone()).is_ok());
+    sc.speed_kn = 31.0;
+    assert!(sc.world(ship).err().unwrap().starts_with("speed_kn:"));
+}

@@ -23,7 +23,7 @@ use crate::crowd::params::SocialForceParams;
 use crate::crowd::population::{self, AgentSpec, GroupSpec, MASS};
 use crate::geometry::{Segment, Vec2};
 use crate::sea::sea_state::G;
-use crate::sea::{Hull, MotionSeries, SeaSpec, Stat};
+use crate::sea::{Hull, KNOT_M_S, MotionSeries, SeaSpec, Stat};
 use crate::ship::deck_map::{Opening, WALL_REACH};
 use crate::ship::layout::Ship;
 use crate::ship::routes::{GridParams, RouteField, Routes};
@@ -61,6 +61,9 @@ impl Default for SimSettings {
         }
     }
 }
+
+/// Fastest ship speed a scenario may ask for [kn] (the seed paper sweeps up to 25 kn).
+pub const MAX_SPEED_KN: f64 = 30.0;
 
 /// Longest simulated evacuation a scenario may ask for [s].
 pub const MAX_SIM_TIME_S: f64 = 4.0 * 3600.0;
@@ -192,10 +195,14 @@ impl World {
                     ));
                 }
             }
-            if !(m.speed_m_s.is_finite() && (0.0..=25.0 * 0.514_444).contains(&m.speed_m_s)) {
+            let max_speed = MAX_SPEED_KN * KNOT_M_S;
+            if !(m.speed_m_s.is_finite()
+                && m.speed_m_s >= 0.0
+                && m.speed_m_s <= max_speed * (1.0 + 1e-12))
+            {
                 return Err(format!(
-                    "speed_kn: must be between 0 and 25 kn, got {}",
-                    m.speed_m_s / 0.514_444
+                    "speed_kn: must be between 0 and {MAX_SPEED_KN} kn, got {}",
+                    m.speed_m_s / KNOT_M_S
                 ));
             }
             if !m.heading_rad.is_finite() {
