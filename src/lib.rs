@@ -10,5 +10,6 @@ pub mod files;
 pub mod geometry;
 pub mod scenario;
 pub mod sea;
+pub mod service;
 pub mod ship;
 pub mod verification;

@@ -54,6 +54,39 @@ enum Command {
     },
     /// Simulate the ship's roll, pitch and heave in an irregular sea.
     Motion(MotionArgs),
+    /// Run the decision-support HTTP service (API v1, job queue, dashboard).
+    Serve(ServeArgs),
+}
+
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// Address to listen on (port 0: any free port; the chosen one is printed).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    addr: std::net::SocketAddr,
+    /// SQLite database file (created if missing).
+    #[arg(long, default_value = "shipevac.db")]
+    db: PathBuf,
+    /// Worker tasks (default: number of cores).
+    #[arg(long)]
+    workers: Option<usize>,
+    /// File of bearer tokens (one a line); mutating requests then need one.
+    #[arg(long)]
+    token_file: Option<PathBuf>,
+    /// With --token-file: require the token for reads too (not for health / metrics).
+    #[arg(long, requires = "token_file")]
+    protect_reads: bool,
+    /// Log format.
+    #[arg(long, value_enum, default_value_t = LogFormat::Human)]
+    log_format: LogFormat,
+    /// Most jobs waiting in the queue; more submissions get 429.
+    #[arg(long, default_value_t = 1000)]
+    max_queue: i64,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum LogFormat {
+    Human,
+    Json,
 }
 
 #[derive(clap::Args)]
@@ -105,6 +138,58 @@ fn main() -> ExitCode {
         Command::Verify { json, tests } => verify(json, &tests),
         Command::Bench { seconds } => bench(seconds),
         Command::Motion(args) => motion(&args),
+        Command::Serve(args) => serve(args),
+    }
+}
+
+fn serve(a: ServeArgs) -> ExitCode {
+    use tracing_subscriber::EnvFilter;
+    let filter = EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| EnvFilter::new("info,sqlx=warn,tower_http=info"));
+    let sub = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    match a.log_format {
+        LogFormat::Human => sub.init(),
+        LogFormat::Json => sub.json().init(),
+    }
+    let mut config = shipevac::service::Config::new(a.addr, a.db);
+    if let Some(n) = a.workers {
+        config.workers = n;
+    }
+    config.max_queue = a.max_queue;
+    config.protect_reads = a.protect_reads;
+    if let Some(f) = &a.token_file {
+        match shipevac::service::read_tokens(f) {
+            Ok(t) => config.tokens = Some(t),
+            Err(e) => return bad_input(&e),
+        }
+    }
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("error: tokio runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let outcome: Result<(), String> = rt.block_on(async move {
+        let runner = shipevac::service::jobs::evaluate_runner();
+        let state = shipevac::service::state(config, runner).await?;
+        let server = shipevac::service::start(state, true).await?;
+        // A line scripts (and the restart test) can wait for.
+        println!("shipevac: listening on http://{}", server.addr);
+        tracing::info!(addr = %server.addr, "listening");
+        server.wait().await
+    });
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 

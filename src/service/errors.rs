@@ -1,0 +1,239 @@
+//! The API's one error type: every failure is JSON `{"error", "message", "field"}` with
+//! the status that says whose fault it is.
+
+use axum::Json;
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+
+use super::db::StoreError;
+use crate::ship::validate::Problem;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// The body is not JSON, or JSON of the wrong shape (400).
+    #[error("{message}")]
+    Malformed {
+        message: String,
+        field: Option<String>,
+    },
+    /// Well-formed, but a value is out of range or inconsistent (422).
+    #[error("{message}")]
+    Invalid {
+        message: String,
+        field: Option<String>,
+    },
+    #[error("{0}")]
+    NotFound(String),
+    #[error("no route {0}; see /api/v1/openapi.json")]
+    NoRoute(String),
+    /// A ship file with geometric problems (422), every one listed.
+    #[error("{}", .0.first().map_or_else(String::new, |p| p.to_string()))]
+    InvalidShip(Vec<Problem>),
+    /// The request conflicts with the resource's state (409), e.g. cancelling a
+    /// finished job, or asking for the result of a job still running.
+    #[error("{message}")]
+    Conflict { code: &'static str, message: String },
+    #[error("request body larger than {0} bytes")]
+    TooLarge(usize),
+    #[error("{0}")]
+    QueueFull(String),
+    #[error("missing or wrong bearer token")]
+    Unauthorized,
+    #[error("unsupported content type: send application/json")]
+    UnsupportedMediaType,
+    #[error("the request took too long")]
+    Timeout,
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    error: &'a str,
+    message: String,
+    field: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    problems: Option<&'a [Problem]>,
+}
+
+impl ApiError {
+    /// A 422 from one of the core's `field.path: message` strings, naming the field.
+    pub fn invalid(core_message: &str) -> ApiError {
+        ApiError::Invalid {
+            field: field_of(core_message),
+            message: core_message.to_string(),
+        }
+    }
+
+    /// The same, with the field path under `prefix` (`scenario.` in a sweep).
+    pub fn invalid_under(prefix: &str, core_message: &str) -> ApiError {
+        ApiError::Invalid {
+            field: field_of(core_message).map(|f| format!("{prefix}{f}")),
+            message: format!("{prefix}{core_message}"),
+        }
+    }
+
+    pub fn status(&self) -> StatusCode {
+        match self {
+            ApiError::Malformed { .. } => StatusCode::BAD_REQUEST,
+            ApiError::Invalid { .. } => StatusCode::UNPROCESSABLE_ENTITY,
+            ApiError::NotFound(_) | ApiError::NoRoute(_) => StatusCode::NOT_FOUND,
+            ApiError::InvalidShip(_) => StatusCode::UNPROCESSABLE_ENTITY,
+            ApiError::Conflict { .. } => StatusCode::CONFLICT,
+            ApiError::TooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
+            ApiError::QueueFull(_) => StatusCode::TOO_MANY_REQUESTS,
+            ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
+            ApiError::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            ApiError::Timeout => StatusCode::REQUEST_TIMEOUT,
+            ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    pub fn code(&self) -> &'static str {
+        match self {
+            ApiError::Malformed { .. } => "malformed",
+            ApiError::Invalid { .. } => "invalid",
+            ApiError::NotFound(_) => "not_found",
+            ApiError::NoRoute(_) => "no_route",
+            ApiError::InvalidShip(_) => "invalid",
+            ApiError::Conflict { code, .. } => code,
+            ApiError::TooLarge(_) => "too_large",
+            ApiError::QueueFull(_) => "queue_full",
+            ApiError::Unauthorized => "unauthorized",
+            ApiError::UnsupportedMediaType => "unsupported_media_type",
+            ApiError::Timeout => "timeout",
+            ApiError::Internal(_) => "internal",
+        }
+    }
+
+    fn field(&self) -> Option<&str> {
+        match self {
+            ApiError::InvalidShip(p) => p.first().map(|p| p.path.as_str()),
+            ApiError::Malformed { field, .. } | ApiError::Invalid { field, .. } => field.as_deref(),
+            _ => None,
+        }
+    }
+}
+
+/// The field path a core message starts with: the leading `a.b[0].c: ` segments
+/// (`ship: decks[2].obstacles[5]: polygon …` → `ship.decks[2].obstacles[5]`).
+pub fn field_of(message: &str) -> Option<String> {
+    let first_line = message.lines().next().unwrap_or("");
+    let mut parts = Vec::new();
+    let mut rest = first_line;
+    while let Some((head, tail)) = rest.split_once(": ") {
+        let is_path = !head.is_empty()
+            && head
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_.[]-".contains(c));
+        if !is_path {
+            break;
+        }
+        parts.push(head.trim_start_matches('.'));
+        rest = tail;
+    }
+    if parts.is_empty() {
+        None
+    } else {
+        Some(parts.join("."))
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let status = self.status();
+        if status.is_server_error() {
+            tracing::error!(error = %self, "request failed");
+        }
+        let body = Body {
+            error: self.code(),
+            message: self.to_string(),
+            field: self.field(),
+            problems: match &self {
+                ApiError::InvalidShip(p) => Some(p),
+                _ => None,
+            },
+        };
+        let mut resp = (status, Json(body)).into_response();
+        if matches!(self, ApiError::Unauthorized) {
+            resp.headers_mut()
+                .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+        }
+        resp
+    }
+}
+
+/// Middleware: responses the framework or tower layers make themselves (413 from the
+/// body limit, 408 from the timeout, 405 …) get the API's JSON error body too.
+pub async fn json_errors(resp: Response) -> Response {
+    let status = resp.status();
+    let is_json = resp
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(b"application/json"));
+    if !(status.is_client_error() || status.is_server_error()) || is_json {
+        return resp;
+    }
+    let (code, message) = match status {
+        StatusCode::PAYLOAD_TOO_LARGE => (
+            "too_large",
+            format!("request body larger than {} bytes", super::MAX_BODY_BYTES),
+        ),
+        StatusCode::REQUEST_TIMEOUT => ("timeout", "the request took too long".into()),
+        StatusCode::METHOD_NOT_ALLOWED => ("method_not_allowed", "method not allowed here".into()),
+        StatusCode::NOT_FOUND => ("not_found", "not found".into()),
+        s => ("error", s.canonical_reason().unwrap_or("error").to_string()),
+    };
+    let mut out = (
+        status,
+        Json(Body {
+            error: code,
+            message,
+            field: None,
+            problems: None,
+        }),
+    )
+        .into_response();
+    for (k, v) in resp.headers() {
+        if k != header::CONTENT_TYPE && k != header::CONTENT_LENGTH {
+            out.headers_mut().insert(k.clone(), v.clone());
+        }
+    }
+    out
+}
+
+impl From<StoreError> for ApiError {
+    fn from(e: StoreError) -> ApiError {
+        match e {
+            StoreError::QueueFull { .. } => ApiError::QueueFull(format!("{e}; retry later")),
+            StoreError::IdempotencyMismatch(_) => ApiError::Conflict {
+                code: "idempotency_key_reused",
+                message: e.to_string(),
+            },
+            StoreError::Db(e) => ApiError::Internal(e.to_string()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::field_of;
+
+    #[test]
+    fn field_paths_are_read_from_core_messages() {
+        assert_eq!(
+            field_of("replications: must be between 1 and 1000, got 0").as_deref(),
+            Some("replications")
+        );
+        assert_eq!(
+            field_of("ship: decks[2].obstacles[5]: polygon intersects itself").as_deref(),
+            Some("ship.decks[2].obstacles[5]")
+        );
+        assert_eq!(
+            field_of("population.groups[0].count: invalid type: string \"x\"").as_deref(),
+            Some("population.groups[0].count")
+        );
+        assert_eq!(field_of("expected value at line 1 column 1"), None);
+    }
+}

@@ -1,0 +1,113 @@
+//! Request extractors with the API's own errors: `ApiJson` (JSON bodies whose errors name
+//! the field), and the bearer-token check.
+
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::http::{Method, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use serde::de::DeserializeOwned;
+use serde_json::error::Category;
+
+use super::AppState;
+use super::errors::ApiError;
+
+/// A JSON body. Syntax errors are 400 `malformed`; a value of the wrong type, a missing
+/// or unknown field are 422 `invalid`; both name the field's path.
+pub struct ApiJson<T>(pub T);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
+        if let Some(ct) = req.headers().get(header::CONTENT_TYPE) {
+            let ct = ct.to_str().unwrap_or("");
+            if !ct.starts_with("application/json") && !ct.contains("+json") {
+                return Err(ApiError::UnsupportedMediaType);
+            }
+        }
+        let limit = super::MAX_BODY_BYTES;
+        let bytes = Bytes::from_request(req, state).await.map_err(|e| {
+            if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
+                ApiError::TooLarge(limit)
+            } else {
+                ApiError::Malformed {
+                    message: e.body_text(),
+                    field: None,
+                }
+            }
+        })?;
+        parse(&bytes).map(ApiJson)
+    }
+}
+
+/// Parse a JSON document into `T`, with the API's errors.
+pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    let de = &mut serde_json::Deserializer::from_slice(bytes);
+    let value = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let text = inner.to_string();
+        let mut field = (path != ".").then(|| path.clone());
+        // Name the missing or unknown field itself, not its parent.
+        for marker in ["missing field `", "unknown field `"] {
+            if let Some(rest) = text.strip_prefix(marker)
+                && let Some(name) = rest.split('`').next()
+            {
+                field = Some(match &field {
+                    Some(p) => format!("{p}.{name}"),
+                    None => name.to_string(),
+                });
+            }
+        }
+        let message = match &field {
+            Some(f) => format!("{f}: {text}"),
+            None => text,
+        };
+        match inner.classify() {
+            Category::Data => ApiError::Invalid { message, field },
+            Category::Syntax | Category::Eof | Category::Io => {
+                ApiError::Malformed { message, field }
+            }
+        }
+    })?;
+    // Trailing garbage after the document is a syntax error too.
+    Ok(value)
+}
+
+/// Middleware: with a token file, mutating requests (and reads, when closed) need
+/// `Authorization: Bearer TOKEN`. Health and metrics stay open for probes.
+pub async fn require_token(
+    axum::extract::State(state): axum::extract::State<AppState>,
+    req: Request,
+    next: Next,
+) -> Response {
+    let Some(tokens) = &state.config.tokens else {
+        return next.run(req).await;
+    };
+    let path = req.uri().path();
+    let open_path = path == "/api/v1/health" || path == "/metrics" || !path.starts_with("/api/");
+    let read = matches!(*req.method(), Method::GET | Method::HEAD | Method::OPTIONS);
+    let needs = !open_path && (!read || state.config.protect_reads);
+    if needs {
+        let given = req
+            .headers()
+            .get(header::AUTHORIZATION)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.strip_prefix("Bearer "))
+            .map(str::trim);
+        let ok = given.is_some_and(|g| tokens.iter().any(|t| constant_time_eq(t, g)));
+        if !ok {
+            return ApiError::Unauthorized.into_response();
+        }
+    }
+    next.run(req).await
+}
+
+fn constant_time_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}

@@ -1,0 +1,297 @@
+//! The worker: claim one job, run its simulation on the blocking pool, store the outcome.
+//! `run_one` reports `Ran` or `Empty` so tests can drain the queue without sleeping;
+//! `worker` loops over it and sleeps on the queue's `Notify` when there is nothing to do.
+
+use std::panic::AssertUnwindSafe;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Duration;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::scenario::{EvalError, Scenario, ShipRef, evaluate};
+use crate::ship::builtin;
+use crate::ship::layout::Ship;
+
+use super::AppState;
+use super::db::{Job, JobStatus, ReportParts, Store, StoreError};
+use super::errors::ApiError;
+
+/// Runs a scenario: `evaluate` in production, a stand-in in tests (to make a job panic).
+pub type Runner = Arc<
+    dyn Fn(&Scenario, Ship, &(dyn Fn(f64) + Sync), &AtomicBool) -> Result<Value, EvalError>
+        + Send
+        + Sync,
+>;
+
+/// The production runner: the full simulation, its report as JSON.
+pub fn evaluate_runner() -> Runner {
+    Arc::new(|sc, ship, progress, cancel| {
+        let report = evaluate(sc, ship, progress, cancel)?;
+        serde_json::to_value(&report)
+            .map_err(|e| EvalError::Invalid(format!("report does not serialise: {e}")))
+    })
+}
+
+/// How often progress is written to the store and sent to listeners.
+pub const PROGRESS_INTERVAL: Duration = Duration::from_secs(1);
+
+/// A change of a job, sent to server-sent-event listeners.
+#[derive(Clone, Debug, Serialize)]
+pub struct JobEvent {
+    pub id: String,
+    pub status: JobStatus,
+    pub progress: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl From<&Job> for JobEvent {
+    fn from(j: &Job) -> JobEvent {
+        JobEvent {
+            id: j.id.clone(),
+            status: j.status,
+            progress: j.progress,
+            error: j.error.clone(),
+        }
+    }
+}
+
+/// Split a report into what `GET …/result` serves and the parts served on their own.
+pub fn split_report(mut report: Value) -> ReportParts {
+    let mut take = |key: &str| {
+        report
+            .as_object_mut()
+            .and_then(|o| o.remove(key))
+            .filter(|v| !v.is_null())
+            .map(|v| v.to_string())
+    };
+    let bottlenecks = take("bottlenecks");
+    let trajectories = take("trajectories");
+    ReportParts {
+        report: report.to_string(),
+        bottlenecks,
+        trajectories,
+    }
+}
+
+/// What one call of `run_one` did.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ran {
+    /// Ran a job; it ended in this state.
+    Job(String, JobStatus),
+    /// The queue was empty.
+    Empty,
+}
+
+/// The ship a reference names: built-in, uploaded (`ship:ID`) or inline. File paths are
+/// never opened: the service is reachable from the network.
+pub async fn resolve_ship(store: &dyn Store, r: &ShipRef) -> Result<Ship, ApiError> {
+    match r {
+        ShipRef::Inline(s) => Ok((**s).clone()),
+        ShipRef::Named(n) => {
+            if let Some(name) = n.strip_prefix("builtin:") {
+                builtin::get(name).map_err(|e| ApiError::invalid(&e))
+            } else if n.starts_with("ship:") {
+                let stored = store
+                    .ship(n)
+                    .await?
+                    .ok_or_else(|| ApiError::invalid(&format!("ship: no uploaded ship {n:?}")))?;
+                serde_json::from_str(&stored.body)
+                    .map_err(|e| ApiError::Internal(format!("stored ship {n}: {e}")))
+            } else {
+                Err(ApiError::invalid(&format!(
+                    "ship: unknown ship reference {n:?}: use \"builtin:NAME\", \"ship:ID\" \
+                     (from POST /api/v1/ships) or an inline ship; file paths are not accepted"
+                )))
+            }
+        }
+    }
+}
+
+fn publish(state: &AppState, ev: JobEvent) {
+    // No listener is fine.
+    let _ = state.events.send(ev);
+}
+
+/// Publish the job's current state (after a change made outside the worker).
+pub async fn publish_job(state: &AppState, id: &str) {
+    if let Ok(Some(job)) = state.store.job(id).await {
+        publish(state, JobEvent::from(&job));
+    }
+}
+
+/// Claim the oldest queued job and run it to its end.
+pub async fn run_one(state: &AppState) -> Result<Ran, StoreError> {
+    let Some(claimed) = state.store.claim().await? else {
+        return Ok(Ran::Empty);
+    };
+    let id = claimed.id.clone();
+    tracing::info!(job = %id, "job started");
+    publish_job(state, &id).await;
+
+    let cancel = Arc::new(AtomicBool::new(false));
+    state
+        .running
+        .lock()
+        .expect("running map")
+        .insert(id.clone(), cancel.clone());
+    let status = run_claimed(state, &id, &claimed.body, cancel).await;
+    state.running.lock().expect("running map").remove(&id);
+
+    let status = match status {
+        Ok(s) => s,
+        Err(e) => {
+            // The store failed mid-job: put it back rather than lose it.
+            let _ = state.store.requeue(&id).await;
+            return Err(e);
+        }
+    };
+    let final_status = state.store.job(&id).await?.map_or(status, |j| j.status);
+    tracing::info!(job = %id, status = final_status.as_str(), "job ended");
+    publish_job(state, &id).await;
+    Ok(Ran::Job(id, final_status))
+}
+
+async fn run_claimed(
+    state: &AppState,
+    id: &str,
+    body: &str,
+    cancel: Arc<AtomicBool>,
+) -> Result<JobStatus, StoreError> {
+    let sc: Scenario = match serde_json::from_str(body) {
+        Ok(s) => s,
+        Err(e) => {
+            state
+                .store
+                .finish_failed(id, &format!("stored scenario: {e}"))
+                .await?;
+            return Ok(JobStatus::Failed);
+        }
+    };
+    let ship = match resolve_ship(state.store.as_ref(), &sc.ship).await {
+        Ok(s) => s,
+        Err(e) => {
+            state.store.finish_failed(id, &e.to_string()).await?;
+            return Ok(JobStatus::Failed);
+        }
+    };
+
+    // Progress: the simulation's threads raise an atomic; a ticker writes it out at most
+    // once per PROGRESS_INTERVAL.
+    let progress = Arc::new(AtomicU64::new(0f64.to_bits()));
+    let ticker = {
+        let (state, id, progress) = (state.clone(), id.to_string(), progress.clone());
+        tokio::spawn(async move {
+            let mut last = 0.0;
+            let mut tick = tokio::time::interval(PROGRESS_INTERVAL);
+            tick.tick().await;
+            loop {
+                tick.tick().await;
+                let p = f64::from_bits(progress.load(Ordering::Relaxed));
+                if p > last {
+                    last = p;
+                    if state.store.set_progress(&id, p).await.is_ok() {
+                        publish(
+                            &state,
+                            JobEvent {
+                                id: id.clone(),
+                                status: JobStatus::Running,
+                                progress: p,
+                                error: None,
+                            },
+                        );
+                    }
+                }
+            }
+        })
+    };
+
+    let runner = state.runner.clone();
+    let flag = cancel.clone();
+    let outcome = tokio::task::spawn_blocking(move || {
+        let report = |p: f64| {
+            // Positive floats order like their bit patterns.
+            progress.fetch_max(p.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
+        };
+        std::panic::catch_unwind(AssertUnwindSafe(|| runner(&sc, ship, &report, &flag)))
+    })
+    .await;
+    ticker.abort();
+
+    match outcome {
+        Ok(Ok(Ok(report))) => {
+            if state.store.finish_done(id, &split_report(report)).await? {
+                Ok(JobStatus::Done)
+            } else {
+                Ok(JobStatus::Cancelled)
+            }
+        }
+        Ok(Ok(Err(EvalError::Cancelled))) => {
+            if state.is_shutting_down() {
+                // Not the user's cancel: run it again after the restart.
+                state.store.requeue(id).await?;
+                Ok(JobStatus::Queued)
+            } else {
+                Ok(JobStatus::Cancelled)
+            }
+        }
+        Ok(Ok(Err(EvalError::Invalid(m)))) => {
+            state.store.finish_failed(id, &m).await?;
+            Ok(JobStatus::Failed)
+        }
+        Ok(Err(panic)) => {
+            let msg = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            tracing::error!(job = %id, panic = %msg, "simulation panicked");
+            state
+                .store
+                .finish_failed(id, &format!("simulation panicked: {msg}"))
+                .await?;
+            Ok(JobStatus::Failed)
+        }
+        Err(join) => {
+            state
+                .store
+                .finish_failed(id, &format!("simulation task failed: {join}"))
+                .await?;
+            Ok(JobStatus::Failed)
+        }
+    }
+}
+
+/// A worker: run jobs while there are any, then sleep until a job is enqueued or the
+/// service shuts down.
+pub async fn worker(state: AppState, n: usize) {
+    let mut shutdown = state.shutdown.subscribe();
+    loop {
+        if *shutdown.borrow() {
+            break;
+        }
+        match run_one(&state).await {
+            Ok(Ran::Job(..)) => continue,
+            Ok(Ran::Empty) => {
+                tokio::select! {
+                    () = state.queue.notified() => {}
+                    _ = shutdown.changed() => {}
+                }
+            }
+            Err(e) => {
+                tracing::error!(worker = n, error = %e, "store error; retrying in 1 s");
+                tokio::time::sleep(Duration::from_secs(1)).await;
+            }
+        }
+    }
+    tracing::debug!(worker = n, "worker stopped");
+}
+
+/// Wake workers for `n` new jobs.
+pub fn wake(state: &AppState, n: usize) {
+    for _ in 0..n.min(64) {
+        state.queue.notify_one();
+    }
+}

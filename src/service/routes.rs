@@ -1,0 +1,660 @@
+//! The router and its handlers: API v1, metrics, OpenAPI, the dashboard.
+
+use std::convert::Infallible;
+use std::time::Duration;
+
+use axum::extract::{DefaultBodyLimit, Path, Query, State};
+use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router, middleware};
+use futures_util::Stream;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+use tokio::sync::broadcast::error::RecvError;
+use tower_http::compression::CompressionLayer;
+use tower_http::cors::{Any, CorsLayer};
+use tower_http::limit::RequestBodyLimitLayer;
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::{DefaultMakeSpan, DefaultOnResponse, TraceLayer};
+use tracing::Level;
+
+use crate::scenario::{Scenario, TrajectoryRequest};
+use crate::ship::builtin;
+use crate::ship::layout::Ship;
+
+use super::db::{Job, JobStatus, NewScenario, Part, StoredShip};
+use super::errors::{ApiError, json_errors};
+use super::extract::{ApiJson, require_token};
+use super::jobs::{self, JobEvent, resolve_ship};
+use super::sweeps::{self, SweepRequest, check_heading, check_speed};
+use super::{AppState, MAX_BODY_BYTES, REQUEST_TIMEOUT, metrics, web};
+
+/// The OpenAPI document, checked in at `openapi/openapi.json`.
+pub const OPENAPI: &str = include_str!("../../openapi/openapi.json");
+
+/// Every route (method, path template); a test checks each is in the OpenAPI document.
+pub const ROUTES: &[(&str, &str)] = &[
+    ("POST", "/api/v1/scenarios"),
+    ("GET", "/api/v1/scenarios/{id}"),
+    ("GET", "/api/v1/scenarios/{id}/result"),
+    ("GET", "/api/v1/scenarios/{id}/bottlenecks"),
+    ("GET", "/api/v1/scenarios/{id}/trajectories"),
+    ("GET", "/api/v1/jobs/{id}"),
+    ("DELETE", "/api/v1/jobs/{id}"),
+    ("GET", "/api/v1/jobs/{id}/events"),
+    ("POST", "/api/v1/sweeps"),
+    ("GET", "/api/v1/sweeps/{id}"),
+    ("GET", "/api/v1/ships"),
+    ("POST", "/api/v1/ships"),
+    ("GET", "/api/v1/ships/{id}"),
+    ("GET", "/api/v1/health"),
+    ("GET", "/api/v1/openapi.json"),
+    ("GET", "/metrics"),
+];
+
+/// The whole application.
+pub fn app(state: AppState) -> Router {
+    let api = Router::new()
+        .route("/api/v1/scenarios", axum::routing::post(submit_scenario))
+        .route("/api/v1/scenarios/{id}", get(get_scenario))
+        .route("/api/v1/scenarios/{id}/result", get(get_result))
+        .route("/api/v1/scenarios/{id}/bottlenecks", get(get_bottlenecks))
+        .route("/api/v1/scenarios/{id}/trajectories", get(get_trajectories))
+        .route("/api/v1/jobs/{id}", get(get_job).delete(cancel_job))
+        .route("/api/v1/sweeps", axum::routing::post(submit_sweep))
+        .route("/api/v1/sweeps/{id}", get(get_sweep))
+        .route("/api/v1/ships", get(list_ships).post(upload_ship))
+        .route("/api/v1/ships/{id}", get(get_ship))
+        .route("/api/v1/health", get(health))
+        .route("/api/v1/openapi.json", get(openapi))
+        .route("/metrics", get(get_metrics))
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::REQUEST_TIMEOUT,
+            REQUEST_TIMEOUT,
+        ));
+    // Event streams live long: no timeout on them.
+    let streams = Router::new().route("/api/v1/jobs/{id}/events", get(job_events));
+    let cors = CorsLayer::new()
+        .allow_origin(Any)
+        .allow_methods([Method::GET, Method::POST, Method::DELETE])
+        .allow_headers([
+            header::CONTENT_TYPE,
+            header::AUTHORIZATION,
+            header::HeaderName::from_static("idempotency-key"),
+        ]);
+    Router::new()
+        .merge(api)
+        .merge(streams)
+        .fallback(web::serve)
+        .layer(middleware::from_fn_with_state(state.clone(), require_token))
+        .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
+        .layer(RequestBodyLimitLayer::new(MAX_BODY_BYTES))
+        .layer(CompressionLayer::new())
+        .layer(cors)
+        .layer(middleware::map_response(json_errors))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(DefaultMakeSpan::new().level(Level::INFO))
+                .on_response(DefaultOnResponse::new().level(Level::INFO)),
+        )
+        .with_state(state)
+}
+
+fn new_id() -> String {
+    format!("{:016x}", rand::random::<u64>())
+}
+
+/// Links of a scenario's resources.
+#[derive(Serialize)]
+struct Links {
+    job: String,
+    events: String,
+    result: String,
+    scenario: String,
+}
+
+fn links(id: &str) -> Links {
+    Links {
+        job: format!("/api/v1/jobs/{id}"),
+        events: format!("/api/v1/jobs/{id}/events"),
+        result: format!("/api/v1/scenarios/{id}/result"),
+        scenario: format!("/api/v1/scenarios/{id}"),
+    }
+}
+
+#[derive(Serialize)]
+struct JobView {
+    #[serde(flatten)]
+    job: Job,
+    links: Links,
+}
+
+fn job_view(job: Job) -> JobView {
+    let links = links(&job.id);
+    JobView { job, links }
+}
+
+/// Checks of a scenario the core does not make (yet): the sea state, speed, heading.
+fn check_handling(sc: &Scenario) -> Result<(), String> {
+    sc.sea.spec()?;
+    check_speed(sc.speed_kn).map_err(|e| format!("speed_kn: {e}"))?;
+    check_heading(sc.heading_deg).map_err(|e| format!("heading_deg: {e}"))?;
+    for (name, v) in [("heel_deg", sc.heel_deg), ("trim_deg", sc.trim_deg)] {
+        if !(v.is_finite() && v.abs() <= 30.0) {
+            return Err(format!(
+                "{name}: must be between -30 and 30 degrees, got {v}"
+            ));
+        }
+    }
+    if let Some(t) = &sc.trajectories {
+        if t.replication >= sc.replications {
+            return Err(format!(
+                "trajectories.replication: must be below replications ({}), got {}",
+                sc.replications, t.replication
+            ));
+        }
+        if !(t.dt_s.is_finite() && (0.1..=60.0).contains(&t.dt_s)) {
+            return Err(format!(
+                "trajectories.dt_s: must be between 0.1 and 60 s, got {}",
+                t.dt_s
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Validate a scenario completely (building its world) off the async threads.
+async fn validate(state: &AppState, sc: &Scenario, prefix: &str) -> Result<(), ApiError> {
+    let ship = resolve_ship(state.store.as_ref(), &sc.ship)
+        .await
+        .map_err(|e| match e {
+            ApiError::Invalid { message, .. } if !prefix.is_empty() => {
+                ApiError::invalid_under(prefix, &message)
+            }
+            e => e,
+        })?;
+    let sc2 = sc.clone();
+    let checked = tokio::task::spawn_blocking(move || {
+        check_handling(&sc2)?;
+        sc2.world(ship).map(|_| ())
+    })
+    .await
+    .map_err(|e| ApiError::Internal(e.to_string()))?;
+    checked.map_err(|m| {
+        if prefix.is_empty() {
+            ApiError::invalid(&m)
+        } else {
+            ApiError::invalid_under(prefix, &m)
+        }
+    })
+}
+
+async fn submit_scenario(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    ApiJson(sc): ApiJson<Scenario>,
+) -> Result<Response, ApiError> {
+    let key = match headers.get("idempotency-key") {
+        Some(v) => Some(
+            v.to_str()
+                .ok()
+                .filter(|k| !k.is_empty() && k.len() <= 200)
+                .ok_or_else(|| ApiError::Malformed {
+                    message: "Idempotency-Key: must be 1–200 visible ASCII characters".into(),
+                    field: None,
+                })?
+                .to_string(),
+        ),
+        None => None,
+    };
+    validate(&state, &sc, "").await?;
+    let body = serde_json::to_string(&sc).map_err(|e| ApiError::Internal(e.to_string()))?;
+    let id = new_id();
+    let (job, created) = state
+        .store
+        .submit(
+            NewScenario {
+                id: &id,
+                name: &sc.name,
+                body: &body,
+                idempotency_key: key.as_deref(),
+            },
+            state.config.max_queue,
+        )
+        .await?;
+    if created {
+        jobs::wake(&state, 1);
+        tracing::info!(job = %job.id, replications = sc.replications, "scenario queued");
+    }
+    let location = format!("/api/v1/jobs/{}", job.id);
+    let mut resp = (
+        StatusCode::ACCEPTED,
+        Json(json!({
+            "id": job.id,
+            "status": job.status,
+            "replayed": !created,
+            "links": links(&job.id),
+        })),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&location) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(resp)
+}
+
+async fn find_job(state: &AppState, id: &str) -> Result<Job, ApiError> {
+    state
+        .store
+        .job(id)
+        .await?
+        .ok_or_else(|| ApiError::NotFound(format!("no job {id:?}")))
+}
+
+async fn get_scenario(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    let body = state
+        .store
+        .scenario(&id)
+        .await?
+        .ok_or_else(|| ApiError::NotFound(format!("no scenario {id:?}")))?;
+    let job = find_job(&state, &id).await?;
+    let scenario: Value =
+        serde_json::from_str(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok(Json(
+        json!({ "id": id, "scenario": scenario, "job": job_view(job) }),
+    ))
+}
+
+async fn get_job(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<JobView>, ApiError> {
+    Ok(Json(job_view(find_job(&state, &id).await?)))
+}
+
+async fn cancel_job(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<JobView>, ApiError> {
+    let before = state
+        .store
+        .cancel(&id)
+        .await?
+        .ok_or_else(|| ApiError::NotFound(format!("no job {id:?}")))?;
+    if before.status.is_final() {
+        return Err(ApiError::Conflict {
+            code: "already_finished",
+            message: format!("job {id} is already {}", before.status.as_str()),
+        });
+    }
+    if let Some(flag) = state.running.lock().expect("running map").get(&id) {
+        flag.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    jobs::publish_job(&state, &id).await;
+    Ok(Json(job_view(find_job(&state, &id).await?)))
+}
+
+/// Server-sent events: the job's state now, then every change, until it is final.
+/// Each event's data is `{"id", "status", "progress", "error"?}`; the stream closes after
+/// the final one (a browser's `EventSource` should then be closed by the page).
+async fn job_events(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    let rx = state.events.subscribe();
+    let job = find_job(&state, &id).await?;
+    struct S {
+        rx: tokio::sync::broadcast::Receiver<JobEvent>,
+        pending: Option<JobEvent>,
+        state: AppState,
+        id: String,
+    }
+    fn event(ev: &JobEvent) -> Event {
+        Event::default()
+            .event(if ev.status.is_final() {
+                "end"
+            } else {
+                "progress"
+            })
+            .json_data(ev)
+            .unwrap_or_default()
+    }
+    let start = S {
+        rx,
+        pending: Some(JobEvent::from(&job)),
+        state,
+        id,
+    };
+    let stream = futures_util::stream::unfold(Some(start), |s| async move {
+        let mut s = s?;
+        let ev = match s.pending.take() {
+            Some(ev) => ev,
+            None => loop {
+                match s.rx.recv().await {
+                    Ok(ev) if ev.id == s.id => break ev,
+                    Ok(_) => continue,
+                    Err(RecvError::Lagged(_)) => match s.state.store.job(&s.id).await {
+                        Ok(Some(j)) => break JobEvent::from(&j),
+                        _ => return None,
+                    },
+                    Err(RecvError::Closed) => return None,
+                }
+            },
+        };
+        let done = ev.status.is_final();
+        Some((Ok(event(&ev)), (!done).then_some(s)))
+    });
+    Ok(Sse::new(stream).keep_alive(KeepAlive::new().interval(Duration::from_secs(15))))
+}
+
+/// The stored part of a finished job's report, as JSON text.
+async fn report_part(state: &AppState, id: &str, part: Part) -> Result<Option<String>, ApiError> {
+    let job = find_job(state, id).await?;
+    if job.status != JobStatus::Done {
+        return Err(ApiError::Conflict {
+            code: "not_ready",
+            message: match job.status {
+                JobStatus::Failed => format!(
+                    "job {id} failed: {}",
+                    job.error.as_deref().unwrap_or("no message")
+                ),
+                s => format!(
+                    "job {id} is {} (progress {:.2}); no result yet",
+                    s.as_str(),
+                    job.progress
+                ),
+            },
+        });
+    }
+    state
+        .store
+        .result(id, part)
+        .await?
+        .ok_or_else(|| ApiError::Internal(format!("job {id} is done but has no result")))
+}
+
+fn json_text(text: String) -> Response {
+    (
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
+        text,
+    )
+        .into_response()
+}
+
+async fn get_result(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let text = report_part(&state, &id, Part::Report)
+        .await?
+        .ok_or_else(|| ApiError::Internal("result without report".into()))?;
+    Ok(json_text(text))
+}
+
+async fn get_bottlenecks(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    match report_part(&state, &id, Part::Bottlenecks).await? {
+        Some(t) => Ok(json_text(t)),
+        None => Err(ApiError::NotFound(format!(
+            "the result of {id} has no bottleneck maps (this build's analysis does not make them)"
+        ))),
+    }
+}
+
+#[derive(Deserialize)]
+struct TrajectoryQuery {
+    replication: Option<u32>,
+}
+
+async fn get_trajectories(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Query(q): Query<TrajectoryQuery>,
+) -> Result<Response, ApiError> {
+    let text = report_part(&state, &id, Part::Trajectories).await?;
+    let asked: Option<TrajectoryRequest> = state
+        .store
+        .scenario(&id)
+        .await?
+        .and_then(|b| serde_json::from_str::<Scenario>(&b).ok())
+        .and_then(|s| s.trajectories);
+    let Some(asked) = asked else {
+        return Err(ApiError::NotFound(format!(
+            "scenario {id} did not ask for trajectories; submit it with \
+             \"trajectories\": {{\"replication\": K}}"
+        )));
+    };
+    if let Some(k) = q.replication
+        && k != asked.replication
+    {
+        return Err(ApiError::NotFound(format!(
+            "trajectories were kept for replication {} only, not {k}",
+            asked.replication
+        )));
+    }
+    match text {
+        Some(t) => Ok(json_text(t)),
+        None => Err(ApiError::NotFound(format!(
+            "the result of {id} has no trajectories (this build's simulation does not record them)"
+        ))),
+    }
+}
+
+async fn submit_sweep(
+    State(state): State<AppState>,
+    ApiJson(req): ApiJson<SweepRequest>,
+) -> Result<Response, ApiError> {
+    req.validate()?;
+    let grid = req.grid();
+    // The base scenario once (the world does not depend on sea, speed or heading), then
+    // each point's sea, speed and heading (checked by `validate`).
+    let first = req.point(grid[0]);
+    validate(&state, &first, "scenario.").await?;
+    let id = new_id();
+    let points: Vec<(String, String, String)> = grid
+        .iter()
+        .map(|&p| {
+            let sc = req.point(p);
+            let body = serde_json::to_string(&sc).unwrap_or_default();
+            (new_id(), sc.name, body)
+        })
+        .collect();
+    let body = serde_json::to_string(&req).map_err(|e| ApiError::Internal(e.to_string()))?;
+    state
+        .store
+        .submit_sweep(&id, &body, &points, state.config.max_queue)
+        .await?;
+    jobs::wake(&state, points.len());
+    tracing::info!(sweep = %id, points = points.len(), "sweep queued");
+    let mut resp = (
+        StatusCode::ACCEPTED,
+        Json(json!({
+            "id": id,
+            "points": points.len(),
+            "jobs": points.iter().map(|p| &p.0).collect::<Vec<_>>(),
+            "links": { "sweep": format!("/api/v1/sweeps/{id}") },
+        })),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&format!("/api/v1/sweeps/{id}")) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(resp)
+}
+
+async fn get_sweep(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<sweeps::SweepView>, ApiError> {
+    let (body, points) = state
+        .store
+        .sweep(&id)
+        .await?
+        .ok_or_else(|| ApiError::NotFound(format!("no sweep {id:?}")))?;
+    let req: SweepRequest =
+        serde_json::from_str(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok(Json(sweeps::view(&id, &req, &points)))
+}
+
+#[derive(Serialize)]
+struct ShipItem {
+    id: String,
+    name: String,
+    source: &'static str,
+}
+
+async fn list_ships(State(state): State<AppState>) -> Result<Json<Value>, ApiError> {
+    let mut ships: Vec<ShipItem> = builtin::NAMES
+        .iter()
+        .map(|n| ShipItem {
+            id: format!("builtin:{n}"),
+            name: builtin::get(n).map_or_else(|_| n.to_string(), |s| s.name),
+            source: "builtin",
+        })
+        .collect();
+    ships.extend(
+        state
+            .store
+            .ships()
+            .await?
+            .into_iter()
+            .map(|(id, name)| ShipItem {
+                id,
+                name,
+                source: "uploaded",
+            }),
+    );
+    Ok(Json(json!({ "ships": ships })))
+}
+
+/// A deck's extent, for scaling a drawing.
+fn deck_summary(ship: &Ship) -> Vec<Value> {
+    ship.decks
+        .iter()
+        .map(|d| {
+            let pts = d.walkable.iter().flat_map(|a| a.outer.iter());
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in pts {
+                lo = [lo[0].min(p.x), lo[1].min(p.y)];
+                hi = [hi[0].max(p.x), hi[1].max(p.y)];
+            }
+            json!({
+                "id": d.id, "name": d.name, "z": d.z,
+                "bbox": { "min": lo, "max": hi },
+                "exits": d.exits.len(), "obstacles": d.obstacles.len(),
+            })
+        })
+        .collect()
+}
+
+async fn get_ship(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    let (ship, source) = if let Some(name) = id.strip_prefix("builtin:") {
+        let ship = builtin::get(name).map_err(|_| ApiError::NotFound(format!("no ship {id:?}")))?;
+        (ship, "builtin")
+    } else {
+        let stored = state
+            .store
+            .ship(&id)
+            .await?
+            .ok_or_else(|| ApiError::NotFound(format!("no ship {id:?}")))?;
+        let ship: Ship =
+            serde_json::from_str(&stored.body).map_err(|e| ApiError::Internal(e.to_string()))?;
+        (ship, "uploaded")
+    };
+    Ok(Json(json!({
+        "id": id,
+        "name": ship.name,
+        "source": source,
+        "decks": deck_summary(&ship),
+        "stairs": ship.stairs.len(),
+        "ship": ship,
+    })))
+}
+
+async fn upload_ship(
+    State(state): State<AppState>,
+    ApiJson(ship): ApiJson<Ship>,
+) -> Result<Response, ApiError> {
+    let checked = ship.clone();
+    tokio::task::spawn_blocking(move || crate::ship::validate::validate(&checked))
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?
+        .map_err(|p| ApiError::InvalidShip(p.0))?;
+    let id = format!("ship:{}", new_id());
+    let body = serde_json::to_string(&ship).map_err(|e| ApiError::Internal(e.to_string()))?;
+    state
+        .store
+        .insert_ship(&StoredShip {
+            id: id.clone(),
+            name: ship.name.clone(),
+            body,
+        })
+        .await?;
+    let url = format!("/api/v1/ships/{id}");
+    let mut resp = (
+        StatusCode::CREATED,
+        Json(json!({ "id": id, "name": ship.name, "links": { "ship": url } })),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&url) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    Ok(resp)
+}
+
+async fn health(State(state): State<AppState>) -> Response {
+    let db = state.store.ping().await;
+    let queued = state
+        .store
+        .counts()
+        .await
+        .ok()
+        .and_then(|c| c.into_iter().find(|(s, _)| *s == JobStatus::Queued))
+        .map_or(0, |c| c.1);
+    let ok = db.is_ok();
+    (
+        if ok {
+            StatusCode::OK
+        } else {
+            StatusCode::SERVICE_UNAVAILABLE
+        },
+        Json(json!({
+            "status": if ok { "ok" } else { "unavailable" },
+            "version": env!("CARGO_PKG_VERSION"),
+            "database": if ok { "ok".to_string() } else { format!("{:?}", db.err()) },
+            "workers": state.config.workers,
+            "queued": queued,
+            "builtin_ships": builtin::NAMES,
+        })),
+    )
+        .into_response()
+}
+
+async fn openapi() -> Response {
+    json_text(OPENAPI.to_string())
+}
+
+async fn get_metrics(State(state): State<AppState>) -> Result<Response, ApiError> {
+    let text = metrics::render(&state).await?;
+    Ok((
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("text/plain; version=0.0.4"),
+        )],
+        text,
+    )
+        .into_response())
+}
