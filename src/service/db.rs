@@ -308,6 +308,9 @@ impl Store for SqliteStore {
         match outcome {
             Ok((id, created)) => {
                 sqlx::query("COMMIT").execute(&mut *conn).await?;
+                // Give the connection back before taking another: holding one while
+                // waiting for a second can exhaust the pool under concurrent submissions.
+                drop(conn);
                 let job = job_by_id(&self.pool, &id)
                     .await?
                     .ok_or(sqlx::Error::RowNotFound)?;

@@ -40,8 +40,6 @@ pub enum ApiError {
     QueueFull(String),
     #[error("missing or wrong bearer token")]
     Unauthorized,
-    #[error("unsupported content type: send application/json")]
-    UnsupportedMediaType,
     #[error("the request took too long")]
     Timeout,
     #[error("internal error: {0}")]
@@ -84,7 +82,6 @@ impl ApiError {
             ApiError::TooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::QueueFull(_) => StatusCode::TOO_MANY_REQUESTS,
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
-            ApiError::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::Timeout => StatusCode::REQUEST_TIMEOUT,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -101,7 +98,6 @@ impl ApiError {
             ApiError::TooLarge(_) => "too_large",
             ApiError::QueueFull(_) => "queue_full",
             ApiError::Unauthorized => "unauthorized",
-            ApiError::UnsupportedMediaType => "unsupported_media_type",
             ApiError::Timeout => "timeout",
             ApiError::Internal(_) => "internal",
         }

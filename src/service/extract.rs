@@ -20,12 +20,8 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
-        if let Some(ct) = req.headers().get(header::CONTENT_TYPE) {
-            let ct = ct.to_str().unwrap_or("");
-            if !ct.starts_with("application/json") && !ct.contains("+json") {
-                return Err(ApiError::UnsupportedMediaType);
-            }
-        }
+        // Every body of this API is JSON, whatever the Content-Type says (so a bare
+        // `curl -d` works); the parser's errors say what is wrong.
         let limit = super::MAX_BODY_BYTES;
         let bytes = Bytes::from_request(req, state).await.map_err(|e| {
             if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
@@ -48,17 +44,21 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let text = inner.to_string();
-        let mut field = (path != ".").then(|| path.clone());
-        // Name the missing or unknown field itself, not its parent.
-        for marker in ["missing field `", "unknown field `"] {
-            if let Some(rest) = text.strip_prefix(marker)
-                && let Some(name) = rest.split('`').next()
-            {
-                field = Some(match &field {
-                    Some(p) => format!("{p}.{name}"),
-                    None => name.to_string(),
-                });
-            }
+        // serde_path_to_error marks a position it could not name with `?`.
+        let path = path
+            .trim_end_matches(".?")
+            .trim_end_matches('?')
+            .to_string();
+        let mut field = (!path.is_empty() && path != ".").then(|| path.clone());
+        // Name a missing field itself, not its parent (an unknown field's path already
+        // ends with it).
+        if let Some(rest) = text.strip_prefix("missing field `")
+            && let Some(name) = rest.split('`').next()
+        {
+            field = Some(match &field {
+                Some(p) => format!("{p}.{name}"),
+                None => name.to_string(),
+            });
         }
         let message = match &field {
             Some(f) => format!("{f}: {text}"),
@@ -71,7 +71,6 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
             }
         }
     })?;
-    // Trailing garbage after the document is a syntax error too.
     Ok(value)
 }
 

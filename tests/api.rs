@@ -1,0 +1,970 @@
+//! The HTTP API over real HTTP: each test starts the service on port 0 with a fresh
+//! SQLite file (`spawn_app`), or the real binary for the crash-recovery test.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+use shipevac::scenario::EvalError;
+use shipevac::service::jobs::{self, Ran, Runner};
+use shipevac::service::{self, AppState, Config, Server};
+
+/// The IMO test-4 room (8 m × 5 m, one 1 m door) with its 100 people.
+fn room_scenario() -> Value {
+    serde_json::from_str(include_str!("../examples/verification/imo-04.json")).unwrap()
+}
+
+/// A scenario that takes a fraction of a second: 10 people in the IMO-4 room.
+fn tiny(replications: u32) -> Value {
+    let mut sc = room_scenario();
+    sc["population"]["groups"][0]["count"] = json!(10);
+    sc["replications"] = json!(replications);
+    sc["name"] = json!("tiny");
+    sc
+}
+
+struct TestApp {
+    base: String,
+    client: reqwest::Client,
+    state: AppState,
+    db: PathBuf,
+    server: Option<Server>,
+    _dir: tempfile::TempDir,
+}
+
+struct Opts {
+    workers: usize,
+    max_queue: i64,
+    tokens: Option<Vec<String>>,
+    runner: Runner,
+}
+
+impl Default for Opts {
+    fn default() -> Self {
+        Opts {
+            workers: 2,
+            max_queue: 1000,
+            tokens: None,
+            runner: jobs::evaluate_runner(),
+        }
+    }
+}
+
+async fn spawn_app() -> TestApp {
+    spawn_with(Opts::default()).await
+}
+
+async fn spawn_with(o: Opts) -> TestApp {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("test.db");
+    let mut config = Config::new("127.0.0.1:0".parse().unwrap(), db.clone());
+    config.workers = o.workers;
+    config.max_queue = o.max_queue;
+    config.tokens = o.tokens;
+    let state = service::state(config, o.runner).await.unwrap();
+    let server = service::start(state.clone(), false).await.unwrap();
+    TestApp {
+        base: format!("http://{}", server.addr),
+        client: reqwest::Client::new(),
+        state,
+        db,
+        server: Some(server),
+        _dir: dir,
+    }
+}
+
+impl TestApp {
+    fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+    async fn get(&self, path: &str) -> (u16, Value) {
+        let r = self.client.get(self.url(path)).send().await.unwrap();
+        let status = r.status().as_u16();
+        (status, r.json().await.unwrap_or(Value::Null))
+    }
+    async fn post(&self, path: &str, body: &Value) -> (u16, Value) {
+        self.post_raw(path, body.to_string()).await
+    }
+    async fn post_raw(&self, path: &str, body: String) -> (u16, Value) {
+        let r = self
+            .client
+            .post(self.url(path))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        let status = r.status().as_u16();
+        (status, r.json().await.unwrap_or(Value::Null))
+    }
+    async fn delete(&self, path: &str) -> (u16, Value) {
+        let r = self.client.delete(self.url(path)).send().await.unwrap();
+        let status = r.status().as_u16();
+        (status, r.json().await.unwrap_or(Value::Null))
+    }
+    /// Submit a scenario; its id.
+    async fn submit(&self, sc: &Value) -> String {
+        let (s, b) = self.post("/api/v1/scenarios", sc).await;
+        assert_eq!(s, 202, "{b}");
+        b["id"].as_str().unwrap().to_string()
+    }
+    /// Poll the job until it is final.
+    async fn wait_final(&self, id: &str) -> Value {
+        wait_final(&self.client, &self.base, id).await
+    }
+    /// Run queued jobs in this task until the queue is empty (for workers = 0).
+    async fn drain(&self) -> usize {
+        let mut n = 0;
+        while let Ran::Job(..) = jobs::run_one(&self.state).await.unwrap() {
+            n += 1;
+        }
+        n
+    }
+    async fn stop(mut self) {
+        if let Some(s) = self.server.take() {
+            s.stop().await.unwrap();
+        }
+    }
+}
+
+async fn wait_final(client: &reqwest::Client, base: &str, id: &str) -> Value {
+    let start = Instant::now();
+    loop {
+        let job: Value = client
+            .get(format!("{base}/api/v1/jobs/{id}"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if ["done", "failed", "cancelled"].contains(&job["status"].as_str().unwrap()) {
+            return job;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "job {id} not final: {job}"
+        );
+        tokio::time::sleep(Duration::from_millis(25)).await;
+    }
+}
+
+async fn count(db: &std::path::Path, sql: &'static str) -> i64 {
+    let opts = sqlx::sqlite::SqliteConnectOptions::new().filename(db);
+    let pool = sqlx::SqlitePool::connect_with(opts).await.unwrap();
+    let n: i64 = sqlx::query_scalar(sql).fetch_one(&pool).await.unwrap();
+    pool.close().await;
+    n
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn submit_poll_and_read_the_result() {
+    let app = spawn_app().await;
+    let (s, b) = app.post("/api/v1/scenarios", &tiny(3)).await;
+    assert_eq!(s, 202);
+    let id = b["id"].as_str().unwrap().to_string();
+    assert_eq!(
+        b["links"]["result"],
+        format!("/api/v1/scenarios/{id}/result")
+    );
+    let job = app.wait_final(&id).await;
+    assert_eq!(job["status"], "done", "{job}");
+    assert_eq!(job["progress"], 1.0);
+    assert_eq!(job["attempts"], 1);
+    assert!(job["finished_ms"].as_i64().unwrap() >= job["started_ms"].as_i64().unwrap());
+
+    let (s, r) = app.get(&format!("/api/v1/scenarios/{id}/result")).await;
+    assert_eq!(s, 200);
+    assert_eq!(r["summary"]["replications"], 3);
+    assert_eq!(r["summary"]["agents"], 10);
+    assert_eq!(r["summary"]["runs"].as_array().unwrap().len(), 3);
+    assert!(r["summary"]["evacuation_time_s"]["p95"].as_f64().unwrap() > 0.0);
+    assert!(r.get("bottlenecks").is_none() && r.get("trajectories").is_none());
+
+    let (s, sc) = app.get(&format!("/api/v1/scenarios/{id}")).await;
+    assert_eq!(s, 200);
+    assert_eq!(sc["scenario"]["replications"], 3);
+    assert_eq!(sc["job"]["status"], "done");
+
+    // Served on their own; this build's core makes neither, so a clear 404.
+    let (s, e) = app
+        .get(&format!("/api/v1/scenarios/{id}/bottlenecks"))
+        .await;
+    assert_eq!((s, e["error"].as_str()), (404, Some("not_found")));
+    let (s, e) = app
+        .get(&format!("/api/v1/scenarios/{id}/trajectories"))
+        .await;
+    assert_eq!(s, 404);
+    assert!(
+        e["message"]
+            .as_str()
+            .unwrap()
+            .contains("did not ask for trajectories")
+    );
+
+    // The event stream of a finished job is its final state, then it closes.
+    let text = app
+        .client
+        .get(app.url(&format!("/api/v1/jobs/{id}/events")))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(text.contains("event: end"), "{text}");
+    assert!(text.contains("\"status\":\"done\""), "{text}");
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn events_stream_progress_until_the_job_ends() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let id = app.submit(&tiny(4)).await;
+    let mut resp = app
+        .client
+        .get(app.url(&format!("/api/v1/jobs/{id}/events")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        resp.headers()["content-type"].to_str().unwrap(),
+        "text/event-stream"
+    );
+    let first = String::from_utf8(resp.chunk().await.unwrap().unwrap().to_vec()).unwrap();
+    assert!(first.contains("\"status\":\"queued\""), "{first}");
+    assert_eq!(app.drain().await, 1);
+    let mut rest = String::new();
+    while let Some(c) = resp.chunk().await.unwrap() {
+        rest.push_str(std::str::from_utf8(&c).unwrap());
+    }
+    assert!(rest.contains("\"status\":\"running\""), "{rest}");
+    assert!(
+        rest.trim_end()
+            .ends_with("\"status\":\"done\",\"progress\":1.0}"),
+        "{rest}"
+    );
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_inputs_get_the_right_status_and_field() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let with = |f: &dyn Fn(&mut Value)| {
+        let mut sc = tiny(2);
+        f(&mut sc);
+        sc
+    };
+    let mut bad_ship = room_scenario()["ship"].clone();
+    bad_ship["decks"][0]["walkable"][0]["outer"] = json!([[0, 0], [8, 0]]);
+    let bad_ship_sc = with(&|s| s["ship"] = bad_ship.clone());
+    let sweep = |f: &dyn Fn(&mut Value)| {
+        let mut sw =
+            json!({"scenario": tiny(1), "sea_points": [3], "speeds_kn": [0], "headings_deg": [0]});
+        f(&mut sw);
+        sw
+    };
+    let s = "/api/v1/scenarios";
+    let cases: Vec<(&str, String, u16, &str, Option<&str>)> = vec![
+        (
+            s,
+            "{\"population\": ".into(),
+            400,
+            "malformed",
+            Some("population"),
+        ),
+        (s, "not json".into(), 400, "malformed", None),
+        (
+            s,
+            with(&|s| s["population"]["groups"][0]["count"] = json!("x")).to_string(),
+            422,
+            "invalid",
+            Some("population.groups[0].count"),
+        ),
+        (
+            s,
+            json!({"ship": "builtin:x"}).to_string(),
+            422,
+            "invalid",
+            Some("population"),
+        ),
+        (
+            s,
+            with(&|s| s["colour"] = json!("red")).to_string(),
+            422,
+            "invalid",
+            Some("colour"),
+        ),
+        (
+            s,
+            with(&|s| s["replications"] = json!(0)).to_string(),
+            422,
+            "invalid",
+            Some("replications"),
+        ),
+        (
+            s,
+            with(&|s| s["replications"] = json!(1001)).to_string(),
+            422,
+            "invalid",
+            Some("replications"),
+        ),
+        (
+            s,
+            with(&|s| s["replications"] = json!(-3)).to_string(),
+            422,
+            "invalid",
+            Some("replications"),
+        ),
+        (
+            s,
+            with(&|s| s["population"]["groups"][0]["count"] = json!(20_001)).to_string(),
+            422,
+            "invalid",
+            Some("population"),
+        ),
+        (
+            s,
+            with(&|s| s["sea"] = json!({"points": 12})).to_string(),
+            422,
+            "invalid",
+            Some("sea.points"),
+        ),
+        (
+            s,
+            with(&|s| s["sea"] = json!({"hs_m": -1.0, "tp_s": 9.0})).to_string(),
+            422,
+            "invalid",
+            Some("sea.hs_m"),
+        ),
+        (
+            s,
+            with(&|s| s["speed_kn"] = json!(99)).to_string(),
+            422,
+            "invalid",
+            Some("speed_kn"),
+        ),
+        (
+            s,
+            with(&|s| s["heading_deg"] = json!("north")).to_string(),
+            422,
+            "invalid",
+            Some("heading_deg"),
+        ),
+        (
+            s,
+            with(&|s| s["heel_deg"] = json!(60)).to_string(),
+            422,
+            "invalid",
+            Some("heel_deg"),
+        ),
+        (
+            s,
+            with(&|s| s["time_limit_s"] = json!(1e6)).to_string(),
+            422,
+            "invalid",
+            Some("time_limit_s"),
+        ),
+        (
+            s,
+            with(&|s| s["trajectories"] = json!({"replication": 5})).to_string(),
+            422,
+            "invalid",
+            Some("trajectories.replication"),
+        ),
+        (
+            s,
+            with(&|s| s["ship"] = json!("/etc/passwd")).to_string(),
+            422,
+            "invalid",
+            Some("ship"),
+        ),
+        (
+            s,
+            with(&|s| s["ship"] = json!("builtin:no-such-ship")).to_string(),
+            422,
+            "invalid",
+            Some("ship"),
+        ),
+        (
+            s,
+            with(&|s| s["ship"] = json!("ship:0000")).to_string(),
+            422,
+            "invalid",
+            Some("ship"),
+        ),
+        (
+            s,
+            bad_ship_sc.to_string(),
+            422,
+            "invalid",
+            Some("ship.decks[0].walkable[0].outer"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["sea_points"] = json!([1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1]))
+                .to_string()
+                .replace("\"speeds_kn\":[0]", "\"speeds_kn\":[0,1,2,3,4,5,6,7,8,9]"),
+            422,
+            "invalid",
+            Some("sea_points"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["speeds_kn"] = json!([5, 50])).to_string(),
+            422,
+            "invalid",
+            Some("speeds_kn[1]"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["headings_deg"] = json!([])).to_string(),
+            422,
+            "invalid",
+            Some("headings_deg"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["scenario"]["replications"] = json!(0)).to_string(),
+            422,
+            "invalid",
+            Some("scenario.replications"),
+        ),
+        (
+            "/api/v1/ships",
+            bad_ship.to_string(),
+            422,
+            "invalid",
+            Some("decks[0].walkable[0].outer"),
+        ),
+        (
+            "/api/v1/ships",
+            json!({"decks": []}).to_string(),
+            422,
+            "invalid",
+            Some("name"),
+        ),
+    ];
+    assert!(cases.len() >= 15);
+    for (path, body, status, code, field) in &cases {
+        let (st, b) = app.post_raw(path, body.clone()).await;
+        assert_eq!(st, *status, "{path} {body}: {b}");
+        assert_eq!(b["error"].as_str(), Some(*code), "{body}: {b}");
+        assert_eq!(b["field"].as_str(), *field, "{body}: {b}");
+        assert!(!b["message"].as_str().unwrap().is_empty());
+    }
+    // Every problem of a bad ship is listed.
+    let (_, b) = app.post("/api/v1/ships", &bad_ship).await;
+    assert!(!b["problems"].as_array().unwrap().is_empty(), "{b}");
+
+    // Unknown ids, routes and methods; too large a body.
+    for path in [
+        "/api/v1/jobs/nope",
+        "/api/v1/scenarios/nope",
+        "/api/v1/scenarios/nope/result",
+        "/api/v1/sweeps/nope",
+        "/api/v1/ships/ship:nope",
+        "/api/v1/ships/builtin:nope",
+    ] {
+        let (st, b) = app.get(path).await;
+        assert_eq!(
+            (st, b["error"].as_str()),
+            (404, Some("not_found")),
+            "{path}"
+        );
+    }
+    let (st, b) = app.delete("/api/v1/jobs/nope").await;
+    assert_eq!((st, b["error"].as_str()), (404, Some("not_found")));
+    let (st, b) = app.get("/api/v1/no-such-thing").await;
+    assert_eq!((st, b["error"].as_str()), (404, Some("no_route")));
+    let r = app.client.put(app.url(s)).send().await.unwrap();
+    assert_eq!(r.status().as_u16(), 405);
+    let b: Value = r.json().await.unwrap();
+    assert_eq!(b["error"], "method_not_allowed");
+    let huge = format!("{{\"name\": \"{}\"}}", "x".repeat(5 * 1024 * 1024));
+    let (st, b) = app.post_raw(s, huge).await;
+    assert_eq!((st, b["error"].as_str()), (413, Some("too_large")), "{b}");
+
+    // Nothing bad was stored.
+    assert_eq!(count(&app.db, "SELECT COUNT(*) FROM jobs").await, 0);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn fifty_concurrent_submissions_all_complete_exactly_once() {
+    let app = spawn_app().await;
+    let mut tasks = Vec::new();
+    for k in 0..50 {
+        let (client, url) = (app.client.clone(), app.url("/api/v1/scenarios"));
+        let mut sc = tiny(1);
+        sc["seed"] = json!(k);
+        tasks.push(tokio::spawn(async move {
+            let r = client.post(url).json(&sc).send().await.unwrap();
+            assert_eq!(r.status().as_u16(), 202);
+            let b: Value = r.json().await.unwrap();
+            b["id"].as_str().unwrap().to_string()
+        }));
+    }
+    let mut ids = Vec::new();
+    for t in tasks {
+        ids.push(t.await.unwrap());
+    }
+    let mut unique = ids.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), 50);
+    for id in &ids {
+        let job = app.wait_final(id).await;
+        assert_eq!(job["status"], "done", "{job}");
+        assert_eq!(job["attempts"], 1, "{job}");
+    }
+    assert_eq!(count(&app.db, "SELECT COUNT(*) FROM results").await, 50);
+    assert_eq!(
+        count(&app.db, "SELECT COUNT(*) FROM jobs WHERE status = 'done'").await,
+        50
+    );
+    let metrics = app
+        .client
+        .get(app.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(
+        metrics.contains("shipevac_jobs{state=\"done\"} 50"),
+        "{metrics}"
+    );
+    assert!(metrics.contains("shipevac_queue_length 0"), "{metrics}");
+    assert!(
+        metrics.contains("shipevac_job_run_seconds_count 50"),
+        "{metrics}"
+    );
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancel_a_queued_job_and_a_running_one() {
+    // A runner that runs until cancelled.
+    let runner: Runner = Arc::new(|_sc, _ship, progress, cancel| {
+        while !cancel.load(Ordering::Relaxed) {
+            progress(0.5);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Err(EvalError::Cancelled)
+    });
+    let app = spawn_with(Opts {
+        workers: 0,
+        runner,
+        ..Opts::default()
+    })
+    .await;
+    // Queued.
+    let id = app.submit(&tiny(1)).await;
+    let (s, b) = app.delete(&format!("/api/v1/jobs/{id}")).await;
+    assert_eq!((s, b["status"].as_str()), (200, Some("cancelled")), "{b}");
+    let (s, b) = app.delete(&format!("/api/v1/jobs/{id}")).await;
+    assert_eq!((s, b["error"].as_str()), (409, Some("already_finished")));
+    assert_eq!(app.drain().await, 0, "a cancelled job is never run");
+    let (s, b) = app.get(&format!("/api/v1/scenarios/{id}/result")).await;
+    assert_eq!((s, b["error"].as_str()), (409, Some("not_ready")));
+
+    // Running: a worker task runs it; cancel it while it runs.
+    let id = app.submit(&tiny(1)).await;
+    let st = app.state.clone();
+    let worker = tokio::spawn(async move { jobs::run_one(&st).await.unwrap() });
+    let start = Instant::now();
+    while app.get(&format!("/api/v1/jobs/{id}")).await.1["status"] != "running" {
+        assert!(start.elapsed() < Duration::from_secs(20));
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let (s, b) = app.delete(&format!("/api/v1/jobs/{id}")).await;
+    assert_eq!((s, b["status"].as_str()), (200, Some("cancelled")), "{b}");
+    let ran = worker.await.unwrap();
+    assert_eq!(
+        ran,
+        Ran::Job(id.clone(), shipevac::service::db::JobStatus::Cancelled)
+    );
+    assert_eq!(app.wait_final(&id).await["status"], "cancelled");
+    assert_eq!(count(&app.db, "SELECT COUNT(*) FROM results").await, 0);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_panicking_simulation_fails_its_job_and_the_worker_lives_on() {
+    let real = jobs::evaluate_runner();
+    let runner: Runner = Arc::new(move |sc, ship, progress, cancel| {
+        if sc.name == "boom" {
+            panic!("boom");
+        }
+        real(sc, ship, progress, cancel)
+    });
+    let app = spawn_with(Opts {
+        workers: 1,
+        runner,
+        ..Opts::default()
+    })
+    .await;
+    let mut boom = tiny(1);
+    boom["name"] = json!("boom");
+    let a = app.submit(&boom).await;
+    let b = app.submit(&tiny(1)).await;
+    let ja = app.wait_final(&a).await;
+    assert_eq!(ja["status"], "failed");
+    assert_eq!(ja["error"], "simulation panicked: boom");
+    assert_eq!(app.wait_final(&b).await["status"], "done");
+    let (s, e) = app.get(&format!("/api/v1/scenarios/{a}/result")).await;
+    assert_eq!(s, 409);
+    assert!(e["message"].as_str().unwrap().contains("panicked"));
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn idempotency_key_returns_the_same_job() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let send = |sc: Value, key: &'static str| {
+        let c = app.client.clone();
+        let url = app.url("/api/v1/scenarios");
+        async move {
+            let r = c
+                .post(url)
+                .header("Idempotency-Key", key)
+                .json(&sc)
+                .send()
+                .await
+                .unwrap();
+            (r.status().as_u16(), r.json::<Value>().await.unwrap())
+        }
+    };
+    let (s1, b1) = send(tiny(2), "link-drop-1").await;
+    let (s2, b2) = send(tiny(2), "link-drop-1").await;
+    assert_eq!((s1, s2), (202, 202));
+    assert_eq!(b1["id"], b2["id"]);
+    assert_eq!(
+        (b1["replayed"].as_bool(), b2["replayed"].as_bool()),
+        (Some(false), Some(true))
+    );
+    let (s3, b3) = send(tiny(3), "link-drop-1").await;
+    assert_eq!(
+        (s3, b3["error"].as_str()),
+        (409, Some("idempotency_key_reused"))
+    );
+    assert_eq!(count(&app.db, "SELECT COUNT(*) FROM jobs").await, 1);
+    assert_eq!(app.drain().await, 1);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_queue_answers_429() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        max_queue: 2,
+        ..Opts::default()
+    })
+    .await;
+    app.submit(&tiny(1)).await;
+    app.submit(&tiny(1)).await;
+    let (s, b) = app.post("/api/v1/scenarios", &tiny(1)).await;
+    assert_eq!((s, b["error"].as_str()), (429, Some("queue_full")), "{b}");
+    let sw = json!({"scenario": tiny(1), "sea_points": [3], "speeds_kn": [0], "headings_deg": [0]});
+    let (s, _) = app.post("/api/v1/sweeps", &sw).await;
+    assert_eq!(s, 429);
+    assert_eq!(app.drain().await, 2);
+    app.submit(&tiny(1)).await;
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_a_token_mutations_need_it_and_reads_stay_open() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        tokens: Some(vec!["s3cret".into()]),
+        ..Opts::default()
+    })
+    .await;
+    let (s, b) = app.post("/api/v1/scenarios", &tiny(1)).await;
+    assert_eq!((s, b["error"].as_str()), (401, Some("unauthorized")));
+    let r = app
+        .client
+        .post(app.url("/api/v1/scenarios"))
+        .bearer_auth("wrong")
+        .json(&tiny(1))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 401);
+    let r = app
+        .client
+        .post(app.url("/api/v1/scenarios"))
+        .bearer_auth("s3cret")
+        .json(&tiny(1))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert_eq!(app.get(&format!("/api/v1/jobs/{id}")).await.0, 200);
+    assert_eq!(app.delete(&format!("/api/v1/jobs/{id}")).await.0, 401);
+    assert_eq!(app.get("/api/v1/health").await.0, 200);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_sweep_runs_every_point_and_advises() {
+    let app = spawn_app().await;
+    let mut base = tiny(2);
+    base["speed_kn"] = json!(10);
+    let req = json!({
+        "name": "tiny sweep", "scenario": base,
+        "sea_points": [3, 5], "speeds_kn": [5, 10], "headings_deg": [0, 90],
+    });
+    let (s, b) = app.post("/api/v1/sweeps", &req).await;
+    assert_eq!(s, 202, "{b}");
+    assert_eq!(b["points"], 8);
+    let id = b["id"].as_str().unwrap().to_string();
+    for j in b["jobs"].as_array().unwrap() {
+        assert_eq!(app.wait_final(j.as_str().unwrap()).await["status"], "done");
+    }
+    let (s, v) = app.get(&format!("/api/v1/sweeps/{id}")).await;
+    assert_eq!(s, 200);
+    assert_eq!(v["status"], "done");
+    assert_eq!(v["points_done"], 8);
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points[0]["sea_points"], 3);
+    assert_eq!(points[7]["sea_points"], 5);
+    assert_eq!(points[1]["heading_deg"], 90.0);
+    assert!(points.iter().all(|p| p["p95_s"].as_f64().unwrap() > 0.0));
+    let advice = v["advice"].as_array().unwrap();
+    assert_eq!(advice.len(), 2);
+    for a in advice {
+        let best = a["best_p95_s"].as_f64().unwrap();
+        let here: Vec<f64> = points
+            .iter()
+            .filter(|p| p["sea_points"] == a["sea_points"])
+            .map(|p| p["p95_s"].as_f64().unwrap())
+            .collect();
+        assert_eq!(best, here.iter().copied().fold(f64::INFINITY, f64::min));
+        assert!(a["margin_s"].as_f64().unwrap() >= 0.0);
+        assert!(a["gain_over_current_s"].as_f64().unwrap() >= 0.0);
+        assert_eq!(a["complete"], true);
+    }
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn upload_a_ship_list_it_and_run_on_it() {
+    let app = spawn_app().await;
+    let ship = room_scenario()["ship"].clone();
+    let (s, b) = app.post("/api/v1/ships", &ship).await;
+    assert_eq!(s, 201, "{b}");
+    let id = b["id"].as_str().unwrap().to_string();
+    assert!(id.starts_with("ship:"));
+    let (_, list) = app.get("/api/v1/ships").await;
+    assert!(
+        list["ships"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|s| s["id"] == id.as_str())
+    );
+    let (s, got) = app.get(&format!("/api/v1/ships/{id}")).await;
+    assert_eq!(s, 200);
+    assert_eq!(got["ship"]["name"], ship["name"]);
+    assert_eq!(got["ship"]["decks"][0]["exits"][0]["id"], "door");
+    assert_eq!(got["decks"][0]["bbox"]["max"], json!([8.0, 5.0]));
+    let mut sc = tiny(1);
+    sc["ship"] = json!(id);
+    let job = app.submit(&sc).await;
+    assert_eq!(app.wait_final(&job).await["status"], "done");
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_served_openapi_is_the_checked_in_one_and_lists_every_route() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let (s, served) = app.get("/api/v1/openapi.json").await;
+    assert_eq!(s, 200);
+    let file: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(served, file);
+    assert_eq!(file["openapi"], "3.1.0");
+    let paths = file["paths"].as_object().unwrap();
+    for (method, path) in shipevac::service::routes::ROUTES {
+        let op = &paths
+            .get(*path)
+            .unwrap_or_else(|| panic!("{path} missing from openapi.json"))[method.to_lowercase()];
+        assert!(op.is_object(), "{method} {path} missing from openapi.json");
+    }
+    // And every documented operation is routed (not the fallback, not 405).
+    for (path, ops) in paths {
+        for method in ops.as_object().unwrap().keys() {
+            let url = app.url(&path.replace("{id}", "x"));
+            let m = reqwest::Method::from_bytes(method.to_uppercase().as_bytes()).unwrap();
+            let r = app.client.request(m, url).body("{}").send().await.unwrap();
+            assert_ne!(r.status().as_u16(), 405, "{method} {path}");
+            if r.headers()["content-type"]
+                .to_str()
+                .unwrap()
+                .starts_with("application/json")
+            {
+                let b: Value = r.json().await.unwrap();
+                assert_ne!(b["error"], "no_route", "{method} {path}");
+            }
+        }
+    }
+    assert_eq!(
+        ROUTES_COUNT,
+        paths
+            .values()
+            .map(|o| o.as_object().unwrap().len())
+            .sum::<usize>()
+    );
+    app.stop().await;
+}
+const ROUTES_COUNT: usize = shipevac::service::routes::ROUTES.len();
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn health_metrics_and_the_dashboard_are_served() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let (s, h) = app.get("/api/v1/health").await;
+    assert_eq!((s, h["status"].as_str()), (200, Some("ok")));
+    app.submit(&tiny(1)).await;
+    let m = app
+        .client
+        .get(app.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(m.contains("shipevac_queue_length 1"), "{m}");
+    assert!(m.contains("# TYPE shipevac_job_run_seconds histogram"));
+    let page = app
+        .client
+        .get(app.url("/"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(page.contains("/api/v1/openapi.json"));
+    app.stop().await;
+}
+
+/// The real binary on a database file; its base URL once it listens.
+async fn start_binary(db: &std::path::Path) -> (tokio::process::Child, String) {
+    use tokio::io::AsyncBufReadExt;
+    let mut child = tokio::process::Command::new(env!("CARGO_BIN_EXE_shipevac"))
+        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "1", "--db"])
+        .arg(db)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .kill_on_drop(true)
+        .spawn()
+        .unwrap();
+    let mut lines = tokio::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let line = tokio::time::timeout(Duration::from_secs(30), lines.next_line())
+        .await
+        .expect("the service prints its address")
+        .unwrap()
+        .unwrap();
+    let base = line
+        .strip_prefix("shipevac: listening on ")
+        .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
+        .to_string();
+    (child, base)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_killed_mid_run_completes_after_restart_exactly_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("restart.db");
+    let client = reqwest::Client::new();
+    let (mut child, base) = start_binary(&db).await;
+    // 100 people, many replications: long enough to be killed while running.
+    let mut sc = room_scenario();
+    sc["replications"] = json!(40);
+    let r = client
+        .post(format!("{base}/api/v1/scenarios"))
+        .json(&sc)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let start = Instant::now();
+    loop {
+        let job: Value = client
+            .get(format!("{base}/api/v1/jobs/{id}"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if job["status"] == "running" {
+            break;
+        }
+        assert_eq!(job["status"], "queued");
+        assert!(start.elapsed() < Duration::from_secs(30));
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    child.kill().await.unwrap(); // SIGKILL: no chance to clean up
+    assert_eq!(
+        count(&db, "SELECT COUNT(*) FROM jobs WHERE status = 'running'").await,
+        1,
+        "killed mid-job"
+    );
+    assert_eq!(count(&db, "SELECT COUNT(*) FROM results").await, 0);
+
+    let (mut child, base) = start_binary(&db).await;
+    let job = wait_final(&client, &base, &id).await;
+    assert_eq!(job["status"], "done", "{job}");
+    assert_eq!(job["attempts"], 2, "{job}");
+    let r: Value = client
+        .get(format!("{base}/api/v1/scenarios/{id}/result"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(r["summary"]["replications"], 40);
+    assert_eq!(count(&db, "SELECT COUNT(*) FROM results").await, 1);
+    assert_eq!(count(&db, "SELECT COUNT(*) FROM jobs").await, 1);
+    child.kill().await.unwrap();
+}
