@@ -12,4 +12,5 @@ pub mod scenario;
 pub mod sea;
 pub mod service;
 pub mod ship;
+pub mod sweep;
 pub mod verification;

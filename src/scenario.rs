@@ -6,12 +6,15 @@ use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::imo::AssessmentInput;
 use crate::analysis::stats::{Summary, summarize};
+use crate::crowd::inertial::MotionParams;
 use crate::crowd::outcome::Outcome;
 use crate::crowd::population::{Demographic, GroupSpec, Placement, ResponseTime};
 use crate::crowd::sim::MAX_SIM_TIME_S;
-use crate::crowd::{SimSettings, SocialForceParams, World};
-use crate::sea::{Hull, SeaSpec, SpectrumKind};
+use crate::crowd::sim::MotionStats;
+use crate::crowd::{DeckMotion, SimSettings, SocialForceParams, World};
+use crate::sea::{Hull, KNOT_M_S, SeaSpec, SpectrumKind, Stat};
 use crate::ship::layout::Ship;
 
 /// Most replications one scenario may ask for.
@@ -200,6 +203,12 @@ pub struct Scenario {
     /// Keep replay frames of one replication.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectories: Option<TrajectoryRequest>,
+    /// Inputs of the IMO assessment beyond the simulation (R, E + L, the limit).
+    #[serde(default)]
+    pub assessment: AssessmentInput,
+    /// Friction and balance of people on the moving deck.
+    #[serde(default)]
+    pub motion: MotionParams,
     #[serde(default)]
     pub sim: SimSettings,
     #[serde(default)]
@@ -235,6 +244,19 @@ pub fn replication_seed(seed: u64, k: u32) -> u64 {
 }
 
 impl Scenario {
+    /// How the ship moves in this scenario (SI units; degrees and knots converted here).
+    pub fn deck_motion(&self) -> Result<DeckMotion, String> {
+        Ok(DeckMotion {
+            sea: self.sea.spec()?,
+            hull: self.hull.unwrap_or_default(),
+            speed_m_s: self.speed_kn * KNOT_M_S,
+            heading_rad: self.heading_deg.to_radians(),
+            heel_rad: self.heel_deg.to_radians(),
+            trim_rad: self.trim_deg.to_radians(),
+            params: self.motion,
+        })
+    }
+
     /// Build the world of this scenario around a resolved ship.
     pub fn world(&self, ship: Ship) -> Result<World, String> {
         if self.replications == 0 || self.replications > MAX_REPLICATIONS {
@@ -252,15 +274,17 @@ impl Scenario {
             }
             sim.max_time_s = t;
         }
-        World::new(ship, self.population.groups()?, self.params, sim)
+        World::new(
+            ship,
+            self.population.groups()?,
+            self.params,
+            sim,
+            Some(self.deck_motion()?),
+        )
     }
 }
 
-/// Everything `evaluate` returns for a scenario; stored and served by the service.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ScenarioReport {
-    pub summary: RunSummary,
-}
+pub use crate::analysis::report::ScenarioReport;
 
 /// Why an evaluation stopped without a report.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -280,7 +304,21 @@ pub fn evaluate(
     progress: &(dyn Fn(f64) + Sync),
     cancel: &AtomicBool,
 ) -> Result<ScenarioReport, EvalError> {
-    let world = sc.world(ship).map_err(EvalError::Invalid)?;
+    sc.assessment.validate().map_err(EvalError::Invalid)?;
+    let mut world = sc.world(ship).map_err(EvalError::Invalid)?;
+    if let Some(t) = sc.trajectories {
+        if t.replication >= sc.replications {
+            return Err(EvalError::Invalid(format!(
+                "trajectories.replication: must be below replications ({}), got {}",
+                sc.replications, t.replication
+            )));
+        }
+        world.settings.trajectory_dt = Some(t.dt_s);
+        world
+            .settings
+            .validate()
+            .map_err(|e| EvalError::Invalid(e.replace("sim.trajectory_dt", "trajectories.dt_s")))?;
+    }
     let done = AtomicU32::new(0);
     let n = sc.replications;
     let outcomes: Option<Vec<Outcome>> = (0..n)
@@ -289,16 +327,21 @@ pub fn evaluate(
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
-            let o = world.run(replication_seed(sc.seed, k));
+            let frames = sc.trajectories.is_some_and(|t| t.replication == k);
+            let o = world.run_with(replication_seed(sc.seed, k), frames);
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(f64::from(d) / f64::from(n));
             Some(o)
         })
         .collect();
     let outcomes = outcomes.ok_or(EvalError::Cancelled)?;
-    Ok(ScenarioReport {
-        summary: RunSummary::new(&sc.name, &outcomes),
-    })
+    Ok(crate::analysis::report::build(
+        &sc.name,
+        &world,
+        &outcomes,
+        &sc.assessment,
+        sc.trajectories.map(|t| t.replication),
+    ))
 }
 
 /// Run `n` replications of a world; outcome k uses `replication_seed(seed, k)`. The
@@ -319,6 +362,55 @@ pub struct RunLine {
     pub failed: usize,
 }
 
+/// How much people had to hold on.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Holding {
+    /// Share of people who lost their footing at least once [-].
+    pub share: f64,
+    /// Mean time without footing of those who lost it [s].
+    pub mean_s: f64,
+    /// Longest time without footing [s].
+    pub max_s: f64,
+}
+
+impl Holding {
+    fn of(outcomes: &[Outcome]) -> Self {
+        let held: Vec<f64> = outcomes
+            .iter()
+            .flat_map(|o| &o.agents)
+            .filter(|a| a.slip_events > 0)
+            .map(|a| a.hold_time_s)
+            .collect();
+        let people: usize = outcomes.iter().map(|o| o.agents.len()).sum();
+        Holding {
+            share: held.len() as f64 / people.max(1) as f64,
+            mean_s: if held.is_empty() {
+                0.0
+            } else {
+                held.iter().sum::<f64>() / held.len() as f64
+            },
+            max_s: held.iter().copied().fold(0.0, f64::max),
+        }
+    }
+}
+
+fn mean_motion(outcomes: &[Outcome]) -> Option<MotionStats> {
+    let all: Vec<&MotionStats> = outcomes.iter().filter_map(|o| o.motion.as_ref()).collect();
+    if all.is_empty() {
+        return None;
+    }
+    let n = all.len() as f64;
+    let avg = |f: &dyn Fn(&MotionStats) -> Stat| Stat {
+        rms: all.iter().map(|m| f(m).rms).sum::<f64>() / n,
+        max: all.iter().map(|m| f(m).max).sum::<f64>() / n,
+    };
+    Some(MotionStats {
+        roll_deg: avg(&|m| m.roll_deg),
+        pitch_deg: avg(&|m| m.pitch_deg),
+        heave_m: avg(&|m| m.heave_m),
+    })
+}
+
 /// The summary `shipevac run --json` prints.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunSummary {
@@ -330,6 +422,11 @@ pub struct RunSummary {
     /// Mean per run of people who reached safety / failed.
     pub evacuated: f64,
     pub failed: f64,
+    /// Losing footing on the moving deck, over all people of all runs.
+    pub holding: Holding,
+    /// The ship motion (mean over runs of each run's RMS and maximum), if it moved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionStats>,
     pub runs: Vec<RunLine>,
 }
 
@@ -347,6 +444,8 @@ impl RunSummary {
             evacuation_time_s: summarize(&times),
             evacuated: outcomes.iter().map(|o| o.evacuated as f64).sum::<f64>() / n,
             failed: outcomes.iter().map(|o| o.failed as f64).sum::<f64>() / n,
+            holding: Holding::of(outcomes),
+            motion: mean_motion(outcomes),
             runs: outcomes
                 .iter()
                 .map(|o| RunLine {

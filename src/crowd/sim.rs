@@ -13,11 +13,17 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use nalgebra::Vector3;
+
+use crate::analysis::density::{DENSITY_DT, DeckDensity};
 use crate::crowd::forces;
+use crate::crowd::inertial::{DeckState, Footing, MotionParams};
 use crate::crowd::outcome::{AgentOutcome, FailureReason, FlowStats, Frame, Outcome};
 use crate::crowd::params::SocialForceParams;
 use crate::crowd::population::{self, AgentSpec, GroupSpec, MASS};
 use crate::geometry::{Segment, Vec2};
+use crate::sea::sea_state::G;
+use crate::sea::{Hull, MotionSeries, SeaSpec, Stat};
 use crate::ship::deck_map::{Opening, WALL_REACH};
 use crate::ship::layout::Ship;
 use crate::ship::routes::{GridParams, RouteField, Routes};
@@ -104,6 +110,41 @@ pub struct World {
     fields: Vec<RouteField>,
     /// Inward unit normal of each stair end's landing: [from, to].
     landing_normals: Vec<[Vec2; 2]>,
+    /// The moving deck, if the ship moves or lists.
+    pub motion: Option<DeckMotion>,
+    /// Handrail segments of each deck.
+    handrails: Vec<Vec<Segment>>,
+}
+
+/// How the ship moves: a sea, the hull, speed and heading, static heel and trim. Each
+/// replication draws its own sea from its seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeckMotion {
+    pub sea: SeaSpec,
+    pub hull: Hull,
+    /// [m/s]
+    pub speed_m_s: f64,
+    /// Where the waves come from, off the bow [rad].
+    pub heading_rad: f64,
+    /// Static heel (> 0 starboard down) and trim (> 0 bow down) [rad].
+    pub heel_rad: f64,
+    pub trim_rad: f64,
+    pub params: MotionParams,
+}
+
+impl DeckMotion {
+    /// Whether this is no motion at all (calm, upright): the crowd core alone.
+    pub fn is_still_and_level(&self) -> bool {
+        self.sea.is_calm() && self.heel_rad == 0.0 && self.trim_rad == 0.0
+    }
+}
+
+/// Statistics of the motion a replication ran in.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MotionStats {
+    pub roll_deg: Stat,
+    pub pitch_deg: Stat,
+    pub heave_m: Stat,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -131,10 +172,47 @@ impl World {
         groups: Vec<GroupSpec>,
         params: SocialForceParams,
         settings: SimSettings,
+        motion: Option<DeckMotion>,
     ) -> Result<World, String> {
         crate::ship::validate::validate(&ship).map_err(|p| format!("ship: {p}"))?;
         params.validate()?;
         settings.validate()?;
+        if let Some(m) = &motion {
+            m.params.validate()?;
+            m.sea.validate().map_err(|e| format!("sea.{e}"))?;
+            m.hull.validate().map_err(|e| format!("hull.{e}"))?;
+            for (name, v, lim) in [
+                ("heel_deg", m.heel_rad, 45.0f64),
+                ("trim_deg", m.trim_rad, 20.0),
+            ] {
+                if !(v.is_finite() && v.abs() <= lim.to_radians()) {
+                    return Err(format!(
+                        "{name}: must be within ±{lim}°, got {}",
+                        v.to_degrees()
+                    ));
+                }
+            }
+            if !(m.speed_m_s.is_finite() && (0.0..=25.0 * 0.514_444).contains(&m.speed_m_s)) {
+                return Err(format!(
+                    "speed_kn: must be between 0 and 25 kn, got {}",
+                    m.speed_m_s / 0.514_444
+                ));
+            }
+            if !m.heading_rad.is_finite() {
+                return Err("heading_deg: must be a finite angle".into());
+            }
+        }
+        let motion = motion.filter(|m| !m.is_still_and_level());
+        let handrails = ship
+            .decks
+            .iter()
+            .map(|d| {
+                d.handrails
+                    .iter()
+                    .flat_map(|rail| rail.windows(2).map(|w| Segment::new(w[0], w[1])))
+                    .collect()
+            })
+            .collect();
         population::validate(&groups, &ship)?;
         let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
         keys.sort();
@@ -168,6 +246,8 @@ impl World {
             group_field,
             fields,
             landing_normals,
+            motion,
+            handrails,
         })
     }
 
@@ -177,10 +257,29 @@ impl World {
         population::draw(&self.groups, &self.ship, &self.routes, &mut rng)
     }
 
-    /// Run one replication with its own seed.
+    /// Run one replication with its own seed (with replay frames if the settings ask).
     pub fn run(&self, seed: u64) -> Outcome {
-        Sim::new(self, seed).run()
+        self.run_with(seed, self.settings.trajectory_dt.is_some())
     }
+
+    /// Run one replication, keeping replay frames only if `frames`.
+    pub fn run_with(&self, seed: u64, frames: bool) -> Outcome {
+        Sim::new(self, seed).run(frames)
+    }
+}
+
+/// The ship motion of a replication over [0, duration].
+fn motion_series(m: &DeckMotion, seed: u64, duration: f64) -> MotionSeries {
+    crate::sea::simulate(
+        &m.hull,
+        &m.sea,
+        m.speed_m_s,
+        m.heading_rad,
+        duration,
+        MOTION_DT,
+        seed ^ MOTION_SEED_SALT,
+    )
+    .expect("motion inputs validated by World::new")
 }
 
 /// Move from p with velocity v for dt; on hitting a wall, keep only the velocity along
@@ -216,9 +315,13 @@ struct NeighbourGrid {
     cell: f64,
     /// Per deck: origin, nx, ny, offset of its first cell.
     decks: Vec<(Vec2, usize, usize, usize)>,
-    start: Vec<u32>,
-    items: Vec<u32>,
+    /// First agent of each cell, the next agent after each agent, the cells in use.
+    head: Vec<u32>,
+    next: Vec<u32>,
+    touched: Vec<u32>,
 }
+
+const NONE: u32 = u32::MAX;
 
 impl NeighbourGrid {
     fn new(world: &World, cell: f64) -> Self {
@@ -234,8 +337,9 @@ impl NeighbourGrid {
         NeighbourGrid {
             cell,
             decks,
-            start: vec![0; total + 1],
-            items: Vec::new(),
+            head: vec![NONE; total],
+            next: Vec::new(),
+            touched: Vec::new(),
         }
     }
 
@@ -254,30 +358,23 @@ impl NeighbourGrid {
         off + cy * nx + cx
     }
 
-    fn rebuild(&mut self, on_deck: &[bool], deck: &[u32], pos: &[Vec2], cell_of: &mut Vec<u32>) {
-        self.start.iter_mut().for_each(|s| *s = 0);
-        cell_of.clear();
+    /// Rebuild as linked cell lists; only the cells used last time are cleared, so the
+    /// cost follows the number of people, not the size of the ship.
+    fn rebuild(&mut self, on_deck: &[bool], deck: &[u32], pos: &[Vec2]) {
+        for &c in &self.touched {
+            self.head[c as usize] = NONE;
+        }
+        self.touched.clear();
+        self.next.clear();
+        self.next.resize(pos.len(), NONE);
         for i in 0..pos.len() {
-            let c = if on_deck[i] {
-                self.index(deck[i] as usize, pos[i]) as u32
-            } else {
-                u32::MAX
-            };
-            cell_of.push(c);
-            if c != u32::MAX {
-                self.start[c as usize + 1] += 1;
-            }
-        }
-        for k in 1..self.start.len() {
-            self.start[k] += self.start[k - 1];
-        }
-        self.items
-            .resize(*self.start.last().unwrap_or(&0) as usize, 0);
-        let mut fill = self.start.clone();
-        for (i, &c) in cell_of.iter().enumerate() {
-            if c != u32::MAX {
-                self.items[fill[c as usize] as usize] = i as u32;
-                fill[c as usize] += 1;
+            if on_deck[i] {
+                let c = self.index(deck[i] as usize, pos[i]);
+                if self.head[c] == NONE {
+                    self.touched.push(c as u32);
+                }
+                self.next[i] = self.head[c];
+                self.head[c] = i as u32;
             }
         }
     }
@@ -288,11 +385,12 @@ impl NeighbourGrid {
         let (cx, cy) = self.coords(deck, p);
         let (_, nx, ny, off) = self.decks[deck];
         for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-            let row = off + y * nx;
-            let a = self.start[row + cx.saturating_sub(1)] as usize;
-            let b = self.start[row + (cx + 1).min(nx - 1) + 1] as usize;
-            for &j in &self.items[a..b] {
-                f(j as usize);
+            for x in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
+                let mut j = self.head[off + y * nx + x];
+                while j != NONE {
+                    f(j as usize);
+                    j = self.next[j as usize];
+                }
             }
         }
     }
@@ -310,6 +408,23 @@ struct Sim<'w> {
     no_route: Vec<u32>,
     /// Smoothed speed along the desired direction [m/s] (time constant `PROGRESS_TAU`).
     progress: Vec<f64>,
+    /// Deck motion of this replication: its series (None in a calm sea) and the state now.
+    series: Option<MotionSeries>,
+    deck_state: Option<DeckState>,
+    /// Per agent: in-plane pull of the moving deck [m/s²], losing footing, holding point,
+    /// time the demand has been back under the release level [s].
+    pull: Vec<Vec2>,
+    /// Walking-speed factor from the deck's accelerations (1 on a still deck).
+    gait: Vec<f64>,
+    /// Desired direction and frustration (0–1) of each walker this step.
+    heading: Vec<Vec2>,
+    frustration: Vec<f64>,
+    /// Density record per deck, and scratch counts for it.
+    density: Vec<DeckDensity>,
+    density_counts: Vec<u16>,
+    slipping: Vec<bool>,
+    rail_point: Vec<Option<Vec2>>,
+    calm_for: Vec<f64>,
     out: Vec<AgentOutcome>,
     /// Next time each exit (per deck) may let someone through [s].
     exit_free_at: Vec<Vec<f64>>,
@@ -322,7 +437,6 @@ struct Sim<'w> {
     noise_rng: ChaCha8Rng,
     seed: u64,
     grid: NeighbourGrid,
-    cell_of: Vec<u32>,
 }
 
 /// An agent counts as at an opening when its body touches the opening's line (within
@@ -331,6 +445,22 @@ const REACH_MARGIN: f64 = 0.02;
 /// Passages a door may bank while nobody is at it (token bucket size - 1), so that the
 /// step up to the door does not eat into its flow.
 const DOOR_BURST: f64 = 1.0;
+/// IMO stair speeds that turn the along-stair pull into a speed factor [m/s]
+/// (MSC.1/Circ.1533 Annex 2: 0.8 up, 1.0 down).
+const IMO_STAIR_UP: f64 = 0.8;
+const IMO_STAIR_DOWN: f64 = 1.0;
+/// Time step of the ship-motion integration [s] (RK4; sampled by linear interpolation).
+const MOTION_DT: f64 = 0.05;
+/// Steps between counts of the people queueing at stairs (0.1 s at the default dt).
+const QUEUE_EVERY: u64 = 10;
+/// First span of motion computed for a replication [s]; doubled as the evacuation goes on.
+const MOTION_FIRST_S: f64 = 600.0;
+/// Mixed into the replication seed for its sea, so sea and crowd streams differ.
+const MOTION_SEED_SALT: u64 = 0x5EA5_7A7E_0000_0001;
+/// Slowest gait the deck's motion alone brings people to [-].
+const MIN_GAIT: f64 = 0.5;
+/// A slipping agent this close to its handrail point holds on [m] (beyond its radius).
+const GRIP_REACH: f64 = 0.1;
 /// Time constant of the smoothed progress that measures frustration [s].
 const PROGRESS_TAU: f64 = 2.0;
 /// Progress below this share of the desired speed frustrates [-].
@@ -348,6 +478,12 @@ const MOVING_SPEED: f64 = 0.05;
 impl<'w> Sim<'w> {
     fn new(w: &'w World, seed: u64) -> Self {
         let specs = w.draw_population(seed);
+        // The sea of this replication gets its own stream of the seed.
+        let series = w
+            .motion
+            .as_ref()
+            .filter(|m| !m.sea.is_calm())
+            .map(|m| motion_series(m, seed, MOTION_FIRST_S.min(w.settings.max_time_s + 1.0)));
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(1);
         let n = specs.len();
@@ -365,6 +501,8 @@ impl<'w> Sim<'w> {
                 failure: None,
                 distance_m: 0.0,
                 stair_time_s: 0.0,
+                hold_time_s: 0.0,
+                slip_events: 0,
                 speed_flat: s.v_flat,
                 speed_stairs_down: s.v_down,
                 speed_stairs_up: s.v_up,
@@ -412,6 +550,22 @@ impl<'w> Sim<'w> {
             goal: vec![None; n],
             no_route: vec![0; n],
             progress: specs.iter().map(|s| s.v_flat).collect(),
+            series,
+            deck_state: None,
+            pull: vec![Vec2::ZERO; n],
+            gait: vec![1.0; n],
+            heading: vec![Vec2::ZERO; n],
+            frustration: vec![0.0; n],
+            density: w
+                .routes
+                .decks
+                .iter()
+                .map(|d| DeckDensity::new(d.map.bounds.min, d.map.bounds.max))
+                .collect(),
+            density_counts: Vec::new(),
+            slipping: vec![false; n],
+            rail_point: vec![None; n],
+            calm_for: vec![0.0; n],
             out,
             exit_free_at: w
                 .ship
@@ -429,18 +583,21 @@ impl<'w> Sim<'w> {
             noise_rng,
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),
-            cell_of: Vec::with_capacity(n),
             specs,
         }
     }
 
-    fn run(mut self) -> Outcome {
+    fn run(mut self, keep_frames: bool) -> Outcome {
         let s = self.w.settings;
         let dt = s.dt;
         let max_steps = (s.max_time_s / dt).round() as u64;
         let route_every = ((s.route_interval_s / dt).round() as u64).max(1);
         let curve_every = ((s.curve_dt / dt).round() as u64).max(1);
-        let frame_every = s.trajectory_dt.map(|f| ((f / dt).round() as u64).max(1));
+        let density_every = ((DENSITY_DT / dt).round() as u64).max(1);
+        let frame_every = s
+            .trajectory_dt
+            .filter(|_| keep_frames)
+            .map(|f| ((f / dt).round() as u64).max(1));
         let mut curve = vec![0u32];
         let mut frames = Vec::new();
         let mut remaining = self.specs.len();
@@ -461,35 +618,38 @@ impl<'w> Sim<'w> {
                     self.replan(i, route_every as u32);
                 }
             }
-            self.stair_arrivals(t, route_every as u32);
+            // Queues at stairs are counted every QUEUE_EVERY steps.
+            self.stair_arrivals(t, route_every as u32, step.is_multiple_of(QUEUE_EVERY));
             let on_deck: Vec<bool> = self
                 .state
                 .iter()
                 .map(|&s| matches!(s, State::Waiting | State::Walking))
                 .collect();
-            self.grid
-                .rebuild(&on_deck, &self.deck, &self.pos, &mut self.cell_of);
+            self.grid.rebuild(&on_deck, &self.deck, &self.pos);
             for i in 0..self.specs.len() {
-                if self.state[i] == State::Walking && (step + i as u64) % route_every == 0 {
+                if self.state[i] == State::Walking && (step + i as u64).is_multiple_of(route_every)
+                {
                     self.replan(i, route_every as u32);
                     if self.state[i] == State::Failed {
                         remaining -= 1;
                     }
                 }
             }
-            for i in 0..self.specs.len() {
-                acc[i] = if self.state[i] == State::Walking {
+            self.motion_stage(t, route_every as u32);
+            self.headings();
+            for (i, a) in acc.iter_mut().enumerate() {
+                *a = if self.state[i] == State::Walking {
                     agent_steps += 1;
                     self.acceleration(i)
                 } else {
                     Vec2::ZERO
                 };
             }
-            for i in 0..self.specs.len() {
+            for (i, &a) in acc.iter().enumerate() {
                 if self.state[i] != State::Walking {
                     continue;
                 }
-                match self.advance(i, acc[i], t) {
+                match self.advance(i, a, t) {
                     Some(State::Done) => {
                         remaining -= 1;
                         evacuated += 1;
@@ -498,11 +658,14 @@ impl<'w> Sim<'w> {
                     Some(_) => unreachable!("advance ends on a deck, a stair or safety"),
                 }
             }
-            if step % curve_every == 0 {
+            if step.is_multiple_of(density_every) {
+                self.record_density();
+            }
+            if step.is_multiple_of(curve_every) {
                 curve.push(evacuated as u32);
             }
             if let Some(fe) = frame_every
-                && step % fe == 0
+                && step.is_multiple_of(fe)
             {
                 frames.push(self.frame(t));
             }
@@ -514,7 +677,7 @@ impl<'w> Sim<'w> {
                 self.out[i].failure = Some(FailureReason::TimeLimit);
             }
         }
-        if step % curve_every != 0 {
+        if !step.is_multiple_of(curve_every) {
             curve.push(evacuated as u32);
         }
         let evacuation_time_s = self
@@ -522,6 +685,15 @@ impl<'w> Sim<'w> {
             .iter()
             .filter_map(|o| o.exit_time_s)
             .reduce(f64::max);
+        let motion = self.series.as_ref().map(|series| {
+            let upto = || series.samples.iter().take_while(|s| s.t <= t_end);
+            let deg = 180.0 / std::f64::consts::PI;
+            MotionStats {
+                roll_deg: Stat::of(upto().map(|s| s.roll), deg),
+                pitch_deg: Stat::of(upto().map(|s| s.pitch), deg),
+                heave_m: Stat::of(upto().map(|s| s.heave), 1.0),
+            }
+        });
         Outcome {
             seed: self.seed,
             evacuated,
@@ -535,6 +707,8 @@ impl<'w> Sim<'w> {
             sim_time_s: t_end,
             steps: step,
             agent_steps,
+            motion,
+            density: self.density,
             frames,
         }
     }
@@ -563,6 +737,120 @@ impl<'w> Sim<'w> {
             }
         }
         Frame { t, agents }
+    }
+
+    /// Desired direction and frustration of every walker, read by its neighbours' forces.
+    fn headings(&mut self) {
+        for i in 0..self.specs.len() {
+            if self.state[i] == State::Walking {
+                let v0 = self.specs[i].v_flat * self.gait[i];
+                self.heading[i] = (self.target[i] - self.pos[i]).normalized();
+                self.frustration[i] =
+                    (1.0 - self.progress[i] / (FRUSTRATED_BELOW * v0)).clamp(0.0, 1.0);
+            }
+        }
+    }
+
+    /// Count everyone on each deck into its density grid.
+    fn record_density(&mut self) {
+        for d in 0..self.density.len() {
+            let (state, deck, pos) = (&self.state, &self.deck, &self.pos);
+            let on = (0..pos.len())
+                .filter(|&i| {
+                    deck[i] as usize == d && matches!(state[i], State::Walking | State::Waiting)
+                })
+                .map(|i| pos[i]);
+            self.density[d].sample(on, &mut self.density_counts);
+        }
+    }
+
+    /// Deck-motion stage: the pull of the moving deck on each walker, and who loses their
+    /// footing (drops the route and makes for the nearest handrail) or gets it back.
+    fn motion_stage(&mut self, t: f64, route_every: u32) {
+        let w = self.w;
+        let Some(m) = &w.motion else {
+            return;
+        };
+        // The motion is computed ahead in growing spans; the integration is deterministic, so
+        // a longer series starts with the shorter one bit for bit.
+        if let Some(series) = &self.series
+            && t > series.duration() - 1.0
+            && series.duration() < self.w.settings.max_time_s + 1.0
+        {
+            let longer = (2.0 * series.duration()).min(self.w.settings.max_time_s + 1.0);
+            self.series = Some(motion_series(m, self.seed, longer));
+        }
+        let state = match &self.series {
+            Some(series) => DeckState::from_sample(m.heel_rad, m.trim_rad, &series.at(t)),
+            None => DeckState::still(m.heel_rad, m.trim_rad),
+        };
+        self.deck_state = Some(state);
+        let mp = m.params;
+        let dt = self.w.settings.dt;
+        let level = DeckState::still(m.heel_rad, m.trim_rad);
+        for i in 0..self.specs.len() {
+            if self.state[i] != State::Walking {
+                continue;
+            }
+            let d = self.deck[i] as usize;
+            let (p, v) = (self.pos[i], self.vel[i]);
+            let r = Vector3::new(p.x, p.y, self.w.ship.decks[d].z);
+            let footing = Footing::at(&state, r, Vector3::new(v.x, v.y, 0.0));
+            let pull = Vec2::new(footing.in_plane[0], footing.in_plane[1]);
+            self.pull[i] = pull;
+            // Gait: what the motion adds to the static pull, and a static pull across the
+            // way one walks, make people shorten their steps and widen their stance.
+            let steady = Footing::at(&level, r, Vector3::zeros());
+            let steady = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
+            let unsteady = (pull - steady).norm();
+            let across = steady.cross((self.target[i] - p).normalized()).abs();
+            self.gait[i] = (1.0
+                - (mp.gait_slowdown * unsteady + mp.cross_slope_slowdown * across) / G)
+                .max(MIN_GAIT);
+            let ratio = footing.demand_ratio(mp.friction);
+            let uncomfortable = |share: f64| {
+                mp.comfort_threshold
+                    .is_some_and(|a| pull.norm() > share * a)
+            };
+            if !self.slipping[i] {
+                if ratio > 1.0 || uncomfortable(1.0) {
+                    self.slipping[i] = true;
+                    self.calm_for[i] = 0.0;
+                    self.out[i].slip_events += 1;
+                    self.rail_point[i] = self.nearest_rail(d, p);
+                }
+            } else {
+                self.out[i].hold_time_s += dt;
+                if ratio < mp.release_ratio && !uncomfortable(mp.release_ratio) {
+                    self.calm_for[i] += dt;
+                    if self.calm_for[i] >= mp.release_after_s {
+                        self.slipping[i] = false;
+                        self.rail_point[i] = None;
+                        self.replan(i, route_every);
+                    }
+                } else {
+                    self.calm_for[i] = 0.0;
+                }
+            }
+            if self.slipping[i] {
+                self.target[i] = self.rail_point[i].unwrap_or(p);
+            }
+        }
+    }
+
+    /// The nearest point of a handrail on deck `d`, if the deck has any.
+    fn nearest_rail(&self, d: usize, p: Vec2) -> Option<Vec2> {
+        self.w.handrails[d]
+            .iter()
+            .map(|s| s.closest_point(p))
+            .min_by(|a, b| (*a - p).norm2().total_cmp(&(*b - p).norm2()))
+    }
+
+    /// Whether a slipping agent holds still: at its handrail, or with none to go to.
+    fn holding(&self, i: usize) -> bool {
+        self.slipping[i]
+            && self.rail_point[i]
+                .is_none_or(|q| (q - self.pos[i]).norm() <= self.specs[i].radius + GRIP_REACH)
     }
 
     /// Strategic/tactical stage: the next visible waypoint down the route.
@@ -602,38 +890,25 @@ impl<'w> Sim<'w> {
         let dt = self.w.settings.dt;
         let d = self.deck[i] as usize;
         let (pi, vi, ri) = (self.pos[i], self.vel[i], self.specs[i].radius);
-        let v0 = self.specs[i].v_flat;
-        let mut e = (self.target[i] - pi).normalized();
+        let v0 = self.specs[i].v_flat * self.gait[i];
+        let e = self.heading[i];
         // Frustration: 0 while the agent makes headway, 1 when it has been stuck for a few
         // seconds. Stuck people shuffle more (larger fluctuation, which breaks arches at
         // doors) and, facing someone coming the other way, step aside to their right.
-        let frustration = (1.0 - self.progress[i] / (FRUSTRATED_BELOW * v0)).clamp(0.0, 1.0);
+        let frustration = self.frustration[i];
         let cos_half_fov = (p.field_of_view_deg.to_radians() * 0.5).cos();
         let cutoff2 = p.agent_cutoff * p.agent_cutoff;
-        let (pos, vel, state, specs, deck, target, progress) = (
+        let (pos, vel, state, specs, deck, heading, frustrations) = (
             &self.pos,
             &self.vel,
             &self.state,
             &self.specs,
             &self.deck,
-            &self.target,
-            &self.progress,
+            &self.heading,
+            &self.frustration,
         );
-        if frustration > 0.0 {
-            let mut oncoming = false;
-            self.grid.for_near(d, pi, |j| {
-                if j != i && deck[j] as usize == d && state[j] == State::Walking {
-                    let dp = pos[j] - pi;
-                    let ej = (target[j] - pos[j]).normalized();
-                    oncoming |= dp.norm2() < cutoff2 && dp.dot(e) > 0.0 && ej.dot(e) < -0.5;
-                }
-            });
-            if oncoming {
-                let a = -SIDESTEP_ANGLE * frustration;
-                e = Vec2::new(e.x * a.cos() - e.y * a.sin(), e.x * a.sin() + e.y * a.cos());
-            }
-        }
-        let mut f = forces::driving(p, MASS, v0, e, vi);
+        let mut f = Vec2::ZERO;
+        let mut oncoming = false;
         self.grid.for_near(d, pi, |j| {
             if j == i || deck[j] as usize != d {
                 return;
@@ -655,18 +930,34 @@ impl<'w> Sim<'w> {
             let mut vj = Vec2::ZERO;
             if state[j] == State::Walking {
                 vj = vel[j];
-                let ej = (target[j] - pos[j]).normalized();
+                let ej = heading[j];
                 if e.dot(ej) < -0.5 {
                     // Two stuck people heading opposite ways turn their shoulders and
                     // squeeze past each other (bodies 0.5 m wide are ~0.3 m deep).
-                    let fj =
-                        (1.0 - progress[j] / (FRUSTRATED_BELOW * specs[j].v_flat)).clamp(0.0, 1.0);
-                    r_sum *= 1.0 - SQUEEZE * frustration.min(fj);
+                    r_sum *= 1.0 - SQUEEZE * frustration.min(frustrations[j]);
+                    oncoming |= n.dot(e) < 0.0;
                 }
                 f += forces::evasion(p, r_sum, dist, n, e, ej);
             }
             f += forces::agent_pair(p, MASS, dt, r_sum, dist, n, vj - vi, wgt);
         });
+        // Facing someone heading the other way, a frustrated walker turns to its right.
+        let mut drive_dir = e;
+        if oncoming && frustration > 0.0 {
+            let a = -SIDESTEP_ANGLE * frustration;
+            drive_dir = Vec2::new(e.x * a.cos() - e.y * a.sin(), e.x * a.sin() + e.y * a.cos());
+        }
+        f += if self.slipping[i] {
+            // Lost footing: no walking drive; pulled to the handrail (the seed's F_ki),
+            // steadied by the relaxation term.
+            forces::attraction(p, pi, self.target[i]) - vi * (MASS / p.tau)
+        } else {
+            forces::driving(p, MASS, v0, drive_dir, vi)
+        };
+        if let Some(m) = &self.w.motion {
+            // The deck's pull, less what the walker cancels by leaning into it.
+            f += self.pull[i] * (MASS * (1.0 - m.params.balance));
+        }
         let map = &self.w.routes.decks[d].map;
         let wall_scale = self.specs[i].v_flat / forces::WALL_REFERENCE_SPEED;
         // A corner where two walls meet is one obstacle, not two.
@@ -687,7 +978,7 @@ impl<'w> Sim<'w> {
             }
             let dp = pi - c;
             let dist = dp.norm();
-            if dist > WALL_REACH || dist < 1e-9 {
+            if !(1e-9..=WALL_REACH).contains(&dist) {
                 continue;
             }
             f += forces::wall(p, MASS, dt, ri, dist, dp * (1.0 / dist), vi, wall_scale);
@@ -708,8 +999,12 @@ impl<'w> Sim<'w> {
         let dt = w.settings.dt;
         let d = self.deck[i] as usize;
         let map = &w.routes.decks[d].map;
+        if self.holding(i) {
+            self.vel[i] = Vec2::ZERO;
+            return None;
+        }
         let (radius, v_flat) = (self.specs[i].radius, self.specs[i].v_flat);
-        let vmax = v_flat * w.params.max_speed_factor;
+        let vmax = v_flat * self.gait[i] * w.params.max_speed_factor;
         let mut v = self.vel[i] + a * dt;
         let speed = v.norm();
         if speed > vmax {
@@ -766,7 +1061,8 @@ impl<'w> Sim<'w> {
                     return false;
                 }
                 if let Some(f) = w.params.door_specific_flow {
-                    let headway = 1.0 / (f * exit.segment.length());
+                    // Specific flow scales with walking speed (hydraulic F = D·S).
+                    let headway = 1.0 / (f * exit.segment.length() * self.gait[i]);
                     self.exit_free_at[d][e] =
                         self.exit_free_at[d][e].max(t - DOOR_BURST * headway) + headway;
                 }
@@ -791,13 +1087,13 @@ impl<'w> Sim<'w> {
                 } else {
                     w.params.stair_down_specific_flow
                 };
-                let headway = 1.0 / (specific * stair.width);
+                let headway = 1.0 / (specific * stair.width * self.gait[i]);
                 self.stair_free_at[s][dir] = t + headway;
                 let v = if up {
                     self.specs[i].v_up
                 } else {
                     self.specs[i].v_down
-                };
+                } * self.stair_factor(s, up);
                 let arrives =
                     (t + stair.length() / v).max(self.stair_last_arrival[s][dir] + headway);
                 self.stair_last_arrival[s][dir] = arrives;
@@ -820,8 +1116,40 @@ impl<'w> Sim<'w> {
         }
     }
 
+    /// Speed factor on stair `s` for the present inclination of the ship: the in-plane
+    /// pull along the direction of travel, less the share walkers cancel, adds to the stair
+    /// speed as it does on the flat (v = v_stair + τ (1 − c) a_along), kept within
+    /// 0.3–1.3. A listing ship makes one direction of a stair steeper and the other less
+    /// so; TNO measured stairs up to 40 % slower up and 30 % down under motion (Bles,
+    /// Nooij & Boer 2002).
+    fn stair_factor(&self, s: usize, up: bool) -> f64 {
+        let (Some(state), Some(m)) = (&self.deck_state, &self.w.motion) else {
+            return 1.0;
+        };
+        let stair = &self.w.ship.stairs[s];
+        let (a, b) = if up {
+            (stair.from.segment.midpoint(), stair.to.segment.midpoint())
+        } else {
+            (stair.to.segment.midpoint(), stair.from.segment.midpoint())
+        };
+        let along = (b - a).normalized();
+        let mid = (a + b) * 0.5;
+        let decks = &self.w.ship.decks;
+        let z = 0.5
+            * (decks[self.deck_index(&stair.from.deck)].z
+                + decks[self.deck_index(&stair.to.deck)].z);
+        let f = Footing::at(state, Vector3::new(mid.x, mid.y, z), Vector3::zeros());
+        let a_along = f.in_plane[0] * along.x + f.in_plane[1] * along.y;
+        let v_ref = if up { IMO_STAIR_UP } else { IMO_STAIR_DOWN };
+        (1.0 + self.w.params.tau * (1.0 - m.params.balance) * a_along / v_ref).clamp(0.3, 1.3)
+    }
+
+    fn deck_index(&self, id: &str) -> usize {
+        self.w.ship.deck_index(id).expect("validated stair deck")
+    }
+
     /// Step people off stairs whose walk is over, if there is room on the landing.
-    fn stair_arrivals(&mut self, t: f64, route_every: u32) {
+    fn stair_arrivals(&mut self, t: f64, route_every: u32, count_waiting: bool) {
         for s in 0..self.stair_queue.len() {
             for dir in 0..2 {
                 while let Some(&head) = self.stair_queue[s][dir].front() {
@@ -842,8 +1170,10 @@ impl<'w> Sim<'w> {
                     self.replan(i, route_every);
                 }
             }
-            let waiting = self.waiting_at_stair(s);
-            self.stair_stats[s].max_waiting = self.stair_stats[s].max_waiting.max(waiting);
+            if count_waiting {
+                let waiting = self.waiting_at_stair(s);
+                self.stair_stats[s].max_waiting = self.stair_stats[s].max_waiting.max(waiting);
+            }
         }
     }
 
