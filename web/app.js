@@ -1,0 +1,670 @@
+// The crew dashboard: ask (scenario form, live job), answer (report, deck plan, replay),
+// compare (sweep over speed × heading). Talks only to /api/v1.
+
+import { el, fmtDuration, fmtClock, densityChart, shareChart, goodBad } from './plots.js';
+import { DeckView, legend } from './deck.js';
+
+const API = '/api/v1';
+const $ = (id) => document.getElementById(id);
+
+// ------------------------------------------------------------------ utilities
+
+async function api(path, opts = {}) {
+  const res = await fetch(API + path, {
+    ...opts,
+    headers: { Accept: 'application/json', ...(opts.body ? { 'Content-Type': 'application/json' } : {}), ...opts.headers },
+  });
+  let body = null;
+  const text = await res.text();
+  try { body = text ? JSON.parse(text) : null; } catch { body = { message: text }; }
+  if (!res.ok) {
+    const err = new Error(body?.message ?? `${res.status} ${res.statusText}`);
+    err.status = res.status;
+    err.field = body?.field ?? null;
+    err.code = body?.error ?? null;
+    throw err;
+  }
+  return body;
+}
+
+const num = (input) => (input.value.trim() === '' ? null : Number(input.value));
+const list = (s) => s.split(/[,;\s]+/).filter(Boolean).map(Number);
+
+// ------------------------------------------------------------------ theme
+
+function initTheme() {
+  const btn = $('theme-toggle');
+  const sync = () => {
+    const dark = document.documentElement.dataset.theme === 'dark';
+    btn.setAttribute('aria-pressed', String(dark));
+    btn.textContent = dark ? 'Day view' : 'Night watch';
+    btn.title = dark ? 'Switch to the light theme' : 'Switch to the dark theme for night watch';
+  };
+  btn.addEventListener('click', () => {
+    const t = document.documentElement.dataset.theme === 'dark' ? 'light' : 'dark';
+    document.documentElement.dataset.theme = t;
+    try { localStorage.setItem('shipevac-theme', t); } catch { /* private mode */ }
+    sync();
+  });
+  sync();
+}
+
+// ------------------------------------------------------------------ compass
+
+function headingWords(h) {
+  const a = ((h % 360) + 360) % 360;
+  const side = a > 0 && a < 180 ? 'starboard' : a > 180 ? 'port' : '';
+  const off = a > 180 ? 360 - a : a;
+  if (off < 15) return 'head seas';
+  if (off > 165) return 'following seas';
+  if (off >= 75 && off <= 105) return `beam seas from ${side}`;
+  return off < 90 ? `${side} bow seas` : `${side} quarter seas`;
+}
+
+function initCompass() {
+  const svg = $('compass'), input = $('f-heading');
+  svg.append(
+    el('defs', {}, el('marker', { id: 'arrowhead', viewBox: '0 0 10 10', refX: 6, refY: 5, markerWidth: 5, markerHeight: 5, orient: 'auto-start-reverse' },
+      el('path', { d: 'M0,0L10,5L0,10Z' }))),
+    el('circle', { class: 'ring', r: 54 }),
+  );
+  for (let a = 0; a < 360; a += 30) {
+    const r = (a * Math.PI) / 180;
+    svg.append(el('line', { class: 'tick', x1: 48 * Math.sin(r), y1: -48 * Math.cos(r), x2: 54 * Math.sin(r), y2: -54 * Math.cos(r) }));
+  }
+  svg.append(el('text', { class: 'lbl', x: 0, y: -41 }, '0'), el('text', { class: 'lbl', x: 41, y: 0 }, '90'),
+    el('text', { class: 'lbl', x: 0, y: 42 }, '180'), el('text', { class: 'lbl', x: -40, y: 0 }, '270'));
+  // Ship, bow up.
+  svg.append(el('path', { class: 'hull', d: 'M0,-30 C8,-18 8,-6 8,22 L-8,22 C-8,-6 -8,-18 0,-30Z' }));
+  const wave = el('line', { class: 'wave' });
+  const knob = el('circle', { class: 'knob', r: 6 });
+  svg.append(wave, knob);
+
+  const draw = () => {
+    const h = Number(input.value);
+    const ok = Number.isFinite(h);
+    const r = ((ok ? h : 0) * Math.PI) / 180;
+    const sx = Math.sin(r), cy = -Math.cos(r);
+    wave.setAttribute('x1', 50 * sx); wave.setAttribute('y1', 50 * cy);
+    wave.setAttribute('x2', 33 * sx); wave.setAttribute('y2', 33 * cy);
+    knob.setAttribute('cx', 50 * sx); knob.setAttribute('cy', 50 * cy);
+    const words = ok ? headingWords(h) : '';
+    $('heading-words').textContent = ok ? `Waves from ${h}° off the bow: ${words}` : '';
+    svg.setAttribute('aria-valuenow', ok ? String(h) : '0');
+    svg.setAttribute('aria-valuetext', ok ? `${h}° off the bow, ${words}` : 'not set');
+  };
+  const set = (h) => { input.value = String(Math.round(((h % 360) + 360) % 360)); draw(); clearError('heading_deg'); };
+  const fromPointer = (ev) => {
+    const b = svg.getBoundingClientRect();
+    const x = ev.clientX - (b.left + b.width / 2), y = ev.clientY - (b.top + b.height / 2);
+    const a = (Math.atan2(x, -y) * 180) / Math.PI;
+    set(Math.round(a / 5) * 5);
+  };
+  let dragging = false;
+  svg.addEventListener('pointerdown', (ev) => { dragging = true; svg.setPointerCapture(ev.pointerId); fromPointer(ev); });
+  svg.addEventListener('pointermove', (ev) => { if (dragging) fromPointer(ev); });
+  svg.addEventListener('pointerup', () => { dragging = false; });
+  svg.addEventListener('keydown', (ev) => {
+    const h = Number(input.value) || 0;
+    const step = ev.shiftKey ? 1 : 5;
+    const keys = { ArrowRight: step, ArrowUp: step, ArrowLeft: -step, ArrowDown: -step, PageUp: 45, PageDown: -45 };
+    if (ev.key in keys) { set(h + keys[ev.key]); ev.preventDefault(); }
+    else if (ev.key === 'Home') { set(0); ev.preventDefault(); }
+  });
+  input.addEventListener('input', draw);
+  draw();
+}
+
+// ------------------------------------------------------------------ errors by field
+
+function fieldBox(prefix, field) {
+  // "speeds_kn[2]" → "speeds_kn"; "population.count" → itself, else "population".
+  let f = String(field).replace(/\[\d+\]/g, '');
+  while (f) {
+    const e = document.getElementById(`${prefix}${f}`);
+    if (e) return e;
+    const i = f.lastIndexOf('.');
+    if (i < 0) break;
+    f = f.slice(0, i);
+  }
+  return null;
+}
+
+function clearErrors(form) {
+  for (const e of form.querySelectorAll('.err')) e.textContent = '';
+  for (const f of form.querySelectorAll('.invalid')) f.classList.remove('invalid');
+  for (const i of form.querySelectorAll('[aria-invalid]')) i.removeAttribute('aria-invalid');
+  const fe = form.querySelector('.form-error');
+  fe.hidden = true; fe.textContent = '';
+}
+
+function clearError(field) {
+  const e = $(`e-${field}`);
+  if (e) { e.textContent = ''; e.closest('.field')?.classList.remove('invalid'); }
+}
+
+/** Show a server error next to its field (or at the top of the form). */
+function showError(form, prefix, err) {
+  const box = err.field ? fieldBox(prefix, err.field) : null;
+  if (box) {
+    box.textContent = err.message;
+    const field = box.closest('.field');
+    field?.classList.add('invalid');
+    const input = field?.querySelector('input, select');
+    if (input) { input.setAttribute('aria-invalid', 'true'); input.focus(); }
+    if (box.closest('[hidden]')) box.closest('[hidden]').hidden = false;
+  } else {
+    const fe = form.querySelector('.form-error');
+    fe.textContent = err.field && !err.message.startsWith(err.field) ? `${err.field}: ${err.message}` : err.message;
+    fe.hidden = false;
+    fe.focus?.();
+  }
+}
+
+// ------------------------------------------------------------------ ask
+
+let ships = [];
+const shipCache = new Map();
+
+async function loadShips() {
+  const sel = $('f-ship');
+  try {
+    const r = await api('/ships');
+    ships = r.ships;
+    sel.replaceChildren(...ships.map((s) => {
+      const o = document.createElement('option');
+      o.value = s.id; o.textContent = `${s.name}${s.source === 'uploaded' ? ' (uploaded)' : ''}`;
+      return o;
+    }));
+  } catch (e) {
+    $('e-ship').textContent = `Could not load the list of ships: ${e.message}`;
+  }
+}
+
+async function shipGeometry(id) {
+  if (!shipCache.has(id)) shipCache.set(id, api(`/ships/${encodeURIComponent(id)}`));
+  return shipCache.get(id);
+}
+
+function seaMode() {
+  return document.querySelector('input[name="sea_mode"]:checked').value;
+}
+
+function scenarioFromForm() {
+  const sea = seaMode() === 'points'
+    ? { points: Number($('f-points').value) }
+    : { hs_m: num($('f-hs')), tp_s: num($('f-tp')) };
+  const sc = {
+    ship: $('f-ship').value,
+    sea,
+    speed_kn: num($('f-speed')),
+    heading_deg: num($('f-heading')),
+    heel_deg: num($('f-heel')),
+    trim_deg: num($('f-trim')),
+    population: { count: num($('f-count')), response: $('f-response').value },
+    replications: num($('f-reps')),
+    seed: num($('f-seed')),
+  };
+  // Replay of run 1 — only when there is a run 1, so a bad replication count is reported
+  // as such rather than as a bad replay request.
+  if ($('f-replay').checked && sc.replications >= 1) sc.trajectories = { replication: 0, dt_s: num($('f-replay-dt')) };
+  return sc;
+}
+
+let currentJob = null; // {id, source}
+
+function showJob(id, status, progress, text) {
+  $('job').hidden = false;
+  const b = $('job-status');
+  b.textContent = status; b.className = `badge ${status}`;
+  $('job-progress').value = progress ?? 0;
+  $('job-text').textContent = text ?? `Job ${id}: ${Math.round((progress ?? 0) * 100)} %`;
+  $('cancel').hidden = !(status === 'queued' || status === 'running');
+}
+
+function followJob(id) {
+  currentJob?.source?.close();
+  const job = { id, source: null, timer: null };
+  currentJob = job;
+  const onState = (ev) => {
+    if (currentJob !== job) return;
+    const label = ev.status === 'queued' ? `Job ${id} is waiting for a worker…`
+      : ev.status === 'running' ? `Simulating: ${Math.round(ev.progress * 100)} % of the runs done`
+      : ev.status === 'done' ? 'Done — loading the result…'
+      : ev.status === 'cancelled' ? 'Cancelled.'
+      : `Failed: ${ev.error ?? 'no message'}`;
+    showJob(id, ev.status, ev.progress, label);
+    if (ev.status === 'done' || ev.status === 'failed' || ev.status === 'cancelled') {
+      job.source?.close(); clearInterval(job.timer);
+      $('submit').disabled = false;
+      if (ev.status === 'done') loadResult(id);
+    }
+  };
+  if ('EventSource' in window) {
+    const src = new EventSource(`${API}/jobs/${id}/events`);
+    job.source = src;
+    const handle = (m) => { try { onState(JSON.parse(m.data)); } catch { /* keep-alive */ } };
+    src.addEventListener('progress', handle);
+    src.addEventListener('end', handle);
+    src.onerror = () => {
+      // The stream closes after the final event; if it broke earlier, poll instead.
+      src.close();
+      if (currentJob === job && !job.timer) {
+        job.timer = setInterval(async () => {
+          try { onState(await api(`/jobs/${id}`)); } catch { /* link down: keep trying */ }
+        }, 1500);
+      }
+    };
+  } else {
+    job.timer = setInterval(async () => onState(await api(`/jobs/${id}`)), 1000);
+  }
+}
+
+function initAsk() {
+  const form = $('scenario-form');
+  for (const r of document.querySelectorAll('input[name="sea_mode"]')) {
+    r.addEventListener('change', () => {
+      const pts = seaMode() === 'points';
+      $('sea-points-box').hidden = !pts; $('sea-hs-box').hidden = pts;
+    });
+  }
+  form.addEventListener('input', (ev) => {
+    const f = ev.target.closest('.field');
+    if (f?.classList.contains('invalid')) {
+      f.classList.remove('invalid');
+      for (const e of f.querySelectorAll('.err')) e.textContent = '';
+      ev.target.removeAttribute('aria-invalid');
+    }
+  });
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    clearErrors(form);
+    const sc = scenarioFromForm();
+    $('submit').disabled = true;
+    try {
+      const r = await api('/scenarios', {
+        method: 'POST', body: JSON.stringify(sc),
+        headers: { 'Idempotency-Key': `web-${Date.now()}-${Math.random().toString(36).slice(2)}` },
+      });
+      showJob(r.id, r.status, 0, `Job ${r.id} queued`);
+      followJob(r.id);
+    } catch (e) {
+      $('submit').disabled = false;
+      showError(form, 'e-', e);
+    }
+  });
+  $('cancel').addEventListener('click', async () => {
+    if (!currentJob) return;
+    try {
+      const j = await api(`/jobs/${currentJob.id}`, { method: 'DELETE' });
+      showJob(j.id, j.status, j.progress, 'Cancelling…');
+    } catch (e) {
+      $('job-text').textContent = e.message;
+    }
+  });
+}
+
+// ------------------------------------------------------------------ answer
+
+const deckView = { view: null, replay: null };
+
+function statsTable(t, rows) {
+  t.replaceChildren(...rows.map(([k, v]) => {
+    const tr = document.createElement('tr');
+    const th = document.createElement('th'); th.scope = 'row'; th.textContent = k;
+    const td = document.createElement('td'); td.className = 'num'; td.textContent = v;
+    tr.append(th, td);
+    return tr;
+  }));
+}
+
+function headline(rep) {
+  const e = rep.summary?.evacuation_time_s;
+  const h = $('headline');
+  h.replaceChildren();
+  if (!e) {
+    h.textContent = 'No run evacuated everyone within the time limit.';
+    return;
+  }
+  h.append(`95 % of runs evacuated within ${fmtDuration(e.p95)}`);
+  if (rep.imo) {
+    const s = document.createElement('span');
+    s.className = rep.imo.pass ? 'pass' : 'fail';
+    s.textContent = rep.imo.pass ? 'pass' : 'FAIL';
+    h.append('; IMO assessment: ', s,
+      ` (${Math.round(rep.imo.total_s / 60)} min of ${Math.round(rep.imo.limit_s / 60)})`);
+  }
+}
+
+async function loadResult(id) {
+  let rep;
+  try {
+    rep = await api(`/scenarios/${id}/result`);
+  } catch (e) {
+    $('answer-empty').hidden = false;
+    $('answer-empty').textContent = `Could not load the result of ${id}: ${e.message}`;
+    return;
+  }
+  const url = new URL(location.href);
+  url.searchParams.set('scenario', id);
+  history.replaceState(null, '', url);
+  const [scen, bn, traj] = await Promise.all([
+    api(`/scenarios/${id}`).catch(() => null),
+    api(`/scenarios/${id}/bottlenecks`).catch(() => null),
+    api(`/scenarios/${id}/trajectories?replication=0`).catch(() => null),
+  ]);
+  const sc = scen?.scenario ?? {};
+  $('answer-empty').hidden = true;
+  $('answer-body').hidden = false;
+  headline(rep);
+  const sea = sc.sea?.points != null ? `sea state ${sc.sea.points}` : sc.sea?.hs_m != null ? `Hs ${sc.sea.hs_m} m, Tp ${sc.sea.tp_s} s` : '';
+  $('subline').textContent = [
+    sc.ship, sea, sc.speed_kn != null ? `${sc.speed_kn} kn` : '', sc.heading_deg != null ? `waves ${sc.heading_deg}° off the bow` : '',
+    `${rep.summary?.agents ?? '?'} people`, `${rep.summary?.replications ?? '?'} runs`, `scenario ${id}`,
+  ].filter(Boolean).join(' · ');
+
+  const e = rep.summary?.evacuation_time_s;
+  const kdeBox = $('plot-kde');
+  kdeBox.replaceChildren();
+  if (rep.evacuation_time_kde?.x?.length) {
+    kdeBox.append(densityChart(rep.evacuation_time_kde, e ? [{ x: e.p95, label: `p95 ${fmtClock(e.p95)}` }] : []));
+  } else {
+    kdeBox.textContent = 'Not enough finished runs for a density.';
+  }
+  const shareBox = $('plot-share');
+  shareBox.replaceChildren();
+  if (rep.evacuated_share?.mean?.length) {
+    shareBox.append(shareChart(rep.evacuated_share, e ? [{ x: e.p95, label: 'p95' }] : []));
+  } else {
+    shareBox.textContent = 'No evacuated-share curve in this result.';
+  }
+  statsTable($('stats'), [
+    ['Fastest run', fmtDuration(e?.min)], ['Mean', fmtDuration(e?.mean)], ['Median', fmtDuration(e?.p50)],
+    ['90th percentile', fmtDuration(e?.p90)], ['95th percentile', fmtDuration(e?.p95)], ['Slowest run', fmtDuration(e?.max)],
+    ['People evacuated (mean per run)', rep.summary?.evacuated?.toFixed(1) ?? '–'],
+    ...(rep.imo ? [['IMO: 1.25 (R + T) + 2/3 (E + L)', `${fmtDuration(rep.imo.total_s)} of ${fmtDuration(rep.imo.limit_s)}`],
+      ['  R response / T travel (p95)', `${fmtDuration(rep.imo.response_s)} / ${fmtDuration(rep.imo.travel_s)}`],
+      ['  E + L embarkation and launching', fmtDuration(rep.imo.embarkation_launching_s)]] : []),
+  ]);
+  const f = rep.failures ?? { no_route: rep.summary?.failed ?? 0, time_limit: 0, total: rep.summary?.failed ?? 0 };
+  const agents = rep.summary?.agents || 1;
+  const fb = $('failures');
+  fb.replaceChildren();
+  fb.className = 'bars';
+  const intro = document.createElement('p');
+  intro.textContent = f.total > 0 ? `${f.total.toFixed(1)} people per run did not reach safety.` : 'Everyone reached safety in every run.';
+  fb.append(intro);
+  for (const [k, v] of [['No route', f.no_route], ['Time limit', f.time_limit], ['Total', f.total]]) {
+    const row = document.createElement('div'); row.className = 'bar';
+    const lab = document.createElement('span'); lab.textContent = k;
+    const tr = document.createElement('span'); tr.className = 'track';
+    const fill = document.createElement('span'); fill.className = 'fill'; fill.style.display = 'block';
+    fill.style.width = `${Math.min(100, (100 * v) / agents)}%`;
+    tr.append(fill);
+    const n = document.createElement('span'); n.className = 'num'; n.textContent = v.toFixed(1);
+    row.append(lab, tr, n); fb.append(row);
+  }
+  const mo = rep.motion ?? rep.summary?.motion;
+  statsTable($('motion'), mo ? [
+    ['Roll (rms / max)', `${mo.roll_deg.rms.toFixed(1)}° / ${mo.roll_deg.max.toFixed(1)}°`],
+    ['Pitch (rms / max)', `${mo.pitch_deg.rms.toFixed(1)}° / ${mo.pitch_deg.max.toFixed(1)}°`],
+    ['Heave (rms / max)', `${mo.heave_m.rms.toFixed(2)} m / ${mo.heave_m.max.toFixed(2)} m`],
+    ['People who lost footing', rep.summary?.holding ? `${(100 * rep.summary.holding.share).toFixed(1)} %` : '–'],
+  ] : [['Ship motion', 'none (calm)']]);
+
+  // Deck plan.
+  let ship = null;
+  try { ship = (await shipGeometry(sc.ship ?? 'builtin:costa-allegra')).ship; } catch { /* inline ship */ }
+  if (!ship && sc.ship && typeof sc.ship === 'object') ship = sc.ship;
+  renderDecks(ship, bn, traj);
+  renderRanked(bn);
+}
+
+function renderRanked(bn) {
+  const t = $('ranked');
+  const rows = (bn?.ranked ?? []).slice(0, 8);
+  if (!rows.length) {
+    t.replaceChildren();
+    const tr = document.createElement('tr'); const td = document.createElement('td');
+    td.textContent = 'No crowding at or above level of service E anywhere.';
+    tr.append(td); t.append(tr);
+    return;
+  }
+  const head = document.createElement('tr');
+  for (const h of ['Deck', 'Place', 'Peak (p/m²)', 'Congested', 'LoS', 'IMO congestion']) {
+    const th = document.createElement('th'); th.scope = 'col'; th.textContent = h; head.append(th);
+  }
+  t.replaceChildren(head, ...rows.map((r) => {
+    const tr = document.createElement('tr');
+    for (const v of [r.deck, r.place, r.peak_density.toFixed(2), `${fmtDuration(r.congested_s)} (${(100 * r.congested_share).toFixed(0)} %)`, r.level_of_service, r.imo_congestion ? 'yes' : 'no']) {
+      const td = document.createElement('td'); td.textContent = v; tr.append(td);
+    }
+    tr.tabIndex = 0;
+    tr.title = 'Show this deck';
+    const go = () => { $('deck-select').value = r.deck; $('deck-select').dispatchEvent(new Event('change')); };
+    tr.addEventListener('click', go);
+    tr.addEventListener('keydown', (ev) => { if (ev.key === 'Enter') go(); });
+    return tr;
+  }));
+}
+
+function renderDecks(ship, bn, traj) {
+  const box = $('deck-plan');
+  const sel = $('deck-select');
+  stopReplay();
+  if (!ship) {
+    box.textContent = 'No ship geometry to draw.';
+    return;
+  }
+  const view = new DeckView(box);
+  deckView.view = view;
+  view.setShip(ship);
+  view.setBottlenecks(bn);
+  // Busiest deck first in the selector's default.
+  let best = ship.decks[0]?.id, bestV = -1;
+  for (const m of bn?.maps ?? []) {
+    const v = m.peak_density.reduce((a, b) => a + b, 0);
+    if (v > bestV) { bestV = v; best = m.deck; }
+  }
+  if (bn?.ranked?.length) best = bn.ranked[0].deck;
+  sel.replaceChildren(...ship.decks.map((d) => {
+    const o = document.createElement('option'); o.value = d.id; o.textContent = d.name; return o;
+  }));
+  sel.value = best;
+  const redraw = () => {
+    view.mode = $('heat-mode').value;
+    view.show(sel.value);
+    legend($('heat-legend'), view.mode, view.scaleMax());
+    drawFrame();
+  };
+  sel.onchange = redraw;
+  $('heat-mode').onchange = redraw;
+  setupReplay(traj);
+  redraw();
+}
+
+// ------------------------------------------------------------------ replay
+
+const replay = { traj: null, i: 0, playing: false, raf: 0, last: 0, acc: 0 };
+
+function stopReplay() {
+  replay.playing = false;
+  cancelAnimationFrame(replay.raf);
+  $('play').textContent = '▶ Play';
+  $('play').setAttribute('aria-label', 'Play');
+}
+
+function drawFrame() {
+  const view = deckView.view;
+  const t = replay.traj;
+  if (!view || !t?.frames?.length) return;
+  const fr = t.frames[Math.min(replay.i, t.frames.length - 1)];
+  const deckIdx = t.decks.indexOf(view.deck);
+  const here = fr.agents.filter((a) => a[1] === deckIdx).map((a) => [a[2], a[3]]);
+  view.setAgents(here);
+  $('replay-time').textContent = fmtClock(fr.t);
+  $('scrub').value = String(replay.i);
+  $('scrub').setAttribute('aria-valuetext', `${fmtClock(fr.t)} after the alarm`);
+  $('replay-count').textContent = `${here.length} on this deck, ${fr.agents.length} still on their way`;
+}
+
+function setupReplay(traj) {
+  replay.traj = traj;
+  replay.i = 0;
+  const has = traj?.frames?.length > 0;
+  $('replay').hidden = !has;
+  $('replay-missing').hidden = has;
+  $('replay-missing').textContent = 'No replay kept for this scenario (tick “Keep a replay” before submitting).';
+  if (!has) return;
+  $('scrub').max = String(traj.frames.length - 1);
+}
+
+function tick(now) {
+  if (!replay.playing) return;
+  const t = replay.traj;
+  const dt = (now - replay.last) / 1000;
+  replay.last = now;
+  replay.acc += dt * Number($('replay-speed').value);
+  const step = t.dt_s || 1;
+  while (replay.acc >= step) { replay.acc -= step; replay.i++; }
+  if (replay.i >= t.frames.length - 1) {
+    replay.i = t.frames.length - 1;
+    drawFrame();
+    stopReplay();
+    return;
+  }
+  drawFrame();
+  replay.raf = requestAnimationFrame(tick);
+}
+
+function initReplay() {
+  $('play').addEventListener('click', () => {
+    if (!replay.traj) return;
+    if (replay.playing) { stopReplay(); return; }
+    if (replay.i >= replay.traj.frames.length - 1) replay.i = 0;
+    replay.playing = true; replay.last = performance.now(); replay.acc = 0;
+    $('play').textContent = '❚❚ Pause';
+    $('play').setAttribute('aria-label', 'Pause');
+    replay.raf = requestAnimationFrame(tick);
+  });
+  $('scrub').addEventListener('input', () => { replay.i = Number($('scrub').value); drawFrame(); });
+}
+
+// ------------------------------------------------------------------ compare
+
+function adviceText(adv, base) {
+  const b = adv.best;
+  const parts = [];
+  if (b.speed_kn < base.speed_kn) parts.push(`slow to ${b.speed_kn} kn`);
+  else if (b.speed_kn > base.speed_kn) parts.push(`speed up to ${b.speed_kn} kn`);
+  if (b.heading_deg !== base.heading_deg) parts.push(`put the waves ${b.heading_deg}° off the bow (${headingWords(b.heading_deg)})`);
+  let s = parts.length ? parts.join(' and ') : `keep ${b.speed_kn} kn with the waves ${b.heading_deg}° off the bow`;
+  s = s[0].toUpperCase() + s.slice(1);
+  if (adv.gain_over_current_s != null && adv.gain_over_current_s > 0) s += `: ${fmtDuration(adv.gain_over_current_s)} faster`;
+  s += ` (p95 ${fmtDuration(adv.best_p95_s)}`;
+  if (adv.margin_s > 0) s += `, ${fmtDuration(adv.margin_s)} ahead of the next best`;
+  s += adv.complete ? ')' : '; sweep still running)';
+  return s;
+}
+
+function renderSweep(v, base) {
+  $('sweep-out').hidden = false;
+  const speeds = [...new Set(v.points.map((p) => p.speed_kn))].sort((a, b) => a - b);
+  const heads = [...new Set(v.points.map((p) => p.heading_deg))].sort((a, b) => a - b);
+  const adv = v.advice[0];
+  const p95s = v.points.map((p) => p.p95_s).filter((x) => x != null);
+  const lo = Math.min(...p95s), hi = Math.max(...p95s);
+  const t = $('sweep-table');
+  const cap = document.createElement('caption');
+  cap.className = 'sr-only';
+  cap.textContent = '95th-percentile evacuation time by speed (rows) and wave heading (columns)';
+  const head = document.createElement('tr');
+  const corner = document.createElement('th'); corner.textContent = 'speed \\ waves'; head.append(corner);
+  for (const h of heads) { const th = document.createElement('th'); th.scope = 'col'; th.textContent = `${h}°`; head.append(th); }
+  const rows = speeds.map((s) => {
+    const tr = document.createElement('tr');
+    const th = document.createElement('th'); th.scope = 'row'; th.textContent = `${s} kn`; tr.append(th);
+    for (const h of heads) {
+      const p = v.points.find((q) => q.speed_kn === s && q.heading_deg === h);
+      const td = document.createElement('td');
+      if (p?.p95_s != null) {
+        td.textContent = fmtDuration(p.p95_s);
+        td.style.background = goodBad(hi > lo ? (p.p95_s - lo) / (hi - lo) : 0);
+        td.style.color = '#111';
+      } else {
+        td.textContent = p ? `${p.status} ${Math.round(100 * p.progress)} %` : '–';
+      }
+      if (adv && adv.best.speed_kn === s && adv.best.heading_deg === h) {
+        td.classList.add('best');
+        const sm = document.createElement('span'); sm.className = 'small'; sm.textContent = 'best'; td.append(sm);
+      }
+      if (s === base.speed_kn && h === base.heading_deg) {
+        td.classList.add('current');
+        const sm = document.createElement('span'); sm.className = 'small'; sm.textContent = 'now'; td.append(sm);
+      }
+      tr.append(td);
+    }
+    return tr;
+  });
+  t.replaceChildren(cap, head, ...rows);
+  $('advice').textContent = adv ? adviceText(adv, base) : 'Waiting for the first points…';
+  $('sweep-status').textContent = `${v.points_done} of ${v.points_total} points done`;
+}
+
+function initCompare() {
+  const form = $('sweep-form');
+  let timer = 0;
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    clearErrors(form);
+    clearInterval(timer);
+    const base = scenarioFromForm();
+    delete base.trajectories;
+    base.replications = num($('s-reps'));
+    const req = {
+      scenario: base,
+      sea_points: [num($('s-points'))],
+      speeds_kn: list($('s-speeds').value),
+      headings_deg: list($('s-headings').value),
+    };
+    $('sweep-submit').disabled = true;
+    try {
+      const r = await api('/sweeps', { method: 'POST', body: JSON.stringify(req) });
+      $('sweep-status').textContent = `Sweep ${r.id}: ${r.points} points queued`;
+      const poll = async () => {
+        try {
+          const v = await api(`/sweeps/${r.id}`);
+          renderSweep(v, base);
+          if (v.status === 'done') { clearInterval(timer); $('sweep-submit').disabled = false; }
+        } catch (e) { $('sweep-status').textContent = e.message; }
+      };
+      timer = setInterval(poll, 1500);
+      poll();
+    } catch (e) {
+      $('sweep-submit').disabled = false;
+      showError(form, 'e2-', e);
+    }
+  });
+}
+
+// ------------------------------------------------------------------ start
+
+async function main() {
+  initTheme();
+  initCompass();
+  initAsk();
+  initReplay();
+  initCompare();
+  await loadShips();
+  const id = new URLSearchParams(location.search).get('scenario');
+  if (id) {
+    try {
+      const j = await api(`/jobs/${id}`);
+      if (j.status === 'done') loadResult(id);
+      else { showJob(id, j.status, j.progress); followJob(id); }
+    } catch { /* unknown id: ignore */ }
+  }
+  document.body.dataset.ready = 'true';
+}
+
+main();

@@ -1,0 +1,151 @@
+// Small SVG plots of our own: line / area / band charts and colour scales. No library.
+
+const NS = 'http://www.w3.org/2000/svg';
+
+/** An SVG element with attributes (and optional children / text). */
+export function el(name, attrs = {}, ...kids) {
+  const e = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v !== undefined && v !== null) e.setAttribute(k, String(v));
+  }
+  for (const k of kids) {
+    if (k == null) continue;
+    e.append(typeof k === 'string' ? document.createTextNode(k) : k);
+  }
+  return e;
+}
+
+/** "23 min 40 s", "41 s", "1 h 02 min". */
+export function fmtDuration(s) {
+  if (s == null || !Number.isFinite(s)) return '–';
+  s = Math.round(s);
+  if (s < 60) return `${s} s`;
+  const h = Math.floor(s / 3600), m = Math.floor((s % 3600) / 60), r = s % 60;
+  if (h > 0) return `${h} h ${String(m).padStart(2, '0')} min`;
+  return `${m} min ${String(r).padStart(2, '0')} s`;
+}
+
+/** "m:ss" for axes and the replay clock. */
+export function fmtClock(s) {
+  if (!Number.isFinite(s)) return '–';
+  s = Math.round(s);
+  const m = Math.floor(s / 60), r = s % 60;
+  return `${m}:${String(r).padStart(2, '0')}`;
+}
+
+/** Round ticks over [lo, hi], about n of them. */
+export function ticks(lo, hi, n = 5) {
+  if (!(hi > lo)) return [lo];
+  const raw = (hi - lo) / n;
+  const mag = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 2.5, 5, 10].map((f) => f * mag).find((s) => s >= raw) ?? raw;
+  const out = [];
+  for (let v = Math.ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push(+v.toFixed(10));
+  return out;
+}
+
+/** Time ticks in seconds at 'nice' minute / second steps. */
+function timeTicks(lo, hi, n = 6) {
+  const span = hi - lo;
+  const steps = [5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600];
+  const step = steps.find((s) => span / s <= n) ?? 3600;
+  const out = [];
+  for (let v = Math.ceil(lo / step) * step; v <= hi; v += step) out.push(v);
+  return out;
+}
+
+/**
+ * A chart frame: returns {svg, x, y, plot} where x/y map data to pixels.
+ * opts: {width, height, xDomain, yDomain, xTime, yFormat, xLabel, yLabel}
+ */
+export function frame(opts) {
+  const W = opts.width ?? 560, H = opts.height ?? 260;
+  const m = { l: 52, r: 14, t: 12, b: 40 };
+  const [x0, x1] = opts.xDomain, [y0, y1] = opts.yDomain;
+  const x = (v) => m.l + ((v - x0) / (x1 - x0 || 1)) * (W - m.l - m.r);
+  const y = (v) => H - m.b - ((v - y0) / (y1 - y0 || 1)) * (H - m.t - m.b);
+  const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, xmlns: NS });
+  const g = el('g');
+  const xt = opts.xTime ? timeTicks(x0, x1) : ticks(x0, x1);
+  for (const t of xt) {
+    g.append(el('line', { class: 'grid', x1: x(t), x2: x(t), y1: m.t, y2: H - m.b }));
+    g.append(el('text', { x: x(t), y: H - m.b + 15, 'text-anchor': 'middle' },
+      opts.xTime ? fmtClock(t) : String(t)));
+  }
+  for (const t of ticks(y0, y1, 4)) {
+    g.append(el('line', { class: 'grid', x1: m.l, x2: W - m.r, y1: y(t), y2: y(t) }));
+    g.append(el('text', { x: m.l - 6, y: y(t) + 4, 'text-anchor': 'end' },
+      opts.yFormat ? opts.yFormat(t) : String(t)));
+  }
+  g.append(el('line', { class: 'axis', x1: m.l, x2: W - m.r, y1: H - m.b, y2: H - m.b }));
+  g.append(el('line', { class: 'axis', x1: m.l, x2: m.l, y1: m.t, y2: H - m.b }));
+  if (opts.xLabel) g.append(el('text', { x: (m.l + W - m.r) / 2, y: H - 6, 'text-anchor': 'middle' }, opts.xLabel));
+  if (opts.yLabel) {
+    g.append(el('text', { x: 12, y: (m.t + H - m.b) / 2, 'text-anchor': 'middle',
+      transform: `rotate(-90 12 ${(m.t + H - m.b) / 2})` }, opts.yLabel));
+  }
+  svg.append(g);
+  const plot = el('g');
+  svg.append(plot);
+  return { svg, x, y, plot, W, H, m };
+}
+
+const path = (pts) => pts.map(([a, b], i) => `${i ? 'L' : 'M'}${a.toFixed(1)},${b.toFixed(1)}`).join('');
+
+/** Density curve (x in seconds) with a filled area and optional vertical marks. */
+export function densityChart(kde, marks = []) {
+  const xs = kde.x, ds = kde.density;
+  const xmin = Math.min(...xs), xmax = Math.max(...xs);
+  const dmax = Math.max(...ds) || 1;
+  // Density per minute reads better than per second.
+  const f = frame({ xDomain: [xmin, xmax], yDomain: [0, dmax * 60 * 1.1], xTime: true,
+    xLabel: 'evacuation time (min:s)', yLabel: 'density (1/min)',
+    yFormat: (t) => (+t.toPrecision(3)).toString() });
+  const pts = xs.map((v, i) => [f.x(v), f.y(ds[i] * 60)]);
+  f.plot.append(el('path', { class: 'area', d: `${path(pts)}L${f.x(xmax)},${f.y(0)}L${f.x(xmin)},${f.y(0)}Z` }));
+  f.plot.append(el('path', { class: 'line', d: path(pts) }));
+  for (const mk of marks) {
+    if (!(mk.x >= xmin && mk.x <= xmax)) continue;
+    f.plot.append(el('line', { class: 'mark', x1: f.x(mk.x), x2: f.x(mk.x), y1: f.m.t, y2: f.H - f.m.b }));
+    f.plot.append(el('text', { class: 'mark-label', x: f.x(mk.x) + 4, y: f.m.t + 12 }, mk.label));
+  }
+  return f.svg;
+}
+
+/** Mean share evacuated (0–1) against time with a 5–95 % band. */
+export function shareChart(share, marks = []) {
+  const n = share.mean.length, dt = share.dt_s;
+  const tmax = Math.max(dt * (n - 1), dt);
+  const f = frame({ xDomain: [0, tmax], yDomain: [0, 1], xTime: true,
+    xLabel: 'time since alarm (min:s)', yLabel: 'evacuated',
+    yFormat: (t) => `${Math.round(t * 100)} %` });
+  const lo = share.p05 ?? share.mean, hi = share.p95 ?? share.mean;
+  const up = hi.map((v, i) => [f.x(i * dt), f.y(v)]);
+  const down = lo.map((v, i) => [f.x(i * dt), f.y(v)]).reverse();
+  f.plot.append(el('path', { class: 'band', d: `${path(up)}${path(down).replace(/^M/, 'L')}Z` }));
+  f.plot.append(el('path', { class: 'line', d: path(share.mean.map((v, i) => [f.x(i * dt), f.y(v)])) }));
+  for (const mk of marks) {
+    if (!(mk.x >= 0 && mk.x <= tmax)) continue;
+    f.plot.append(el('line', { class: 'mark', x1: f.x(mk.x), x2: f.x(mk.x), y1: f.m.t, y2: f.H - f.m.b }));
+    f.plot.append(el('text', { class: 'mark-label', x: f.x(mk.x) - 4, y: f.H - f.m.b - 8, 'text-anchor': 'end' }, mk.label));
+  }
+  return f.svg;
+}
+
+/** Sequential colour ramp (pale yellow → orange → dark red), t in 0..1; perceptually ordered. */
+export function heat(t) {
+  t = Math.max(0, Math.min(1, t));
+  const stops = [[255, 237, 160], [254, 178, 76], [240, 59, 32], [128, 0, 38]];
+  const s = t * (stops.length - 1), i = Math.min(Math.floor(s), stops.length - 2), u = s - i;
+  const c = stops[i].map((a, k) => Math.round(a + (stops[i + 1][k] - a) * u));
+  return `rgb(${c[0]},${c[1]},${c[2]})`;
+}
+
+/** Green (good) → amber → red (bad), t in 0..1, for tables of times. */
+export function goodBad(t) {
+  t = Math.max(0, Math.min(1, t));
+  const stops = [[199, 233, 192], [255, 237, 160], [252, 146, 114]];
+  const s = t * (stops.length - 1), i = Math.min(Math.floor(s), stops.length - 2), u = s - i;
+  const c = stops[i].map((a, k) => Math.round(a + (stops[i + 1][k] - a) * u));
+  return `rgb(${c[0]},${c[1]},${c[2]})`;
+}
