@@ -237,7 +237,11 @@ function followJob(id) {
     if (ev.status === 'done' || ev.status === 'failed' || ev.status === 'cancelled') {
       job.source?.close(); clearInterval(job.timer);
       $('submit').disabled = false;
-      if (ev.status === 'done') loadResult(id);
+      if (ev.status === 'done') {
+        loadResult(id).then(() => {
+          if (currentJob === job) $('job-text').textContent = `Done: ${id}. The answer is below.`;
+        });
+      }
     }
   };
   if ('EventSource' in window) {

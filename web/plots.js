@@ -47,7 +47,7 @@ export function ticks(lo, hi, n = 5) {
 /** Time ticks in seconds at 'nice' minute / second steps. */
 function timeTicks(lo, hi, n = 6) {
   const span = hi - lo;
-  const steps = [5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600];
+  const steps = [1, 2, 5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600];
   const step = steps.find((s) => span / s <= n) ?? 3600;
   const out = [];
   for (let v = Math.ceil(lo / step) * step; v <= hi; v += step) out.push(v);
@@ -59,8 +59,8 @@ function timeTicks(lo, hi, n = 6) {
  * opts: {width, height, xDomain, yDomain, xTime, yFormat, xLabel, yLabel}
  */
 export function frame(opts) {
-  const W = opts.width ?? 560, H = opts.height ?? 260;
-  const m = { l: 52, r: 14, t: 12, b: 40 };
+  const W = opts.width ?? 600, H = opts.height ?? 300;
+  const m = { l: 62, r: 16, t: 14, b: 46 };
   const [x0, x1] = opts.xDomain, [y0, y1] = opts.yDomain;
   const x = (v) => m.l + ((v - x0) / (x1 - x0 || 1)) * (W - m.l - m.r);
   const y = (v) => H - m.b - ((v - y0) / (y1 - y0 || 1)) * (H - m.t - m.b);
@@ -69,7 +69,7 @@ export function frame(opts) {
   const xt = opts.xTime ? timeTicks(x0, x1) : ticks(x0, x1);
   for (const t of xt) {
     g.append(el('line', { class: 'grid', x1: x(t), x2: x(t), y1: m.t, y2: H - m.b }));
-    g.append(el('text', { x: x(t), y: H - m.b + 15, 'text-anchor': 'middle' },
+    g.append(el('text', { x: x(t), y: H - m.b + 19, 'text-anchor': 'middle' },
       opts.xTime ? fmtClock(t) : String(t)));
   }
   for (const t of ticks(y0, y1, 4)) {
@@ -81,8 +81,8 @@ export function frame(opts) {
   g.append(el('line', { class: 'axis', x1: m.l, x2: m.l, y1: m.t, y2: H - m.b }));
   if (opts.xLabel) g.append(el('text', { x: (m.l + W - m.r) / 2, y: H - 6, 'text-anchor': 'middle' }, opts.xLabel));
   if (opts.yLabel) {
-    g.append(el('text', { x: 12, y: (m.t + H - m.b) / 2, 'text-anchor': 'middle',
-      transform: `rotate(-90 12 ${(m.t + H - m.b) / 2})` }, opts.yLabel));
+    g.append(el('text', { x: 14, y: (m.t + H - m.b) / 2, 'text-anchor': 'middle',
+      transform: `rotate(-90 14 ${(m.t + H - m.b) / 2})` }, opts.yLabel));
   }
   svg.append(g);
   const plot = el('g');
