@@ -479,9 +479,15 @@ function renderDecks(ship, bn, traj) {
     view.mode = $('heat-mode').value;
     view.show(sel.value);
     legend($('heat-legend'), view.mode, view.scaleMax());
+    $('deck-zoom').onchange?.();
     drawFrame();
   };
   sel.onchange = redraw;
+  $('deck-zoom').onchange = () => {
+    const z = Number($('deck-zoom').value);
+    const svg = box.querySelector('svg');
+    if (svg) svg.style.width = `${100 * z}%`;
+  };
   $('heat-mode').onchange = redraw;
   setupReplay(traj);
   redraw();
