@@ -10,6 +10,7 @@ pub mod files;
 pub mod geometry;
 pub mod scenario;
 pub mod sea;
+pub mod service;
 pub mod ship;
 pub mod sweep;
 pub mod verification;

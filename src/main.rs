@@ -56,6 +56,8 @@ enum Command {
     },
     /// Simulate the ship's roll, pitch and heave in an irregular sea.
     Motion(MotionArgs),
+    /// Run the decision-support HTTP service (API v1, job queue, dashboard).
+    Serve(ServeArgs),
     /// Sweep sea state × speed × heading: runs.csv, summary.json (with advice), figures.
     Sweep(SweepArgs),
     /// Ship files: validate, draw deck plans, generate a parametric cruise ship.
@@ -181,6 +183,37 @@ enum ShipCommand {
 }
 
 #[derive(clap::Args)]
+struct ServeArgs {
+    /// Address to listen on (port 0: any free port; the chosen one is printed).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    addr: std::net::SocketAddr,
+    /// SQLite database file (created if missing).
+    #[arg(long, default_value = "shipevac.db")]
+    db: PathBuf,
+    /// Worker tasks (default: number of cores).
+    #[arg(long)]
+    workers: Option<usize>,
+    /// File of bearer tokens (one a line); mutating requests then need one.
+    #[arg(long)]
+    token_file: Option<PathBuf>,
+    /// With --token-file: require the token for reads too (not for health / metrics).
+    #[arg(long, requires = "token_file")]
+    protect_reads: bool,
+    /// Log format.
+    #[arg(long, value_enum, default_value_t = LogFormat::Human)]
+    log_format: LogFormat,
+    /// Most jobs waiting in the queue; more submissions get 429.
+    #[arg(long, default_value_t = 1000)]
+    max_queue: i64,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum LogFormat {
+    Human,
+    Json,
+}
+
+#[derive(clap::Args)]
 struct MotionArgs {
     /// Sea state in points (0–9) of the table in docs/sea-and-motion.md.
     #[arg(long, conflicts_with_all = ["hs", "tp"], required_unless_present = "hs")]
@@ -237,6 +270,7 @@ fn main() -> ExitCode {
         Command::Verify { json, tests } => verify(json, &tests),
         Command::Bench { seconds } => bench(seconds),
         Command::Motion(args) => motion(&args),
+        Command::Serve(args) => serve(args),
         Command::Sweep(args) => sweep(&args),
         Command::Ship(c) => ship_command(c),
     }
@@ -403,6 +437,57 @@ fn print_ship_summary(s: &shipevac::ship::check::ShipSummary) {
             l.length_m, l.stairs, l.cost_m, l.poi, l.path, l.deck
         ),
         None => println!("longest route to safety: no cabins or public spaces"),
+    }
+}
+
+fn serve(a: ServeArgs) -> ExitCode {
+    use tracing_subscriber::EnvFilter;
+    let filter = EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| EnvFilter::new("info,sqlx=warn,tower_http=info"));
+    let sub = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    match a.log_format {
+        LogFormat::Human => sub.init(),
+        LogFormat::Json => sub.json().init(),
+    }
+    let mut config = shipevac::service::Config::new(a.addr, a.db);
+    if let Some(n) = a.workers {
+        config.workers = n;
+    }
+    config.max_queue = a.max_queue;
+    config.protect_reads = a.protect_reads;
+    if let Some(f) = &a.token_file {
+        match shipevac::service::read_tokens(f) {
+            Ok(t) => config.tokens = Some(t),
+            Err(e) => return bad_input(&e),
+        }
+    }
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("error: tokio runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let outcome: Result<(), String> = rt.block_on(async move {
+        let runner = shipevac::service::jobs::evaluate_runner();
+        let state = shipevac::service::state(config, runner).await?;
+        let server = shipevac::service::start(state, true).await?;
+        // A line scripts (and the restart test) can wait for.
+        println!("shipevac: listening on http://{}", server.addr);
+        tracing::info!(addr = %server.addr, "listening");
+        server.wait().await
+    });
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
