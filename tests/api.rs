@@ -968,3 +968,33 @@ async fn a_job_killed_mid_run_completes_after_restart_exactly_once() {
     assert_eq!(count(&db, "SELECT COUNT(*) FROM jobs").await, 1);
     child.kill().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_graceful_shutdown_puts_the_running_job_back_in_the_queue() {
+    let runner: Runner = Arc::new(|_sc, _ship, _progress, cancel| {
+        while !cancel.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Err(EvalError::Cancelled)
+    });
+    let app = spawn_with(Opts {
+        workers: 1,
+        runner,
+        ..Opts::default()
+    })
+    .await;
+    let id = app.submit(&tiny(1)).await;
+    let start = Instant::now();
+    while app.get(&format!("/api/v1/jobs/{id}")).await.1["status"] != "running" {
+        assert!(start.elapsed() < Duration::from_secs(20));
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let TestApp {
+        server, db, _dir, ..
+    } = app;
+    server.unwrap().stop().await.unwrap();
+    assert_eq!(
+        count(&db, "SELECT COUNT(*) FROM jobs WHERE status = 'queued'").await,
+        1
+    );
+}

@@ -128,15 +128,14 @@ pub async fn run_one(state: &AppState) -> Result<Ran, StoreError> {
         return Ok(Ran::Empty);
     };
     let id = claimed.id.clone();
-    tracing::info!(job = %id, "job started");
-    publish_job(state, &id).await;
-
     let cancel = Arc::new(AtomicBool::new(false));
     state
         .running
         .lock()
         .expect("running map")
         .insert(id.clone(), cancel.clone());
+    tracing::info!(job = %id, "job started");
+    publish_job(state, &id).await;
     let status = run_claimed(state, &id, &claimed.body, cancel).await;
     state.running.lock().expect("running map").remove(&id);
 
@@ -179,16 +178,26 @@ async fn run_claimed(
     };
 
     // Progress: the simulation's threads raise an atomic; a ticker writes it out at most
-    // once per PROGRESS_INTERVAL.
+    // once per PROGRESS_INTERVAL. The ticker also raises the cancel flag when the job was
+    // cancelled in the store (by any process) or the service is stopping, in case the
+    // request came before this job's flag was registered.
     let progress = Arc::new(AtomicU64::new(0f64.to_bits()));
     let ticker = {
         let (state, id, progress) = (state.clone(), id.to_string(), progress.clone());
+        let cancel = cancel.clone();
         tokio::spawn(async move {
             let mut last = 0.0;
             let mut tick = tokio::time::interval(PROGRESS_INTERVAL);
             tick.tick().await;
             loop {
                 tick.tick().await;
+                let cancelled = matches!(
+                    state.store.job(&id).await,
+                    Ok(Some(j)) if j.status != JobStatus::Running
+                );
+                if cancelled || state.is_shutting_down() {
+                    cancel.store(true, Ordering::Relaxed);
+                }
                 let p = f64::from_bits(progress.load(Ordering::Relaxed));
                 if p > last {
                     last = p;
