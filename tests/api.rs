@@ -998,3 +998,56 @@ async fn a_graceful_shutdown_puts_the_running_job_back_in_the_queue() {
         1
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bottlenecks_and_trajectories_are_served_apart_from_the_result() {
+    // A stand-in for the lead's analysis keys.
+    let runner: Runner = Arc::new(|sc, _ship, _progress, _cancel| {
+        Ok(json!({
+            "summary": {"replications": sc.replications},
+            "kde": {"x": [1.0], "density": [0.5]},
+            "bottlenecks": {"decks": [{"deck": "d0", "grid": [[0.0]]}], "ranked": []},
+            "trajectories": {"replication": 1, "dt_s": 1.0, "frames": [[0.0, 1.0]]},
+        }))
+    });
+    let app = spawn_with(Opts {
+        workers: 1,
+        runner,
+        ..Opts::default()
+    })
+    .await;
+    let mut sc = tiny(2);
+    sc["trajectories"] = json!({"replication": 1});
+    let id = app.submit(&sc).await;
+    assert_eq!(app.wait_final(&id).await["status"], "done");
+    let (_, r) = app.get(&format!("/api/v1/scenarios/{id}/result")).await;
+    assert_eq!(r["kde"]["density"][0], 0.5);
+    assert!(
+        r.get("bottlenecks").is_none() && r.get("trajectories").is_none(),
+        "{r}"
+    );
+    let (s, b) = app
+        .get(&format!("/api/v1/scenarios/{id}/bottlenecks"))
+        .await;
+    assert_eq!((s, b["decks"][0]["deck"].as_str()), (200, Some("d0")));
+    let (s, t) = app
+        .get(&format!(
+            "/api/v1/scenarios/{id}/trajectories?replication=1"
+        ))
+        .await;
+    assert_eq!((s, t["frames"][0][1].as_f64()), (200, Some(1.0)));
+    let (s, e) = app
+        .get(&format!(
+            "/api/v1/scenarios/{id}/trajectories?replication=0"
+        ))
+        .await;
+    assert_eq!(s, 404);
+    assert!(
+        e["message"]
+            .as_str()
+            .unwrap()
+            .contains("replication 1 only"),
+        "{e}"
+    );
+    app.stop().await;
+}
