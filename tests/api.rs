@@ -188,11 +188,13 @@ async fn submit_poll_and_read_the_result() {
     assert_eq!(sc["scenario"]["replications"], 3);
     assert_eq!(sc["job"]["status"], "done");
 
-    // Served on their own; this build's core makes neither, so a clear 404.
-    let (s, e) = app
+    // Served on their own: the density maps per deck and the ranked list.
+    let (s, b) = app
         .get(&format!("/api/v1/scenarios/{id}/bottlenecks"))
         .await;
-    assert_eq!((s, e["error"].as_str()), (404, Some("not_found")));
+    assert_eq!(s, 200);
+    assert!(!b["maps"].as_array().unwrap().is_empty());
+    assert!(b["ranked"].is_array());
     let (s, e) = app
         .get(&format!("/api/v1/scenarios/{id}/trajectories"))
         .await;
