@@ -166,9 +166,7 @@ pub fn run(
             agent_steps += o.agent_steps;
             agents = o.agents.len();
         }
-        let simulated_response = world.groups.iter().any(
-            |g| !matches!(g.response, crate::crowd::population::ResponseTime::Fixed(r) if r == 0.0),
-        );
+        let simulated_response = world.simulates_response();
         summaries.push(point_summary(&sc, (s, k, h), &outs, simulated_response));
         grid_points.push(GridPoint {
             sea_points: s,

@@ -195,9 +195,7 @@ pub fn build(
         .iter()
         .map(|o| 100.0 * o.evacuated as f64 / o.agents.len().max(1) as f64)
         .collect();
-    let simulated_response = world.groups.iter().any(
-        |g| !matches!(g.response, crate::crowd::population::ResponseTime::Fixed(r) if r == 0.0),
-    );
+    let simulated_response = world.simulates_response();
     let imo = summary
         .evacuation_time_s
         .map(|t| assessment.assess(t.p95, simulated_response));

@@ -258,6 +258,14 @@ impl World {
         })
     }
 
+    /// Whether the population has response times of its own (the IMO assessment then adds
+    /// no separate R).
+    pub fn simulates_response(&self) -> bool {
+        self.groups
+            .iter()
+            .any(|g| !matches!(g.response, population::ResponseTime::Fixed(r) if r == 0.0))
+    }
+
     /// The people of one replication, as drawn from its seed.
     pub fn draw_population(&self, seed: u64) -> Vec<AgentSpec> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
