@@ -1118,7 +1118,7 @@ impl<'w> Sim<'w> {
                     arrives,
                 });
                 self.state[i] = State::OnStair;
-                let end = if up { &stair.to } else { &stair.from };
+                let end = stair.end(up);
                 self.deck[i] = w.ship.deck_index(&end.deck).expect("validated") as u32;
                 self.pos[i] = end.segment.midpoint();
                 self.vel[i] = Vec2::ZERO;
@@ -1142,11 +1142,10 @@ impl<'w> Sim<'w> {
             return 1.0;
         };
         let stair = &self.w.ship.stairs[s];
-        let (a, b) = if up {
-            (stair.from.segment.midpoint(), stair.to.segment.midpoint())
-        } else {
-            (stair.to.segment.midpoint(), stair.from.segment.midpoint())
-        };
+        let (a, b) = (
+            stair.end(!up).segment.midpoint(),
+            stair.end(up).segment.midpoint(),
+        );
         let along = (b - a).normalized();
         let mid = (a + b) * 0.5;
         let decks = &self.w.ship.decks;
@@ -1214,7 +1213,7 @@ impl<'w> Sim<'w> {
     /// A free spot just off the landing of stair `s` (at its upper end when `up`).
     fn landing_spot(&self, s: usize, up: bool, i: usize) -> Option<Vec2> {
         let stair = &self.w.ship.stairs[s];
-        let end = if up { &stair.to } else { &stair.from };
+        let end = stair.end(up);
         let d = self.deck[i] as usize;
         let normal = self.w.landing_normals[s][usize::from(up)];
         let r = self.specs[i].radius;

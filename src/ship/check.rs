@@ -343,12 +343,7 @@ fn route_length(
             }
             Node::StairEntry { stair, upper } => {
                 let st = &ship.stairs[stair as usize];
-                let s = if upper {
-                    st.to.segment
-                } else {
-                    st.from.segment
-                };
-                let q = s.closest_point(pos);
+                let q = st.end(upper).segment.closest_point(pos);
                 len += (q - pos).norm();
                 pos = q;
             }
@@ -356,12 +351,7 @@ fn route_length(
                 let st = &ship.stairs[stair as usize];
                 len += st.length();
                 stairs += 1;
-                pos = if upper {
-                    st.to.segment
-                } else {
-                    st.from.segment
-                }
-                .midpoint();
+                pos = st.end(upper).segment.midpoint();
             }
         }
         node = nx;

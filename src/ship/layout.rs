@@ -120,6 +120,11 @@ pub struct Stair {
 }
 
 impl Stair {
+    /// The upper (`to`) or the lower (`from`) end.
+    pub fn end(&self, upper: bool) -> &StairEnd {
+        if upper { &self.to } else { &self.from }
+    }
+
     /// Walking distance along the incline [m].
     pub fn length(&self) -> f64 {
         self.run.hypot(self.rise)

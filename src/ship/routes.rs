@@ -306,12 +306,7 @@ impl Routes {
                     break;
                 }
                 Node::StairEntry { stair, upper } => {
-                    let st = &ship.stairs[stair as usize];
-                    let seg = if upper {
-                        st.to.segment
-                    } else {
-                        st.from.segment
-                    };
+                    let seg = ship.stairs[stair as usize].end(upper).segment;
                     chain.push(aim_point(&seg, p, clearance));
                     break;
                 }
