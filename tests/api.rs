@@ -87,6 +87,51 @@ impl TestApp {
     async fn post(&self, path: &str, body: &Value) -> (u16, Value) {
         self.post_raw(path, body.to_string()).await
     }
+    /// POST announcing a `len`-byte body but sending only its first bytes, then read the
+    /// answer. A client that writes the whole oversized body races the server, which
+    /// answers 413 from the Content-Length and closes: the write then fails with a reset.
+    async fn post_oversized(&self, path: &str, len: usize) -> (u16, Value) {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let addr = self.base.trim_start_matches("http://");
+        let mut tcp = tokio::net::TcpStream::connect(addr).await.unwrap();
+        let head = format!(
+            "POST {path} HTTP/1.1\r\nhost: {addr}\r\ncontent-type: application/json\r\ncontent-length: {len}\r\nconnection: close\r\n\r\n{{\"name\": \""
+        );
+        tcp.write_all(head.as_bytes()).await.unwrap();
+        let mut raw = Vec::new();
+        let _ = tokio::time::timeout(Duration::from_secs(10), async {
+            let mut buf = [0u8; 4096];
+            loop {
+                match tcp.read(&mut buf).await {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => raw.extend_from_slice(&buf[..n]),
+                }
+                let text = String::from_utf8_lossy(&raw);
+                if let Some((h, body)) = text.split_once("\r\n\r\n") {
+                    let want = h
+                        .lines()
+                        .find_map(|l| {
+                            l.to_ascii_lowercase()
+                                .strip_prefix("content-length:")
+                                .map(|v| v.trim().to_string())
+                        })
+                        .and_then(|v| v.parse::<usize>().ok());
+                    if want.is_some_and(|w| body.len() >= w) {
+                        break;
+                    }
+                }
+            }
+        })
+        .await;
+        let text = String::from_utf8_lossy(&raw).into_owned();
+        let status = text
+            .split_whitespace()
+            .nth(1)
+            .and_then(|c| c.parse().ok())
+            .unwrap_or(0);
+        let body = text.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+        (status, serde_json::from_str(body).unwrap_or(Value::Null))
+    }
     async fn post_raw(&self, path: &str, body: String) -> (u16, Value) {
         let r = self
             .client
@@ -493,8 +538,7 @@ async fn bad_inputs_get_the_right_status_and_field() {
     assert_eq!(r.status().as_u16(), 405);
     let b: Value = r.json().await.unwrap();
     assert_eq!(b["error"], "method_not_allowed");
-    let huge = format!("{{\"name\": \"{}\"}}", "x".repeat(5 * 1024 * 1024));
-    let (st, b) = app.post_raw(s, huge).await;
+    let (st, b) = app.post_oversized(s, 5 * 1024 * 1024).await;
     assert_eq!((st, b["error"].as_str()), (413, Some("too_large")), "{b}");
 
     // Nothing bad was stored.
