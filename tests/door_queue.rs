@@ -92,7 +92,14 @@ fn imo_capped_door_keeps_its_flow_and_a_dense_queue() {
     assert_eq!(o.evacuated, 200, "everyone goes out");
     let (flow, m4, _) = report("IMO passengers, 1.33 p/(m·s)", &o);
     assert!(flow <= 1.33, "flow {flow:.2} p/s above the IMO limit");
-    assert!(flow >= 1.1, "flow {flow:.2} p/s well below the IMO limit");
+    // Flow through a door scales with walking speed (the hydraulic F = D·S): the IMO
+    // passenger mix walks 0.91 m/s on average (MSC.1/Circ.1533 Annex 3, midpoints and
+    // shares), 0.615 of Seyfried's students (here: men under 30, 1.48 m/s), so its own
+    // flow is about 0.615 × 1.9 = 1.17 p/s; ±20 %, and the cap may only lower it.
+    assert!(
+        flow >= 0.8 * 0.615 * 1.9,
+        "flow {flow:.2} p/s below the passenger mix's scaled Seyfried flow"
+    );
     assert!(
         m4 >= 2.0,
         "median density of the 4 m² before the door {m4:.2} p/m²"
@@ -100,7 +107,6 @@ fn imo_capped_door_keeps_its_flow_and_a_dense_queue() {
 }
 
 #[test]
-#[ignore = "open (issue 19): the uncapped 1 m door passes ≈ 3 p/s since the calibration (Seyfried: 1.9)"]
 fn uncapped_1_m_door_flow_is_seyfrieds() {
     let w = room(200, r#"{ "group": "male_under_30" }"#, None);
     let o = w.run(7);

@@ -27,12 +27,11 @@ pub struct SocialForceParams {
     pub agent_range_standing: f64,
     /// A_W [N]: strength of the wall repulsion. HFV 2000 use A = 2000 N for walls too, a
     /// value set for panicking crowds: against walkers' driving forces (m v0/τ ≈ 60–250 N)
-    /// the posts of a 0.8 m door then repel slow IMO groups for ever. 500 N keeps people
-    /// off walls (≈ 0.1 m gap at walking pace) and lets everyone through doors.
+    /// the posts of a 0.8 m door then repel slow IMO groups for ever. 250 N with B_W
+    /// 0.04 m lets two files pass a 1 m door: 1.71 p/s uncapped (Kretz et al. 2006:
+    /// 1.71–2.02; Seyfried et al. 2009: 1.90), where 500 N / 0.08 m held it to 1.54.
     pub wall_strength: f64,
-    /// B_W [m]: range of the wall repulsion (HFV 2000). A longer range (0.2 m) brings
-    /// the uncapped flow of a 1 m door down to Seyfried's but shuts slow walkers out of
-    /// the cabin doors of IMO test 10, so it stays at 0.08 m.
+    /// B_W [m]: range of the wall repulsion (HFV 2000: 0.08 m; 0.04 m with A_W above).
     pub wall_range: f64,
     /// k [kg/s²]: body force between two people in contact. HFV 2000's 1.2×10⁵ is the
     /// crush of a panicking crowd: the discs of 0.5–0.7 m it pushes apart could never
@@ -92,8 +91,8 @@ impl Default for SocialForceParams {
             agent_strength: 165.0,
             agent_range: 0.5,
             agent_range_standing: 0.2,
-            wall_strength: 500.0,
-            wall_range: 0.08,
+            wall_strength: 250.0,
+            wall_range: 0.04,
             body_force: 2000.0,
             body_yield: 0.5,
             sliding_friction: 0.0,

@@ -111,8 +111,8 @@ pub(super) struct Sim<'w> {
     pub(super) grid: NeighbourGrid,
 }
 
-/// An agent counts as at an opening when its body touches the opening's line (within
-/// this margin) [m].
+/// An agent passes an opening when its centre crosses the opening's line or comes within
+/// this margin of it [m].
 const REACH_MARGIN: f64 = 0.02;
 /// Steps between counts of the people queueing at stairs (0.1 s at the default dt).
 const QUEUE_EVERY: u64 = 10;
@@ -689,7 +689,7 @@ impl<'w> Sim<'w> {
         let dt = w.settings.dt;
         let d = self.deck[i] as usize;
         let map = &w.routes.decks[d].map;
-        let (radius, v_flat) = (self.specs[i].radius, self.specs[i].v_flat);
+        let v_flat = self.specs[i].v_flat;
         let holding = self.holding(i);
         if holding && self.rail_point[i].is_none() {
             // Nothing to hold on to: they stay where they are.
@@ -710,13 +710,16 @@ impl<'w> Sim<'w> {
         // it; if the slide is blocked too (a corner), the agent stays where it was, which
         // is free by induction.
         let (mut q, mut v) = slide(p, v, dt, |a, b| map.wall_hit(a, b));
-        // Openings: the goal opening admits when the body touches it and it has room;
-        // every other opening (and a full goal) is a wall to this agent.
+        // Openings: the goal opening admits when the centre crosses its line and it has
+        // room; every other opening (and a full goal) is a wall to this agent. Admitting
+        // on mere touch would let people vanish half a body before the door, its posts
+        // never narrowing the stream (a 1 m door then passed 3.1 p/s; Seyfried et al.
+        // 2009 and the flow-measuring lines of their experiments count the crossing).
         let mut admitted = None;
         for &o in map.openings_near(p) {
             let (seg, op) = map.openings[o as usize];
             if self.goal[i] == Some(op)
-                && seg.distance_to(q) <= radius + REACH_MARGIN
+                && (seg.distance_to(q) <= REACH_MARGIN || seg.intersects(&Segment::new(p, q)))
                 && self.try_admit(i, op, t)
             {
                 admitted = Some(op);
