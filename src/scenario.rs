@@ -219,9 +219,13 @@ impl SeaInput {
                 ));
             }
         };
-        crate::sea::record::parse_csv(&name, &text, *extend)
-            .map(Some)
-            .map_err(|e| FieldError::new("sea.record", format!("{name}: {e}")))
+        let mut parsed = crate::sea::record::parse_csv(&name, &text, *extend)
+            .map_err(|e| FieldError::new("sea.record", format!("{name}: {e}")))?;
+        // The report names the uploaded record it ran, not only its name.
+        if let RecordSource::Stored { id } = record {
+            parsed.info.id = Some(id.clone());
+        }
+        Ok(Some(parsed))
     }
 }
 

@@ -433,3 +433,70 @@ async fn a_sweep_with_an_idempotency_key_is_queued_once() {
         assert!(matches!(e, StoreError::IdempotencyMismatch(_)), "{l}: {e}");
     }
 }
+
+fn motion_record(id: &str, name: &str, csv: &str, created_ms: i64) -> store::StoredMotionRecord {
+    store::StoredMotionRecord {
+        meta: store::MotionRecordMeta {
+            id: id.into(),
+            name: name.into(),
+            sha256: format!("sha-of-{csv}"),
+            bytes: csv.len() as i64,
+            summary: "{\"rows\":2}".into(),
+            created_ms,
+        },
+        csv: csv.into(),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_motion_record_is_stored_once_read_back_whole_and_never_updated() {
+    for (db, s) in stores().await {
+        let l = db.label;
+        let a = motion_record("r1", "bridge MRU", "t,roll,pitch,heave\n0,0,0,0\n", 2);
+        let b = motion_record("r0", "aft MRU", "t,roll,pitch,heave\n0,0.1,0,0\n", 1);
+        assert!(s.insert_motion_record(&a).await.unwrap(), "{l}");
+        assert!(s.insert_motion_record(&b).await.unwrap(), "{l}");
+        // The same id again writes nothing, and the first text stays.
+        let mut other = a.clone();
+        other.csv = "t,roll,pitch,heave\n9,9,9,9\n".into();
+        assert!(!s.insert_motion_record(&other).await.unwrap(), "{l}");
+        assert_eq!(s.motion_record("r1").await.unwrap(), Some(a.clone()), "{l}");
+        assert_eq!(
+            s.motion_record_meta("r1").await.unwrap(),
+            Some(a.meta.clone()),
+            "{l}"
+        );
+        assert_eq!(s.motion_record("nope").await.unwrap(), None, "{l}");
+        assert_eq!(s.motion_record_meta("nope").await.unwrap(), None, "{l}");
+        // Oldest first, without the CSV.
+        assert_eq!(
+            s.motion_records().await.unwrap(),
+            vec![b.meta.clone(), a.meta.clone()],
+            "{l}"
+        );
+        // The database itself refuses to change a stored record.
+        let update = "UPDATE motion_records SET csv = 'x' WHERE id = 'r1'";
+        let refused = if l == "sqlite" {
+            let path = db.url.trim_start_matches("sqlite://");
+            let opts = sqlx::sqlite::SqliteConnectOptions::new().filename(path);
+            let pool = sqlx::SqlitePool::connect_with(opts).await.unwrap();
+            let r = sqlx::query(update)
+                .execute(&pool)
+                .await
+                .map(|r| r.rows_affected());
+            pool.close().await;
+            r
+        } else {
+            let pool = sqlx::PgPool::connect(&db.url).await.unwrap();
+            let r = sqlx::query(update)
+                .execute(&pool)
+                .await
+                .map(|r| r.rows_affected());
+            pool.close().await;
+            r
+        };
+        let e = refused.expect_err(l);
+        assert!(e.to_string().contains("immutable"), "{l}: {e}");
+        assert_eq!(s.motion_record("r1").await.unwrap(), Some(a), "{l}");
+    }
+}

@@ -70,6 +70,10 @@ fn err(line: Option<u64>, column: Option<&str>, message: impl Into<String>) -> R
 pub struct RecordInfo {
     /// File name or the name given inline.
     pub name: String,
+    /// The id of the uploaded record the service ran (`POST /api/v1/motion-records`);
+    /// absent for a file or an inline CSV.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
     pub rows: usize,
     /// Median sample rate of the file [Hz].
     pub rate_hz: f64,
@@ -534,6 +538,7 @@ fn clean(
     let list_rad = [mean(|s| s.roll), mean(|s| s.pitch)];
     let info = RecordInfo {
         name: name.to_string(),
+        id: None,
         rows: n,
         rate_hz: rate,
         duration_s: duration,

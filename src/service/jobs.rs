@@ -199,7 +199,7 @@ async fn run_claimed(
     } else {
         serde_json::from_str::<Scenario>(body).map(JobBody::Scenario)
     };
-    let job = match parsed {
+    let mut job = match parsed {
         Ok(s) => s,
         Err(e) => {
             state
@@ -209,6 +209,16 @@ async fn run_claimed(
             return Ok(JobStatus::Failed);
         }
     };
+    // A motion record named by id: exactly the stored text, checked against its digest.
+    if let JobBody::Scenario(sc) = &mut job
+        && let Err(e) = super::records::attach(state.store.as_ref(), sc).await
+    {
+        state
+            .store
+            .finish_failed(id, attempt, &e.to_string())
+            .await?;
+        return Ok(JobStatus::Failed);
+    }
     let ship_ref = match &job {
         JobBody::Scenario(sc) => &sc.ship,
         JobBody::Question(q) => &q.scenario.ship,

@@ -7,6 +7,7 @@ pub mod extract;
 pub mod jobs;
 pub mod metrics;
 pub mod postgres;
+pub mod records;
 pub mod routes;
 pub mod sqlite;
 pub mod store;

@@ -53,6 +53,10 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/api/v1/ships"),
     ("POST", "/api/v1/ships"),
     ("GET", "/api/v1/ships/{id}"),
+    ("GET", "/api/v1/motion-records"),
+    ("POST", "/api/v1/motion-records"),
+    ("GET", "/api/v1/motion-records/{id}"),
+    ("GET", "/api/v1/motion-records/{id}/csv"),
     ("GET", "/api/v1/health"),
     ("GET", "/api/v1/openapi.json"),
     ("GET", "/metrics"),
@@ -107,6 +111,8 @@ pub fn app(state: AppState) -> Router {
         .layer(middleware::from_fn_with_state(state.clone(), require_token))
         .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
         .layer(RequestBodyLimitLayer::new(MAX_BODY_BYTES))
+        // Motion records are larger than any other body: their own limit (records.rs).
+        .merge(super::records::router(state.clone()))
         .layer(CompressionLayer::new())
         .layer(tower::util::option_layer(cors))
         .layer(middleware::map_response(json_errors))
@@ -154,7 +160,9 @@ fn job_view(job: Job) -> JobView {
 
 /// A slot for a validation (`Config::max_validations`), or `503` with `Retry-After` when
 /// none frees up within `VALIDATION_WAIT`.
-async fn validation_slot(state: &AppState) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
+pub(super) async fn validation_slot(
+    state: &AppState,
+) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
     match tokio::time::timeout(VALIDATION_WAIT, state.validations.clone().acquire_owned()).await {
         Ok(Ok(p)) => Ok(p),
         Ok(Err(_)) => Err(ApiError::Busy("the service is stopping".into())),
@@ -205,8 +213,16 @@ async fn validate(state: &AppState, sc: &Scenario, prefix: &str) -> Result<(), A
             ApiError::Invalid(e) => ApiError::Invalid(under.clone()(e)),
             e => e,
         })?;
+    // An uploaded motion record is read here as the worker will read it (records.rs).
+    let mut sc2 = sc.clone();
+    super::records::attach(state.store.as_ref(), &mut sc2)
+        .await
+        .map_err(|e| match e {
+            ApiError::Invalid(e) => ApiError::Invalid(under.clone()(e)),
+            e => e,
+        })?;
     let slot = validation_slot(state).await?;
-    let (st, sc2) = (state.clone(), sc.clone());
+    let st = state.clone();
     let ship_path = under(FieldError::new("ship", "")).path;
     tokio::task::spawn_blocking(move || {
         let _slot = slot;

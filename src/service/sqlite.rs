@@ -607,4 +607,71 @@ impl Store for SqliteStore {
         sqlx::query("SELECT 1").execute(&self.pool).await?;
         Ok(())
     }
+
+    async fn insert_motion_record(&self, r: &StoredMotionRecord) -> Result<bool, StoreError> {
+        let m = &r.meta;
+        let done = sqlx::query(
+            "INSERT INTO motion_records (id, name, sha256, bytes, summary, csv, created_ms) VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (id) DO NOTHING",
+        )
+        .bind(&m.id)
+        .bind(&m.name)
+        .bind(&m.sha256)
+        .bind(m.bytes)
+        .bind(&m.summary)
+        .bind(&r.csv)
+        .bind(m.created_ms)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    async fn motion_record(&self, id: &str) -> Result<Option<StoredMotionRecord>, StoreError> {
+        Ok(sqlx::query(
+            "SELECT id, name, sha256, bytes, summary, created_ms, csv FROM motion_records WHERE id = ?",
+        )
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?
+        .map(|r| StoredMotionRecord {
+            meta: record_meta(&r),
+            csv: r.get(6),
+        }))
+    }
+
+    async fn motion_record_meta(&self, id: &str) -> Result<Option<MotionRecordMeta>, StoreError> {
+        Ok(sqlx::query(
+            "SELECT id, name, sha256, bytes, summary, created_ms FROM motion_records WHERE id = ?",
+        )
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?
+        .map(|r| record_meta(&r)))
+    }
+
+    async fn motion_records(&self) -> Result<Vec<MotionRecordMeta>, StoreError> {
+        Ok(sqlx::query(
+            "SELECT id, name, sha256, bytes, summary, created_ms FROM motion_records \
+             ORDER BY created_ms, id",
+        )
+        .fetch_all(&self.pool)
+        .await?
+        .iter()
+        .map(record_meta)
+        .collect())
+    }
+}
+
+// Motion records (`records.rs`): kept apart from the rest of the store's types.
+use super::store::{MotionRecordMeta, StoredMotionRecord};
+
+/// A `motion_records` row's columns but the CSV, in the order the queries select them.
+fn record_meta(r: &sqlx::sqlite::SqliteRow) -> MotionRecordMeta {
+    MotionRecordMeta {
+        id: r.get(0),
+        name: r.get(1),
+        sha256: r.get(2),
+        bytes: r.get(3),
+        summary: r.get(4),
+        created_ms: r.get(5),
+    }
 }

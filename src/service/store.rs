@@ -263,6 +263,36 @@ pub trait Store: Send + Sync {
     async fn counts(&self) -> Result<Vec<(JobStatus, i64)>, StoreError>;
     async fn durations(&self) -> Result<Durations, StoreError>;
     async fn ping(&self) -> Result<(), StoreError>;
+    /// Store an uploaded motion record; `false` (nothing written) when its id is taken,
+    /// i.e. the same name and CSV were uploaded before. Records are never updated.
+    async fn insert_motion_record(&self, r: &StoredMotionRecord) -> Result<bool, StoreError>;
+    /// A motion record with its CSV.
+    async fn motion_record(&self, id: &str) -> Result<Option<StoredMotionRecord>, StoreError>;
+    /// A motion record without its CSV.
+    async fn motion_record_meta(&self, id: &str) -> Result<Option<MotionRecordMeta>, StoreError>;
+    /// Every motion record without its CSV, oldest first.
+    async fn motion_records(&self) -> Result<Vec<MotionRecordMeta>, StoreError>;
+}
+
+/// An uploaded motion record: the CSV as sent and what the parser made of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StoredMotionRecord {
+    pub meta: MotionRecordMeta,
+    pub csv: String,
+}
+
+/// What is known of a motion record without reading its CSV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionRecordMeta {
+    pub id: String,
+    pub name: String,
+    /// sha256 of the CSV text, lower-case hex.
+    pub sha256: String,
+    /// Length of the CSV text [bytes].
+    pub bytes: i64,
+    /// The parser's summary (`RecordInfo` as JSON).
+    pub summary: String,
+    pub created_ms: i64,
 }
 
 /// Unix time [ms], as the records keep it.
