@@ -1676,6 +1676,23 @@ async fn motion_records_have_their_own_32_mib_limit() {
         .await;
     assert_eq!(s, 201, "{b}");
     assert_eq!(b["rows"], i, "{b}");
+    // With a token file, an upload needs the token like every other POST; reads do not.
+    let guarded = spawn_with(Opts {
+        workers: 0,
+        tokens: Some(vec!["s3cret".into()]),
+        ..Opts::default()
+    })
+    .await;
+    let (s, b) = guarded
+        .post_as(
+            "/api/v1/motion-records",
+            "text/csv",
+            "t,roll,pitch,heave\n".into(),
+        )
+        .await;
+    assert_eq!((s, b["error"].as_str()), (401, Some("unauthorized")), "{b}");
+    assert_eq!(guarded.get("/api/v1/motion-records").await.0, 200);
+    guarded.stop().await;
     // Over the limit: 413 from the announced length, before the body is read.
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
     let addr = app.base.trim_start_matches("http://").to_string();
@@ -1720,5 +1737,47 @@ async fn motion_records_have_their_own_32_mib_limit() {
             .contains(&MAX_RECORD_BYTES.to_string()),
         "{body}"
     );
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_never_runs_on_a_motion_record_changed_behind_the_services_back() {
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let rows: String = (0..=100)
+        .map(|i| format!("{:.1},2,0,0\n", f64::from(i) * 0.1))
+        .collect();
+    let (s, rec) = app
+        .post_as(
+            "/api/v1/motion-records?name=steady",
+            "text/csv",
+            format!("t,roll_deg,pitch_deg,heave\n{rows}"),
+        )
+        .await;
+    assert_eq!(s, 201, "{rec}");
+    let id = rec["id"].as_str().unwrap().to_string();
+    let mut sc = tiny(1);
+    sc["sea"] = json!({"record": {"id": id}});
+    let job = app.submit(&sc).await;
+    // The database refuses the change; an operator who drops the trigger still cannot
+    // make the job run on other motion than it was validated with.
+    let opts = sqlx::sqlite::SqliteConnectOptions::new().filename(&app.db);
+    let pool = sqlx::SqlitePool::connect_with(opts).await.unwrap();
+    let update = "UPDATE motion_records SET csv = replace(csv, ',2,', ',9,')";
+    let e = sqlx::query(update).execute(&pool).await.unwrap_err();
+    assert!(e.to_string().contains("immutable"), "{e}");
+    sqlx::query("DROP TRIGGER motion_records_immutable")
+        .execute(&pool)
+        .await
+        .unwrap();
+    sqlx::query(update).execute(&pool).await.unwrap();
+    pool.close().await;
+    assert_eq!(app.drain().await, 1);
+    let j = app.wait_final(&job).await;
+    assert_eq!(j["status"], "failed", "{j}");
+    assert!(j["error"].as_str().unwrap().contains("digest"), "{j}");
     app.stop().await;
 }
