@@ -433,3 +433,160 @@ async fn a_sweep_with_an_idempotency_key_is_queued_once() {
         assert!(matches!(e, StoreError::IdempotencyMismatch(_)), "{l}: {e}");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
+    use store::{HistoryKind, HistoryQuery};
+    for (db, s) in stores().await {
+        let l = db.label;
+        let put = |id: &'static str, body: String| {
+            let s = s.clone();
+            async move {
+                s.submit(
+                    NewScenario {
+                        id,
+                        name: id,
+                        body: &body,
+                        idempotency_key: None,
+                    },
+                    1000,
+                )
+                .await
+                .unwrap();
+            }
+        };
+        put(
+            "a",
+            r#"{"ship":"builtin:x","sea":{"points":5},"speed_kn":15.0,"heading_deg":30.0}"#.into(),
+        )
+        .await;
+        put(
+            "b",
+            r#"{"ship":{"name":"Room","decks":[]},"sea":{"hs_m":2.5,"tp_s":8.0}}"#.into(),
+        )
+        .await;
+        put(
+            "c",
+            r#"{"ship":"ship:1","sea":{"record":{"csv":"t,roll\n0,0\n","name":"mru"}}}"#.into(),
+        )
+        .await;
+        // Not JSON: listed, with nothing read from it, rather than failing the page.
+        put("d", "not json".into()).await;
+        let points: Vec<_> = (0..2)
+            .map(|i| (format!("p{i}"), format!("point {i}"), "{}".into()))
+            .collect();
+        s.submit_sweep(
+            "w",
+            r#"{"name":"grid","scenario":{"ship":"builtin:x","speed_kn":10.0},"sea_points":[3,5],"speeds_kn":[5.0],"headings_deg":[0.0,90.0]}"#,
+            &points,
+            100,
+            None,
+        )
+        .await
+        .unwrap();
+        // d is cancelled; a, b and the first sweep point run (b's report is not JSON);
+        // c is claimed and still running; the second sweep point waits.
+        s.cancel("d").await.unwrap();
+        let mut claimed = Vec::new();
+        for _ in 0..4 {
+            let c = s.claim("w", HOUR).await.unwrap().unwrap();
+            claimed.push(c.id.clone());
+            let text = match c.id.as_str() {
+                "a" => r#"{"summary":{"evacuation_time_s":{"p95":123.5}}}"#,
+                "p0" => r#"{"advice":{"best_p95_s":90.0}}"#,
+                "c" => continue,
+                _ => "not json either",
+            };
+            assert!(s.finish_done(&c.id, c.attempt, &report(text)).await.unwrap());
+        }
+        assert_eq!(claimed, ["a", "b", "c", "p0"], "{l}: FIFO");
+        let all = |q: HistoryQuery| {
+            let s = s.clone();
+            async move { s.history(&q).await.unwrap() }
+        };
+        let q = |limit| HistoryQuery {
+            limit,
+            ..HistoryQuery::default()
+        };
+        let full = all(q(50)).await;
+        let ids: HashSet<&str> = full.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(ids, HashSet::from(["a", "b", "c", "d", "w"]), "{l}: sweep points are not listed apart");
+        for pair in full.windows(2) {
+            assert!(
+                (pair[0].created_ms, &pair[0].id) > (pair[1].created_ms, &pair[1].id),
+                "{l}: newest first, then by id: {full:?}"
+            );
+        }
+        let by = |id: &str| full.iter().find(|e| e.id == id).unwrap().clone();
+        let (a, b, c, d, w) = (by("a"), by("b"), by("c"), by("d"), by("w"));
+        assert_eq!((a.kind, a.status), (HistoryKind::Scenario, JobStatus::Done), "{l}");
+        assert_eq!(a.ship.as_deref(), Some("builtin:x"), "{l}");
+        assert_eq!((a.sea_points, a.speed_kn, a.heading_deg), (Some(5.0), Some(15.0), Some(30.0)));
+        assert_eq!(a.p95_s, Some(123.5), "{l}");
+        assert!(a.finished_ms.is_some());
+        assert_eq!((b.ship.as_deref(), b.ship_name.as_deref()), (None, Some("Room")), "{l}");
+        assert_eq!((b.hs_m, b.tp_s, b.p95_s), (Some(2.5), Some(8.0), None), "{l}");
+        assert_eq!(c.record.as_deref(), Some("mru"), "{l}");
+        assert_eq!(c.status, JobStatus::Running, "{l}: c is claimed but not done");
+        assert_eq!((d.status, d.ship.clone(), d.jobs_final), (JobStatus::Cancelled, None, 1), "{l}");
+        assert_eq!((w.kind, w.name.as_str()), (HistoryKind::Sweep, "grid"), "{l}");
+        assert_eq!(w.status, JobStatus::Running, "{l}: one point done, one queued");
+        assert_eq!((w.jobs, w.jobs_final, w.p95_s), (2, 1, Some(90.0)), "{l}");
+        assert_eq!(w.finished_ms, None, "{l}");
+        let list = |t: &Option<String>| serde_json::from_str::<Vec<f64>>(t.as_deref().unwrap()).unwrap();
+        assert_eq!(list(&w.sea_list), [3.0, 5.0], "{l}");
+        assert_eq!(list(&w.heading_list), [0.0, 90.0], "{l}");
+        assert_eq!(w.speed_kn, Some(10.0));
+        assert!((w.progress - 0.5).abs() < 1e-9, "{l}: {}", w.progress);
+        // The sweep finishes: done, its best option the lower of the two.
+        let c2 = s.claim("w", HOUR).await.unwrap().unwrap();
+        assert_eq!(c2.id, "p1", "{l}");
+        assert!(s.finish_done("p1", c2.attempt, &report(r#"{"advice":{"best_p95_s":80.0}}"#)).await.unwrap());
+        let w = all(q(50)).await.into_iter().find(|e| e.id == "w").unwrap();
+        assert_eq!((w.status, w.jobs_final, w.p95_s), (JobStatus::Done, 2, Some(80.0)), "{l}");
+        assert!(w.finished_ms.is_some(), "{l}");
+
+        // Pages of two by the cursor give the full list in order.
+        let full = all(q(50)).await;
+        let mut paged = Vec::new();
+        let mut before = None;
+        loop {
+            let page = all(HistoryQuery {
+                limit: 2,
+                before: before.clone(),
+                ..HistoryQuery::default()
+            })
+            .await;
+            assert!(page.len() <= 2, "{l}");
+            let Some(last) = page.last() else { break };
+            before = Some((last.created_ms, last.id.clone()));
+            paged.extend(page);
+        }
+        assert_eq!(paged, full, "{l}");
+        // Filters.
+        let ids = |v: Vec<store::HistoryEntry>| v.into_iter().map(|e| e.id).collect::<HashSet<_>>();
+        let ship = all(HistoryQuery {
+            limit: 50,
+            ship: Some("builtin:x".into()),
+            ..HistoryQuery::default()
+        })
+        .await;
+        assert_eq!(ids(ship), HashSet::from(["a".to_string(), "w".to_string()]), "{l}");
+        let done = all(HistoryQuery {
+            limit: 50,
+            status: Some(JobStatus::Done),
+            ..HistoryQuery::default()
+        })
+        .await;
+        assert_eq!(ids(done), HashSet::from(["a".to_string(), "b".to_string(), "w".to_string()]), "{l}");
+        let cancelled = all(HistoryQuery {
+            limit: 50,
+            status: Some(JobStatus::Cancelled),
+            ship: Some("builtin:x".into()),
+            ..HistoryQuery::default()
+        })
+        .await;
+        assert!(cancelled.is_empty(), "{l}");
+        assert_eq!(all(q(1)).await.len(), 1, "{l}");
+    }
+}

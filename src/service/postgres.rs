@@ -16,6 +16,7 @@ use super::store::{
     Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
     Store, StoreError, StoredShip, SweepPoint, now_ms,
 };
+use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
 
 /// The channel submissions `NOTIFY` and workers `LISTEN` on.
 const CHANNEL: &str = "shipevac_jobs";
@@ -627,5 +628,122 @@ impl Store for PgStore {
         let mut conn = self.pool.acquire().await?;
         conn.ping().await?;
         Ok(())
+    }
+
+    async fn history(&self, q: &HistoryQuery) -> Result<Vec<HistoryEntry>, StoreError> {
+        let (before_ms, before_id) = match &q.before {
+            Some((ms, id)) => (Some(*ms), Some(id.as_str())),
+            None => (None, None),
+        };
+        let rows = sqlx::query(HISTORY_SQL)
+            .bind(before_ms)
+            .bind(before_id)
+            .bind(q.ship.as_deref())
+            .bind(q.status.map(JobStatus::as_str))
+            .bind(q.limit)
+            .fetch_all(&self.pool)
+            .await?;
+        Ok(rows.iter().map(history_from_row).collect())
+    }
+}
+
+/// The history page (`Store::history`), as `sqlite.rs` has it: stand-alone scenarios
+/// and sweeps (their jobs aggregated), each branch ordered and limited on its own, then
+/// merged. `shipevac_jsonb`, `shipevac_num`, `shipevac_str` (migration `…_history`) read
+/// a document that is not JSON, or a value of another type, as NULL instead of failing
+/// the page. Parameters: $1 $2 the cursor (`created_ms`, `id`), $3 ship, $4 status,
+/// $5 limit.
+const HISTORY_SQL: &str = "\
+SELECT * FROM (
+  SELECT 'scenario'::TEXT AS kind, s.id, s.name, j.status, j.progress, s.created_ms,
+    j.finished_ms,
+    shipevac_str(s.b->'ship') AS ship,
+    CASE WHEN jsonb_typeof(s.b->'ship') = 'object'
+      THEN shipevac_str(s.b->'ship'->'name') END AS ship_name,
+    shipevac_num(s.b->'sea'->'points') AS sea_points,
+    shipevac_num(s.b->'sea'->'hs_m') AS hs_m,
+    shipevac_num(s.b->'sea'->'tp_s') AS tp_s,
+    CASE jsonb_typeof(s.b->'sea'->'record') WHEN 'string' THEN s.b->'sea'->>'record'
+      WHEN 'object' THEN COALESCE(shipevac_str(s.b->'sea'->'record'->'name'),
+        shipevac_str(s.b->'sea'->'record'->'id'), 'inline') END AS record,
+    shipevac_num(s.b->'speed_kn') AS speed_kn,
+    shipevac_num(s.b->'heading_deg') AS heading_deg,
+    NULL::TEXT AS sea_list, NULL::TEXT AS speed_list, NULL::TEXT AS heading_list,
+    shipevac_num(shipevac_jsonb(r.report) #> '{summary,evacuation_time_s,p95}') AS p95,
+    1::BIGINT AS jobs,
+    (CASE WHEN j.status IN ('done', 'failed', 'cancelled') THEN 1 ELSE 0 END)::BIGINT
+      AS jobs_final
+  FROM (SELECT id, name, created_ms, COALESCE(shipevac_jsonb(body), '{}'::JSONB) AS b
+        FROM scenarios
+        WHERE sweep_id IS NULL
+          AND ($1::BIGINT IS NULL OR created_ms < $1 OR (created_ms = $1 AND id < $2::TEXT))) s
+  JOIN jobs j ON j.id = s.id
+  LEFT JOIN results r ON r.job_id = s.id
+  WHERE ($3::TEXT IS NULL OR shipevac_str(s.b->'ship') = $3)
+    AND ($4::TEXT IS NULL OR j.status = $4)
+  ORDER BY s.created_ms DESC, s.id DESC LIMIT $5) a
+UNION ALL
+SELECT * FROM (
+  SELECT * FROM (
+    SELECT 'sweep'::TEXT AS kind, w.id, COALESCE(shipevac_str(w.b->'name'), '') AS name,
+      CASE WHEN COUNT(*) FILTER (WHERE j.status = 'queued') = COUNT(*) THEN 'queued'
+        WHEN COUNT(*) FILTER (WHERE j.status IN ('queued', 'running')) > 0 THEN 'running'
+        WHEN COUNT(*) FILTER (WHERE j.status = 'done') = COUNT(*) THEN 'done'
+        WHEN COUNT(*) FILTER (WHERE j.status = 'failed') > 0 THEN 'failed'
+        ELSE 'cancelled' END AS status,
+      AVG(j.progress) AS progress, w.created_ms,
+      CASE WHEN COUNT(*) FILTER (WHERE j.status IN ('queued', 'running')) = 0
+        THEN MAX(j.finished_ms) END AS finished_ms,
+      shipevac_str(w.b->'scenario'->'ship') AS ship,
+      CASE WHEN jsonb_typeof(w.b->'scenario'->'ship') = 'object'
+        THEN shipevac_str(w.b->'scenario'->'ship'->'name') END AS ship_name,
+      NULL::DOUBLE PRECISION AS sea_points, NULL::DOUBLE PRECISION AS hs_m,
+      NULL::DOUBLE PRECISION AS tp_s, NULL::TEXT AS record,
+      shipevac_num(w.b->'scenario'->'speed_kn') AS speed_kn,
+      shipevac_num(w.b->'scenario'->'heading_deg') AS heading_deg,
+      (w.b->'sea_points')::TEXT AS sea_list, (w.b->'speeds_kn')::TEXT AS speed_list,
+      (w.b->'headings_deg')::TEXT AS heading_list,
+      MIN(shipevac_num(shipevac_jsonb(r.report)->'advice'->'best_p95_s')) AS p95,
+      COUNT(*) AS jobs,
+      COUNT(*) FILTER (WHERE j.status IN ('done', 'failed', 'cancelled')) AS jobs_final
+    FROM (SELECT id, created_ms, COALESCE(shipevac_jsonb(body), '{}'::JSONB) AS b
+          FROM sweeps
+          WHERE $1::BIGINT IS NULL OR created_ms < $1 OR (created_ms = $1 AND id < $2::TEXT)) w
+    JOIN scenarios s ON s.sweep_id = w.id
+    JOIN jobs j ON j.id = s.id
+    LEFT JOIN results r ON r.job_id = j.id
+    WHERE $3::TEXT IS NULL OR shipevac_str(w.b->'scenario'->'ship') = $3
+    GROUP BY w.id, w.created_ms, w.b) g
+  WHERE $4::TEXT IS NULL OR g.status = $4
+  ORDER BY g.created_ms DESC, g.id DESC LIMIT $5) b
+ORDER BY created_ms DESC, id DESC LIMIT $5";
+
+fn history_from_row(r: &PgRow) -> HistoryEntry {
+    HistoryEntry {
+        kind: if r.get::<&str, _>(0) == "sweep" {
+            HistoryKind::Sweep
+        } else {
+            HistoryKind::Scenario
+        },
+        id: r.get(1),
+        name: r.get(2),
+        status: JobStatus::parse(r.get::<&str, _>(3)),
+        progress: r.get(4),
+        created_ms: r.get(5),
+        finished_ms: r.get(6),
+        ship: r.get(7),
+        ship_name: r.get(8),
+        sea_points: r.get(9),
+        hs_m: r.get(10),
+        tp_s: r.get(11),
+        record: r.get(12),
+        speed_kn: r.get(13),
+        heading_deg: r.get(14),
+        sea_list: r.get(15),
+        speed_list: r.get(16),
+        heading_list: r.get(17),
+        p95_s: r.get(18),
+        jobs: r.get(19),
+        jobs_final: r.get(20),
     }
 }

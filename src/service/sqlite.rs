@@ -15,6 +15,7 @@ use super::store::{
     Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
     Store, StoreError, StoredShip, SweepPoint, now_ms,
 };
+use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
 
 /// The embedded SQLite store (WAL, foreign keys on).
 #[derive(Clone)]
@@ -606,5 +607,117 @@ impl Store for SqliteStore {
     async fn ping(&self) -> Result<(), StoreError> {
         sqlx::query("SELECT 1").execute(&self.pool).await?;
         Ok(())
+    }
+
+    async fn history(&self, q: &HistoryQuery) -> Result<Vec<HistoryEntry>, StoreError> {
+        let (before_ms, before_id) = match &q.before {
+            Some((ms, id)) => (Some(*ms), Some(id.as_str())),
+            None => (None, None),
+        };
+        let rows = sqlx::query(HISTORY_SQL)
+            .bind(before_ms)
+            .bind(before_id)
+            .bind(q.ship.as_deref())
+            .bind(q.status.map(JobStatus::as_str))
+            .bind(q.limit)
+            .fetch_all(&self.pool)
+            .await?;
+        Ok(rows.iter().map(history_from_row).collect())
+    }
+}
+
+/// The history page (`Store::history`): stand-alone scenarios and sweeps (their jobs
+/// aggregated), each branch limited and ordered on its own (indexes
+/// `scenarios_history`, `sweeps_history`), then merged. Parameters: ?1 ?2 the cursor
+/// (`created_ms`, `id`), ?3 ship, ?4 status, ?5 limit. Stored documents that are not
+/// JSON read as `{}` rather than failing the page.
+const HISTORY_SQL: &str = "\
+SELECT * FROM (
+  SELECT 'scenario' AS kind, s.id, s.name, j.status, j.progress, s.created_ms, j.finished_ms,
+    CASE json_type(s.b, '$.ship') WHEN 'text' THEN json_extract(s.b, '$.ship') END,
+    CASE json_type(s.b, '$.ship') WHEN 'object' THEN json_extract(s.b, '$.ship.name') END,
+    CAST(json_extract(s.b, '$.sea.points') AS REAL),
+    CAST(json_extract(s.b, '$.sea.hs_m') AS REAL),
+    CAST(json_extract(s.b, '$.sea.tp_s') AS REAL),
+    CASE json_type(s.b, '$.sea.record') WHEN 'text' THEN json_extract(s.b, '$.sea.record')
+      WHEN 'object' THEN COALESCE(json_extract(s.b, '$.sea.record.name'),
+        json_extract(s.b, '$.sea.record.id'), 'inline') END,
+    CAST(json_extract(s.b, '$.speed_kn') AS REAL),
+    CAST(json_extract(s.b, '$.heading_deg') AS REAL),
+    NULL, NULL, NULL,
+    CASE WHEN json_valid(r.report)
+      THEN CAST(json_extract(r.report, '$.summary.evacuation_time_s.p95') AS REAL) END,
+    1, CASE WHEN j.status IN ('done', 'failed', 'cancelled') THEN 1 ELSE 0 END
+  FROM (SELECT id, name, created_ms, CASE WHEN json_valid(body) THEN body ELSE '{}' END AS b
+        FROM scenarios
+        WHERE sweep_id IS NULL
+          AND (?1 IS NULL OR created_ms < ?1 OR (created_ms = ?1 AND id < ?2))) s
+  JOIN jobs j ON j.id = s.id
+  LEFT JOIN results r ON r.job_id = s.id
+  WHERE (?3 IS NULL OR (json_type(s.b, '$.ship') = 'text' AND json_extract(s.b, '$.ship') = ?3))
+    AND (?4 IS NULL OR j.status = ?4)
+  ORDER BY s.created_ms DESC, s.id DESC LIMIT ?5)
+UNION ALL
+SELECT * FROM (
+  SELECT 'sweep', w.id, COALESCE(json_extract(w.b, '$.name'), ''),
+    CASE WHEN SUM(j.status = 'queued') = COUNT(*) THEN 'queued'
+      WHEN SUM(j.status IN ('queued', 'running')) > 0 THEN 'running'
+      WHEN SUM(j.status = 'done') = COUNT(*) THEN 'done'
+      WHEN SUM(j.status = 'failed') > 0 THEN 'failed'
+      ELSE 'cancelled' END AS status,
+    AVG(j.progress), w.created_ms,
+    CASE WHEN SUM(j.status IN ('queued', 'running')) = 0 THEN MAX(j.finished_ms) END,
+    CASE json_type(w.b, '$.scenario.ship') WHEN 'text'
+      THEN json_extract(w.b, '$.scenario.ship') END,
+    CASE json_type(w.b, '$.scenario.ship') WHEN 'object'
+      THEN json_extract(w.b, '$.scenario.ship.name') END,
+    NULL, NULL, NULL, NULL,
+    CAST(json_extract(w.b, '$.scenario.speed_kn') AS REAL),
+    CAST(json_extract(w.b, '$.scenario.heading_deg') AS REAL),
+    json_extract(w.b, '$.sea_points'), json_extract(w.b, '$.speeds_kn'),
+    json_extract(w.b, '$.headings_deg'),
+    MIN(CASE WHEN json_valid(r.report)
+      THEN CAST(json_extract(r.report, '$.advice.best_p95_s') AS REAL) END),
+    COUNT(*), SUM(j.status IN ('done', 'failed', 'cancelled'))
+  FROM (SELECT id, created_ms, CASE WHEN json_valid(body) THEN body ELSE '{}' END AS b
+        FROM sweeps
+        WHERE ?1 IS NULL OR created_ms < ?1 OR (created_ms = ?1 AND id < ?2)) w
+  JOIN scenarios s ON s.sweep_id = w.id
+  JOIN jobs j ON j.id = s.id
+  LEFT JOIN results r ON r.job_id = j.id
+  WHERE ?3 IS NULL
+    OR (json_type(w.b, '$.scenario.ship') = 'text' AND json_extract(w.b, '$.scenario.ship') = ?3)
+  GROUP BY w.id, w.created_ms, w.b
+  HAVING ?4 IS NULL OR status = ?4
+  ORDER BY w.created_ms DESC, w.id DESC LIMIT ?5)
+ORDER BY created_ms DESC, id DESC LIMIT ?5";
+
+fn history_from_row(r: &sqlx::sqlite::SqliteRow) -> HistoryEntry {
+    HistoryEntry {
+        kind: if r.get::<&str, _>(0) == "sweep" {
+            HistoryKind::Sweep
+        } else {
+            HistoryKind::Scenario
+        },
+        id: r.get(1),
+        name: r.get(2),
+        status: JobStatus::parse(r.get::<&str, _>(3)),
+        progress: r.get(4),
+        created_ms: r.get(5),
+        finished_ms: r.get(6),
+        ship: r.get(7),
+        ship_name: r.get(8),
+        sea_points: r.get(9),
+        hs_m: r.get(10),
+        tp_s: r.get(11),
+        record: r.get(12),
+        speed_kn: r.get(13),
+        heading_deg: r.get(14),
+        sea_list: r.get(15),
+        speed_list: r.get(16),
+        heading_list: r.get(17),
+        p95_s: r.get(18),
+        jobs: r.get(19),
+        jobs_final: r.get(20),
     }
 }

@@ -263,6 +263,9 @@ pub trait Store: Send + Sync {
     async fn counts(&self) -> Result<Vec<(JobStatus, i64)>, StoreError>;
     async fn durations(&self) -> Result<Durations, StoreError>;
     async fn ping(&self) -> Result<(), StoreError>;
+    /// A page of the history: stand-alone scenarios and whole sweeps, newest first
+    /// (`created_ms`, then `id`, both descending), at most `q.limit` entries.
+    async fn history(&self, q: &HistoryQuery) -> Result<Vec<HistoryEntry>, StoreError>;
 }
 
 /// Unix time [ms], as the records keep it.
@@ -346,6 +349,68 @@ pub async fn open(url: &str) -> Result<Arc<dyn Store>, OpenError> {
         Location::SqliteMemory => Arc::new(SqliteStore::open_in_memory().await.map_err(db)?),
         Location::Postgres(url) => Arc::new(PgStore::open(url).await.map_err(db)?),
     })
+}
+
+/// What `Store::history` lists: a page of past runs, newest first.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HistoryQuery {
+    /// Most entries to return (the handler keeps it to 1..=200 and asks one more to know
+    /// whether there is a next page).
+    pub limit: i64,
+    /// Only entries older than this one (`created_ms`, `id`): the last entry of the page
+    /// before, so pages do not shift when new runs are submitted meanwhile.
+    pub before: Option<(i64, String)>,
+    /// Only runs on this ship reference (`builtin:NAME`, `ship:ID`).
+    pub ship: Option<String>,
+    /// Only runs in this state (a sweep's state is that of its jobs together).
+    pub status: Option<JobStatus>,
+}
+
+/// Whether a history entry is one scenario or a sweep (all its sea states' jobs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HistoryKind {
+    Scenario,
+    Sweep,
+}
+
+/// One past run as the history lists it: what was asked (read from the stored document
+/// by the database, so a big inline ship or motion record is never sent back) and how it
+/// stands.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HistoryEntry {
+    pub kind: HistoryKind,
+    pub id: String,
+    pub name: String,
+    /// A sweep: `queued` while every job is, `running` while any is not final, then
+    /// `done` when all are done, else `failed` if any failed, else `cancelled`.
+    pub status: JobStatus,
+    /// Mean progress of the jobs, 0–1.
+    pub progress: f64,
+    pub created_ms: i64,
+    /// When the last job ended (`None` until every job is final).
+    pub finished_ms: Option<i64>,
+    /// The ship reference; `None` for an inline ship (then `ship_name`).
+    pub ship: Option<String>,
+    pub ship_name: Option<String>,
+    /// The sea: points, or Hs / Tp, or a motion record's name (`inline` when unnamed).
+    pub sea_points: Option<f64>,
+    pub hs_m: Option<f64>,
+    pub tp_s: Option<f64>,
+    pub record: Option<String>,
+    /// Speed [kn] and wave heading [deg off the bow]; a sweep's base scenario's.
+    pub speed_kn: Option<f64>,
+    pub heading_deg: Option<f64>,
+    /// A sweep's grid as JSON arrays (`None` for a scenario).
+    pub sea_list: Option<String>,
+    pub speed_list: Option<String>,
+    pub heading_list: Option<String>,
+    /// p95 of the evacuation time [s]: the scenario's, or a sweep's best option's (the
+    /// lowest of its finished sea states' advice).
+    pub p95_s: Option<f64>,
+    /// Jobs (a sweep: one per sea state) and how many are final.
+    pub jobs: i64,
+    pub jobs_final: i64,
 }
 
 #[cfg(test)]
