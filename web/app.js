@@ -1,8 +1,8 @@
 // The crew dashboard: ask (scenario form, live job), answer (report, deck plan, replay),
 // compare (sweep over speed × heading). Talks only to /api/v1.
 
-import { el, fmtDuration, fmtClock, densityChart, shareChart, goodBad } from './plots.js';
-import { DeckView, legend } from './deck.js';
+import { el, fmtDuration, fmtClock, densityChart, shareChart, goodBad, polarChart } from './plots.js';
+import { DeckView, legend, splitFrames } from './deck.js';
 
 const API = '/api/v1';
 const $ = (id) => document.getElementById(id);
@@ -22,6 +22,7 @@ async function api(path, opts = {}) {
     err.status = res.status;
     err.field = body?.field ?? null;
     err.code = body?.error ?? null;
+    err.problems = body?.problems ?? null;
     throw err;
   }
   return body;
@@ -190,10 +191,18 @@ function seaMode() {
   return document.querySelector('input[name="sea_mode"]:checked').value;
 }
 
+function seaFromForm() {
+  const mode = seaMode();
+  if (mode === 'points') return { points: Number($('f-points').value) };
+  if (mode === 'hs') return { hs_m: num($('f-hs')), tp_s: num($('f-tp')) };
+  const record = { csv: $('f-record').value };
+  const name = $('f-record-name').value.trim();
+  if (name) record.name = name;
+  return { record, extend: $('f-record-extend').value };
+}
+
 function scenarioFromForm() {
-  const sea = seaMode() === 'points'
-    ? { points: Number($('f-points').value) }
-    : { hs_m: num($('f-hs')), tp_s: num($('f-tp')) };
+  const sea = seaFromForm();
   const sc = {
     ship: $('f-ship').value,
     sea,
@@ -237,6 +246,7 @@ function followJob(id) {
     if (ev.status === 'done' || ev.status === 'failed' || ev.status === 'cancelled') {
       job.source?.close(); clearInterval(job.timer);
       $('submit').disabled = false;
+      loadHistory(true);
       if (ev.status === 'done') {
         loadResult(id).then(() => {
           if (currentJob === job) $('job-text').textContent = `Done: ${id}. The answer is below.`;
@@ -268,10 +278,14 @@ function initAsk() {
   const form = $('scenario-form');
   for (const r of document.querySelectorAll('input[name="sea_mode"]')) {
     r.addEventListener('change', () => {
-      const pts = seaMode() === 'points';
-      $('sea-points-box').hidden = !pts; $('sea-hs-box').hidden = pts;
+      const m = seaMode();
+      $('sea-points-box').hidden = m !== 'points';
+      $('sea-hs-box').hidden = m !== 'hs';
+      $('sea-record-box').hidden = m !== 'record';
     });
   }
+  initRecord();
+  initShipUpload();
   form.addEventListener('input', (ev) => {
     const f = ev.target.closest('.field');
     if (f?.classList.contains('invalid')) {
@@ -292,6 +306,7 @@ function initAsk() {
       });
       showJob(r.id, r.status, 0, `Job ${r.id} queued`);
       followJob(r.id);
+      loadHistory(true);
     } catch (e) {
       $('submit').disabled = false;
       showError(form, 'e-', e);
@@ -306,6 +321,93 @@ function initAsk() {
       $('job-text').textContent = e.message;
     }
   });
+}
+
+// ------------------------------------------------------------------ measured motion
+
+/** What the pasted record looks like, before the server reads it properly. */
+function describeRecord(text) {
+  const lines = text.split(/\r?\n/).map((l) => l.trim()).filter((l) => l && !l.startsWith('#'));
+  if (lines.length < 2) return lines.length ? 'Only a header so far.' : '';
+  const sep = lines[0].includes(';') ? ';' : lines[0].includes('\t') ? '\t' : ',';
+  const cols = lines[0].split(sep).map((c) => c.trim());
+  const ti = cols.findIndex((c) => /^(t|t_s|time|time_s)$/i.test(c));
+  let span = '';
+  if (ti >= 0) {
+    const t0 = Number(lines[1].split(sep)[ti]), t1 = Number(lines[lines.length - 1].split(sep)[ti]);
+    if (Number.isFinite(t0) && Number.isFinite(t1) && t1 > t0) span = `, ${fmtDuration(t1 - t0)} long`;
+  }
+  return `${lines.length - 1} rows${span}; columns: ${cols.join(', ')}. The server checks units, rate, spikes and gaps.`;
+}
+
+function initRecord() {
+  const area = $('f-record');
+  const info = () => { $('record-info').textContent = describeRecord(area.value); };
+  area.addEventListener('input', info);
+  $('f-record-file').addEventListener('change', async (ev) => {
+    const f = ev.target.files?.[0];
+    if (!f) return;
+    area.value = await f.text();
+    if (!$('f-record-name').value.trim()) $('f-record-name').value = f.name.replace(/\.[^.]+$/, '');
+    clearError('sea.record');
+    info();
+  });
+}
+
+// ------------------------------------------------------------------ own ship
+
+let previewView = null;
+
+function initShipUpload() {
+  $('f-ship-file').addEventListener('change', async (ev) => {
+    const f = ev.target.files?.[0];
+    if (!f) return;
+    await uploadShip(await f.text(), f.name);
+  });
+  $('f-ship').addEventListener('change', () => clearError('ship'));
+}
+
+/** POST a ship file; list every problem with its path, or draw the decks and select it. */
+async function uploadShip(text, fileName) {
+  const status = $('ship-upload-status'), list = $('ship-problems'), prev = $('ship-preview');
+  list.replaceChildren(); list.hidden = true; prev.hidden = true;
+  status.textContent = `Checking ${fileName}…`;
+  status.className = 'hint';
+  let r;
+  try {
+    r = await api('/ships', { method: 'POST', body: text });
+  } catch (e) {
+    status.className = 'err';
+    const problems = e.problems?.length ? e.problems : [{ path: e.field ?? '$', message: e.message }];
+    status.textContent = `${fileName} was not accepted: ${problems.length} problem${problems.length > 1 ? 's' : ''}.`;
+    list.replaceChildren(...problems.map((p) => {
+      const li = document.createElement('li');
+      const c = document.createElement('code'); c.textContent = p.path || '$';
+      // The server's message may repeat the path in front; show it once.
+      const msg = String(p.message ?? '').replace(new RegExp(`^${(p.path || '').replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}:\\s*`), '');
+      li.append(c, ` ${msg}`);
+      return li;
+    }));
+    list.hidden = false;
+    return;
+  }
+  shipCache.delete(r.id);
+  await loadShips();
+  historyShips();
+  $('f-ship').value = r.id;
+  status.className = 'hint ok';
+  status.textContent = `Accepted: “${r.name}” is stored as ${r.id} and chosen in the Ship list above.`;
+  try {
+    const g = await shipGeometry(r.id);
+    prev.hidden = false;
+    previewView = new DeckView(prev);
+    previewView.layout = 'all';
+    previewView.setShip(g.ship);
+    previewView.show(g.ship.decks[0]?.id);
+    prev.dataset.decks = String(g.ship.decks.length);
+  } catch (e) {
+    status.textContent += ` (could not draw it: ${e.message})`;
+  }
 }
 
 // ------------------------------------------------------------------ answer
@@ -340,6 +442,79 @@ function headline(rep) {
   }
 }
 
+/** The IMO assessment with every term (MSC.1/Circ.1533: 1.25 (R + T) + 2/3 (E + L) ≤ n). */
+function renderImo(imo) {
+  const t = $('imo');
+  if (!imo) {
+    statsTable(t, [['Assessment', 'not made (no run evacuated everyone)']]);
+    return;
+  }
+  const rt = 1.25 * (imo.response_s + imo.travel_s), el2 = (2 / 3) * imo.embarkation_launching_s;
+  statsTable(t, [
+    ['R: awareness (response) time', fmtDuration(imo.response_s)],
+    ['T: travel time (p95 of the runs)', fmtDuration(imo.travel_s)],
+    ['E + L: embarkation and launching', fmtDuration(imo.embarkation_launching_s)],
+    ['1.25 × (R + T)', fmtDuration(rt)],
+    ['2/3 × (E + L)', fmtDuration(el2)],
+    ['Total: 1.25 (R + T) + 2/3 (E + L)', fmtDuration(imo.total_s)],
+    ['n: the limit', fmtDuration(imo.limit_s)],
+    ['Verdict', imo.pass ? `pass: ${fmtDuration(imo.limit_s - imo.total_s)} to spare` : `FAIL: ${fmtDuration(imo.total_s - imo.limit_s)} over`],
+  ]);
+  t.rows[t.rows.length - 1].classList.add(imo.pass ? 'pass' : 'fail');
+}
+
+const RESPONSE = { day: 'day (awake, 300–500 s)', night: 'night (asleep, 420–700 s)', all_at_once: 'all at once (0 s)' };
+
+function seaWords(sea) {
+  if (!sea) return '–';
+  if (sea.record) return `measured motion: ${typeof sea.record === 'string' ? sea.record : sea.record.name ?? sea.record.id ?? 'inline record'}${sea.extend ? ` (${sea.extend})` : ''}`;
+  if (sea.points != null) return `sea state ${sea.points} points`;
+  if (sea.hs_m != null) return `Hs ${sea.hs_m} m, Tp ${sea.tp_s} s`;
+  return '–';
+}
+
+function shipWords(ship) {
+  if (!ship) return '–';
+  if (typeof ship === 'object') return `${ship.name ?? 'inline ship'} (inline)`;
+  const s = ships.find((x) => x.id === ship);
+  return s ? `${s.name} (${ship})` : ship;
+}
+
+function populationWords(p) {
+  if (!p) return '–';
+  if (p.count != null) return `${p.count} people, ${RESPONSE[p.response] ?? (p.response ? 'own response times' : 'day')}`;
+  if (p.groups) return p.groups.map((g) => `${g.count} ${g.name ?? 'people'}`).join(', ');
+  return '–';
+}
+
+function repsWords(r) {
+  if (r == null) return '–';
+  if (typeof r === 'number') return `${r} run${r === 1 ? '' : 's'}`;
+  if (r.auto) return `auto: until the ${r.auto.statistic ?? 'p95'} is known to ±${r.auto.half_width_s} s, at most ${r.auto.max}`;
+  return JSON.stringify(r);
+}
+
+let serviceVersion = '';
+
+/** The inputs of an answer, as asked (defaults filled in by the server). */
+function renderInputs(sc, rep, id, job) {
+  const h = sc.heading_deg;
+  statsTable($('inputs'), [
+    ['Ship', shipWords(sc.ship)],
+    ['Sea', seaWords(sc.sea)],
+    ['Speed', sc.speed_kn != null ? `${sc.speed_kn} kn` : '–'],
+    ['Waves from', h != null ? `${h}° off the bow (${headingWords(h)})` : '–'],
+    ['Heel / trim', `${sc.heel_deg ?? 0}° / ${sc.trim_deg ?? 0}°`],
+    ['People', populationWords(sc.population) + (rep.summary?.agents != null ? ` (${rep.summary.agents} placed)` : '')],
+    ['Replications', typeof sc.replications === 'number' ? repsWords(sc.replications)
+      : `${repsWords(sc.replications)}; ${rep.summary?.replications ?? '?'} run`],
+    ['Seed', sc.seed != null ? String(sc.seed) : '–'],
+    ['Scenario', `${sc.name ? `${sc.name} · ` : ''}${id}`],
+    ['Submitted', job?.created_ms ? new Date(job.created_ms).toLocaleString() : '–'],
+    ['Version', serviceVersion ? `shipevac ${serviceVersion}` : '–'],
+  ]);
+}
+
 async function loadResult(id) {
   let rep;
   try {
@@ -364,7 +539,7 @@ async function loadResult(id) {
   const sea = sc.sea?.points != null ? `sea state ${sc.sea.points}` : sc.sea?.hs_m != null ? `Hs ${sc.sea.hs_m} m, Tp ${sc.sea.tp_s} s` : '';
   $('subline').textContent = [
     sc.ship, sea, sc.speed_kn != null ? `${sc.speed_kn} kn` : '', sc.heading_deg != null ? `waves ${sc.heading_deg}° off the bow` : '',
-    `${rep.summary?.agents ?? '?'} people`, `${rep.summary?.replications ?? '?'} runs`, `scenario ${id}`,
+    `${rep.summary?.agents ?? '?'} people`, rep.summary?.replications === 1 ? '1 run' : `${rep.summary?.replications ?? '?'} runs`, `scenario ${id}`,
   ].filter(Boolean).join(' · ');
 
   const e = rep.summary?.evacuation_time_s;
@@ -386,10 +561,10 @@ async function loadResult(id) {
     ['Fastest run', fmtDuration(e?.min)], ['Mean', fmtDuration(e?.mean)], ['Median', fmtDuration(e?.p50)],
     ['90th percentile', fmtDuration(e?.p90)], ['95th percentile', fmtDuration(e?.p95)], ['Slowest run', fmtDuration(e?.max)],
     ['People evacuated (mean per run)', rep.summary?.evacuated?.toFixed(1) ?? '–'],
-    ...(rep.imo ? [['IMO: 1.25 (R + T) + 2/3 (E + L)', `${fmtDuration(rep.imo.total_s)} of ${fmtDuration(rep.imo.limit_s)}`],
-      ['  R response / T travel (p95)', `${fmtDuration(rep.imo.response_s)} / ${fmtDuration(rep.imo.travel_s)}`],
-      ['  E + L embarkation and launching', fmtDuration(rep.imo.embarkation_launching_s)]] : []),
   ]);
+  renderImo(rep.imo);
+  renderInputs(sc, rep, id, scen?.job);
+  $('print-answer').hidden = false;
   const f = rep.failures ?? { no_route: rep.summary?.failed ?? 0, time_limit: 0, total: rep.summary?.failed ?? 0 };
   const agents = rep.summary?.agents || 1;
   const fb = $('failures');
@@ -461,8 +636,10 @@ function renderDecks(ship, bn, traj) {
     box.textContent = 'No ship geometry to draw.';
     return;
   }
-  const view = new DeckView(box);
-  deckView.view = view;
+  // One view per result; its gestures are bound to the container once.
+  if (!deckView.view || deckView.view.container !== box) deckView.view = new DeckView(box);
+  const view = deckView.view;
+  view.onView = (z) => { $('zoom-level').textContent = `${z < 10 ? z.toFixed(1) : Math.round(z)}×`; };
   view.setShip(ship);
   view.setBottlenecks(bn);
   // Busiest deck first in the selector's default.
@@ -478,25 +655,25 @@ function renderDecks(ship, bn, traj) {
   sel.value = best;
   const redraw = () => {
     view.mode = $('heat-mode').value;
+    view.layout = $('deck-layout').value;
+    sel.disabled = view.layout === 'all';
     view.show(sel.value);
     legend($('heat-legend'), view.mode, view.scaleMax());
-    $('deck-zoom').onchange?.();
     drawFrame();
   };
-  sel.onchange = redraw;
-  $('deck-zoom').onchange = () => {
-    const z = Number($('deck-zoom').value);
-    const svg = box.querySelector('svg');
-    if (svg) svg.style.width = `${100 * z}%`;
-  };
+  sel.onchange = () => { if ($('deck-layout').value === 'all') $('deck-layout').value = 'one'; redraw(); };
   $('heat-mode').onchange = redraw;
-  setupReplay(traj);
+  $('deck-layout').onchange = redraw;
+  $('zoom-in').onclick = () => view.zoomBy(1.5);
+  $('zoom-out').onclick = () => view.zoomBy(1 / 1.5);
+  $('zoom-reset').onclick = () => view.resetView();
+  setupReplay(traj, ship);
   redraw();
 }
 
 // ------------------------------------------------------------------ replay
 
-const replay = { traj: null, i: 0, playing: false, raf: 0, last: 0, acc: 0 };
+const replay = { traj: null, split: null, i: 0, playing: false, raf: 0, last: 0, acc: 0 };
 
 function stopReplay() {
   replay.playing = false;
@@ -508,19 +685,22 @@ function stopReplay() {
 function drawFrame() {
   const view = deckView.view;
   const t = replay.traj;
-  if (!view || !t?.frames?.length) return;
-  const fr = t.frames[Math.min(replay.i, t.frames.length - 1)];
-  const deckIdx = t.decks.indexOf(view.deck);
-  const here = fr.agents.filter((a) => a[1] === deckIdx).map((a) => [a[2], a[3]]);
-  view.setAgents(here);
-  $('replay-time').textContent = fmtClock(fr.t);
+  if (!view || !t?.frames?.length || !replay.split) return;
+  const k = Math.min(replay.i, t.frames.length - 1);
+  const f = replay.split[k];
+  const n = view.setFrame(f, t.decks);
+  $('replay-time').textContent = fmtClock(f.t);
   $('scrub').value = String(replay.i);
-  $('scrub').setAttribute('aria-valuetext', `${fmtClock(fr.t)} after the alarm`);
-  $('replay-count').textContent = `${here.length} on this deck, ${fr.agents.length} still on their way`;
+  $('scrub').setAttribute('aria-valuetext', `${fmtClock(f.t)} after the alarm`);
+  $('replay-count').textContent = view.layout === 'all'
+    ? `${n.total - n.stairs} on the decks, ${n.stairs} on stairs`
+    : `${n.deck} on this deck, ${n.stairs} on its stairs, ${n.total} still on their way`;
+  $('replay-count').dataset.stairs = String(f.onStair.length);
 }
 
-function setupReplay(traj) {
+function setupReplay(traj, ship) {
   replay.traj = traj;
+  replay.split = traj?.frames?.length ? splitFrames(traj, ship) : null;
   replay.i = 0;
   const has = traj?.frames?.length > 0;
   $('replay').hidden = !has;
@@ -643,6 +823,123 @@ function renderSweep(v, base) {
   if (out.length) $('advice').replaceChildren(...out);
   else $('advice').textContent = 'Waiting for the first sea state…';
   $('sweep-status').textContent = `${v.points_done} of ${v.points_total} points done`;
+  sweepState.v = v; sweepState.base = base;
+  const ps = $('polar-sea');
+  const want = ps.value;
+  const opts = seas.map((sea) => { const o = document.createElement('option'); o.value = String(sea); o.textContent = `${sea} points`; return o; });
+  if (ps.options.length !== opts.length || [...ps.options].some((o, i) => o.value !== opts[i].value)) {
+    ps.replaceChildren(...opts);
+    if (seas.map(String).includes(want)) ps.value = want;
+  }
+  renderPolar();
+  $('print-sweep').hidden = false;
+}
+
+const sweepState = { v: null, base: null };
+
+const VERDICT = {
+  better: 'slower than the best beyond the noise',
+  no_clear_difference: 'no clear difference',
+  not_resolved: 'not resolved yet',
+};
+
+/** The polar diagram for the chosen sea state, with the paired advice in words. */
+function renderPolar() {
+  const { v, base } = sweepState;
+  if (!v) return;
+  const sea = Number($('polar-sea').value);
+  const here = v.points.filter((p) => p.sea_points === sea);
+  const speeds = [...new Set(here.map((p) => p.speed_kn))].sort((a, b) => a - b);
+  const adv = v.advice.find((a) => a.sea_points === sea);
+  const series = speeds.map((s) => ({ label: `${s} kn`, points: here.filter((p) => p.speed_kn === s) }));
+  const bestSeries = adv ? speeds.indexOf(adv.best.speed_kn) : -1;
+  $('polar').replaceChildren(polarChart(series, adv?.best ?? null, bestSeries));
+  const box = $('polar-advice');
+  box.replaceChildren();
+  const h = document.createElement('p');
+  h.className = 'polar-head';
+  if (!adv) {
+    h.textContent = `${sea} points: waiting for this sea state's runs (${here.filter((p) => p.status === 'done').length} of ${here.length} options done).`;
+    box.append(h);
+    return;
+  }
+  h.textContent = adviceText(adv, base);
+  const ul = document.createElement('ul');
+  ul.className = 'margins';
+  for (const c of adv.comparisons ?? []) {
+    const li = document.createElement('li');
+    const ci = c.margin_ci95 ? `${Math.round(c.margin_ci95[0])} to ${Math.round(c.margin_ci95[1])} s` : 'too few paired runs to bound';
+    li.textContent = `${c.speed_kn} kn, waves ${c.heading_deg}° off the bow: p95 ${fmtDuration(c.p95_s)}, ` +
+      `${c.margin_s >= 0 ? '+' : ''}${Math.round(c.margin_s)} s against the best (paired 95 % CI ${ci}, ${c.paired_runs} paired runs): ${VERDICT[c.verdict] ?? c.verdict}`;
+    li.dataset.verdict = c.verdict;
+    ul.append(li);
+  }
+  const para = document.createElement('p');
+  para.className = 'small muted';
+  para.textContent = adv.text;
+  box.append(h, ul, para);
+}
+
+/** Follow a sweep until every point is final; `base` is its base scenario. */
+function followSweep(id, base) {
+  clearInterval(sweepState.timer);
+  const url = new URL(location.href);
+  url.searchParams.set('sweep', id);
+  history.replaceState(null, '', url);
+  const poll = async () => {
+    try {
+      const v = await api(`/sweeps/${id}`);
+      renderSweep(v, base);
+      sweepInputs(v, base, id);
+      if (v.status === 'done') {
+        clearInterval(sweepState.timer);
+        $('sweep-submit').disabled = false;
+        loadHistory(true);
+      }
+    } catch (e) { $('sweep-status').textContent = e.message; }
+  };
+  sweepState.timer = setInterval(poll, 1500);
+  poll();
+}
+
+function sweepInputs(v, base, id) {
+  const list = (k) => [...new Set(v.points.map((p) => p[k]))];
+  $('sweep-subline').textContent = [v.name || null, `sweep ${id}`, shipWords(base.ship), populationWords(base.population),
+    `${repsWords(base.replications)} per option`, `seed ${base.seed ?? '–'}`].filter(Boolean).join(' · ');
+  statsTable($('sweep-inputs'), [
+    ['Sweep', `${v.name ? `${v.name} · ` : ''}${id}`],
+    ['Ship', shipWords(base.ship)],
+    ['Sea states', list('sea_points').map((x) => `${x} points`).join(', ')],
+    ['Speeds', list('speed_kn').map((x) => `${x} kn`).join(', ')],
+    ['Wave headings', list('heading_deg').map((x) => `${x}°`).join(', ')],
+    ['Now (base scenario)', `${base.speed_kn} kn, waves ${base.heading_deg}° off the bow`],
+    ['People', populationWords(base.population)],
+    ['Replications per option', repsWords(base.replications)],
+    ['Same within (tolerance)', `${v.tolerance_s} s`],
+    ['Seed', base.seed != null ? String(base.seed) : '–'],
+    ['Version', serviceVersion ? `shipevac ${serviceVersion}` : '–'],
+  ]);
+}
+
+/** Open a stored sweep (a `?sweep=ID` link): its base scenario is in its jobs. */
+async function openSweep(id) {
+  try {
+    const v = await api(`/sweeps/${id}`);
+    const job = v.points[0]?.job_id;
+    const sc = job ? await api(`/scenarios/${job}`) : null;
+    const base = sc?.scenario?.sweep_question?.scenario ?? {};
+    const list = (k) => [...new Set(v.points.map((p) => p[k]))].join(', ');
+    $('s-points').value = list('sea_points');
+    $('s-speeds').value = list('speed_kn');
+    $('s-headings').value = list('heading_deg');
+    $('s-tol').value = String(v.tolerance_s);
+    if (typeof base.replications === 'number') $('s-reps').value = String(base.replications);
+    else if (base.replications?.auto) $('s-reps').value = 'auto';
+    if (v.status !== 'done') $('sweep-submit').disabled = true;
+    followSweep(id, base);
+  } catch (e) {
+    $('sweep-status').textContent = `Could not open sweep ${id}: ${e.message}`;
+  }
 }
 
 // "10" → 10; "auto" → run until the p95's 95 % interval is ±5 s (at most 200 runs, so
@@ -655,13 +952,15 @@ function replicationsFrom(text) {
 
 function initCompare() {
   const form = $('sweep-form');
-  let timer = 0;
+  $('polar-sea').addEventListener('change', renderPolar);
   form.addEventListener('submit', async (ev) => {
     ev.preventDefault();
     clearErrors(form);
-    clearInterval(timer);
+    clearInterval(sweepState.timer);
     const base = scenarioFromForm();
     delete base.trajectories;
+    // The sweep sets the sea of every point itself: no need to send a record along.
+    if (base.sea?.record) base.sea = { points: 0 };
     base.replications = replicationsFrom($('s-reps').value);
     const req = {
       scenario: base,
@@ -675,20 +974,122 @@ function initCompare() {
     try {
       const r = await api('/sweeps', { method: 'POST', body: JSON.stringify(req) });
       $('sweep-status').textContent = `Sweep ${r.id}: ${r.points} points queued`;
-      const poll = async () => {
-        try {
-          const v = await api(`/sweeps/${r.id}`);
-          renderSweep(v, base);
-          if (v.status === 'done') { clearInterval(timer); $('sweep-submit').disabled = false; }
-        } catch (e) { $('sweep-status').textContent = e.message; }
-      };
-      timer = setInterval(poll, 1500);
-      poll();
+      followSweep(r.id, base);
+      loadHistory(true);
     } catch (e) {
       $('sweep-submit').disabled = false;
       showError(form, 'e2-', e);
     }
   });
+}
+
+// ------------------------------------------------------------------ history
+
+const historyState = { next: null, loading: false, seq: 0 };
+
+function when(ms) {
+  if (!ms) return ['–', ''];
+  const d = new Date(ms);
+  const ago = (Date.now() - ms) / 1000;
+  const rel = ago < 90 ? 'just now' : ago < 5400 ? `${Math.round(ago / 60)} min ago` : ago < 129600 ? `${Math.round(ago / 3600)} h ago` : `${Math.round(ago / 86400)} days ago`;
+  return [d.toLocaleString([], { dateStyle: 'short', timeStyle: 'short' }), rel];
+}
+
+const span = (xs, unit) => {
+  if (!Array.isArray(xs) || !xs.length) return '–';
+  return xs.length === 1 ? `${xs[0]}${unit}` : `${xs.join(', ')}${unit}`;
+};
+
+function historyRow(e) {
+  const tr = document.createElement('tr');
+  tr.dataset.kind = e.kind;
+  tr.dataset.id = e.id;
+  const name = document.createElement('td');
+  const a = document.createElement('a');
+  a.href = e.links?.page ?? (e.kind === 'sweep' ? `/?sweep=${e.id}` : `/?scenario=${e.id}`);
+  a.textContent = e.name || (e.kind === 'sweep' ? 'sweep' : 'scenario');
+  a.title = `Open ${e.kind} ${e.id}`;
+  name.append(a);
+  if (e.kind === 'sweep') {
+    const k = document.createElement('span'); k.className = 'kind'; k.textContent = 'sweep'; name.append(' ', k);
+  }
+  const id = document.createElement('span'); id.className = 'small muted'; id.textContent = e.id; name.append(id);
+  const known = ships.find((x) => x.id === e.ship);
+  const ship = e.ship ? (known?.name ?? e.ship) : `${e.ship_name ?? 'inline ship'} (inline)`;
+  const sea = e.kind === 'sweep' ? `${span(e.sea_points, '')} points` : seaWords(e.sea);
+  const speed = e.kind === 'sweep' ? span(e.speeds_kn, ' kn') : e.speed_kn != null ? `${e.speed_kn} kn` : '–';
+  const head = e.kind === 'sweep' ? span(e.headings_deg, '°') : e.heading_deg != null ? `${e.heading_deg}°` : '–';
+  const status = document.createElement('td');
+  const b = document.createElement('span'); b.className = `badge ${e.status}`; b.textContent = e.status;
+  status.append(b);
+  if (e.kind === 'sweep' && e.status !== 'done') status.append(` ${e.jobs_final} of ${e.jobs} sea states`);
+  else if (e.status === 'running') status.append(` ${Math.round(100 * e.progress)} %`);
+  const p95 = document.createElement('td'); p95.className = 'num';
+  p95.textContent = e.p95_s != null ? `${e.kind === 'sweep' ? 'best ' : ''}${fmtDuration(e.p95_s)}` : '–';
+  const cells = [ship, sea, speed, head].map((t) => { const td = document.createElement('td'); td.textContent = t; return td; });
+  if (e.ship) cells[0].title = e.ship;
+  const w = document.createElement('td');
+  const [abs, rel] = when(e.created_ms);
+  w.append(abs);
+  if (rel) { const r = document.createElement('span'); r.className = 'small muted'; r.textContent = rel; w.append(r); }
+  tr.append(name, ...cells, status, p95, w);
+  return tr;
+}
+
+/** Load the first page (reset) or the next one. */
+async function loadHistory(reset) {
+  const seq = ++historyState.seq;
+  const params = new URLSearchParams({ limit: '20' });
+  if ($('h-ship').value) params.set('ship', $('h-ship').value);
+  if ($('h-status').value) params.set('status', $('h-status').value);
+  if (!reset && historyState.next) params.set('before', historyState.next);
+  $('history-error').textContent = '';
+  try {
+    const page = await api(`/scenarios?${params}`);
+    if (seq !== historyState.seq) return; // a newer load started meanwhile
+    const body = $('history-body');
+    if (reset) body.replaceChildren();
+    body.append(...page.items.map(historyRow));
+    historyState.next = page.next;
+    $('history-more').hidden = !page.next;
+    $('history-empty').hidden = body.rows.length > 0;
+    $('history').dataset.loaded = String(body.rows.length);
+  } catch (e) {
+    $('history-error').textContent = `Could not load the history: ${e.message}`;
+  }
+}
+
+function initHistory() {
+  $('history-refresh').addEventListener('click', () => loadHistory(true));
+  $('h-ship').addEventListener('change', () => loadHistory(true));
+  $('h-status').addEventListener('change', () => loadHistory(true));
+  $('history-more').addEventListener('click', () => loadHistory(false));
+  $('history-form').addEventListener('submit', (ev) => { ev.preventDefault(); loadHistory(true); });
+}
+
+function historyShips() {
+  const sel = $('h-ship');
+  const keep = sel.value;
+  const all = document.createElement('option'); all.value = ''; all.textContent = 'All ships';
+  sel.replaceChildren(all, ...ships.map((s) => {
+    const o = document.createElement('option'); o.value = s.id; o.textContent = s.name; return o;
+  }));
+  sel.value = keep;
+}
+
+// ------------------------------------------------------------------ print
+
+/** Print one report: the answer or the sweep (A4, no controls; see style.css). */
+function printReport(what) {
+  document.body.dataset.print = what;
+  $('report-meta').textContent = `Printed ${new Date().toLocaleString()} · shipevac ${serviceVersion || ''} ·`;
+  window.print();
+}
+
+function initPrint() {
+  $('print-answer').addEventListener('click', () => printReport('answer'));
+  $('print-sweep').addEventListener('click', () => printReport('sweep'));
+  window.addEventListener('afterprint', () => { delete document.body.dataset.print; });
 }
 
 // ------------------------------------------------------------------ start
@@ -699,15 +1100,27 @@ async function main() {
   initAsk();
   initReplay();
   initCompare();
+  initHistory();
+  initPrint();
+  api('/health').then((h) => { serviceVersion = h?.version ?? ''; $('report-meta').textContent = `shipevac ${serviceVersion} ·`; }).catch(() => {});
   await loadShips();
-  const id = new URLSearchParams(location.search).get('scenario');
+  historyShips();
+  loadHistory(true);
+  const q = new URLSearchParams(location.search);
+  const id = q.get('scenario');
+  const waits = [];
   if (id) {
     try {
       const j = await api(`/jobs/${id}`);
-      if (j.status === 'done') loadResult(id);
+      if (j.status === 'done') waits.push(loadResult(id));
       else { showJob(id, j.status, j.progress); followJob(id); }
-    } catch { /* unknown id: ignore */ }
+    } catch (e) {
+      $('answer-empty').textContent = `No scenario ${id} here (${e.message}).`;
+    }
   }
+  const sw = q.get('sweep');
+  if (sw) waits.push(openSweep(sw));
+  await Promise.all(waits);
   document.body.dataset.ready = 'true';
 }
 

@@ -1,15 +1,72 @@
 // Deck plan from the ship geometry, the bottleneck heat map over it, and people as dots.
-// Plan view: x forward (bow to the right), y to port (up on screen).
+// Plan view: x forward (bow to the right), y to port (up on screen). One deck, or every
+// deck stacked (top deck at the top) with the stairs drawn between them and the people on
+// them. Pan and zoom: mouse wheel and drag, keyboard (+ − arrows 0), touch pinch.
 
 import { el, heat } from './plots.js';
 
 const MARGIN = 3; // m around the hull
+const LABEL = 4; // m above each deck in the stacked view, for its name
+const GAP = 3; // m between stacked decks
+const MAX_ZOOM = 24;
+/** Walking speed assumed on a stair to place people along it [m/s] (the replay keeps
+ * only who is on which stair, not how far along: a stair walker is drawn as if walking
+ * at this speed from when they stepped on, never past 95 % of the flight). */
+const STAIR_SPEED = 0.55;
 
 const pts = (poly) => poly.map(([x, y]) => `${x},${-y}`).join(' ');
 const ring = (poly) => `M${poly.map(([x, y]) => `${x},${-y}`).join('L')}Z`;
+const mid = (seg) => [(seg[0][0] + seg[1][0]) / 2, (seg[0][1] + seg[1][1]) / 2];
 
 /** Density scale: fixed, so runs compare; 3.5 persons/m² is the IMO congestion threshold. */
 export const DENSITY_MAX = 4;
+
+/**
+ * Who is on a stair in each replay frame. A replay frame lists a person on a stair under
+ * the deck they are heading for, held where they stepped on until they step off. So a
+ * person is on a stair from the frame their deck changes (to a deck a stair leads to from
+ * near where they stood) for as long as they stay exactly there. Returns per frame
+ * {t, onDeck: [[deckIdx, x, y]...], onStair: [{stair, up, progress}...]}, progress 0–1
+ * along the flight estimated from the time on it (`STAIR_SPEED`).
+ */
+export function splitFrames(traj, ship) {
+  const ids = traj.decks ?? [];
+  const stairs = (ship?.stairs ?? []).map((s) => {
+    const a = mid(s.from.segment), b = mid(s.to.segment);
+    return { from: ids.indexOf(s.from.deck), to: ids.indexOf(s.to.deck), a, b,
+      len: Math.hypot(s.run ?? Math.hypot(b[0] - a[0], b[1] - a[1]), s.rise ?? 0) || 1 };
+  });
+  /** The stair from deck `d0` to `d1` with its end on d0 nearest (x, y), within 3 m. */
+  const which = (d0, d1, x, y) => {
+    let best = -1, bd = 3;
+    stairs.forEach((s, i) => {
+      const end = s.from === d0 && s.to === d1 ? s.a : s.to === d0 && s.from === d1 ? s.b : null;
+      if (!end) return;
+      const d = Math.hypot(end[0] - x, end[1] - y);
+      if (d < bd) { bd = d; best = i; }
+    });
+    return best;
+  };
+  const prev = new Map(); // agent → {deck, x, y, stair, since}
+  return (traj.frames ?? []).map((fr) => {
+    const onDeck = [], onStair = [];
+    for (const [id, deck, x, y] of fr.agents) {
+      const p = prev.get(id);
+      let stair = -1, since = fr.t;
+      if (p && p.deck !== deck) {
+        stair = which(p.deck, deck, p.x, p.y);
+        if (stair < 0) stair = which(p.deck, deck, x, y);
+      } else if (p && p.stair >= 0 && p.x === x && p.y === y) {
+        stair = p.stair; since = p.since;
+      }
+      prev.set(id, { deck, x, y, stair, since });
+      if (stair < 0) { onDeck.push([deck, x, y]); continue; }
+      const s = stairs[stair];
+      onStair.push({ stair, up: deck === s.to, progress: Math.min(0.95, ((fr.t - since + 0.5 * (traj.dt_s || 1)) * STAIR_SPEED) / s.len) });
+    }
+    return { t: fr.t, onDeck, onStair };
+  });
+}
 
 export class DeckView {
   constructor(container) {
@@ -17,10 +74,18 @@ export class DeckView {
     this.ship = null;
     this.maps = new Map();
     this.mode = 'peak_density';
+    this.layout = 'one';
     this.deck = null;
     this.svg = null;
     this.agentLayer = null;
+    this.stairLayer = null;
     this.pool = [];
+    this.stairPool = [];
+    this.offsets = new Map(); // deck id → y offset in the stacked view
+    this.vb0 = null;
+    this.vb = null;
+    this.deckOrder = [];
+    this.bindGestures();
   }
 
   setShip(ship) {
@@ -35,6 +100,10 @@ export class DeckView {
       }
     }
     this.bbox = { lo, hi };
+    // Top deck first in the stacked view.
+    this.deckOrder = [...ship.decks].sort((a, b) => (b.z ?? 0) - (a.z ?? 0));
+    const band = hi[1] - lo[1] + LABEL + GAP;
+    this.offsets = new Map(this.deckOrder.map((d, k) => [d.id, k * band + LABEL + hi[1]]));
   }
 
   setBottlenecks(bn) {
@@ -49,17 +118,15 @@ export class DeckView {
     return m || 1;
   }
 
-  show(deckId) {
-    this.deck = deckId;
-    const ship = this.ship;
-    const d = ship?.decks.find((k) => k.id === deckId);
-    this.container.replaceChildren();
-    if (!d) return;
+  /** Screen y offset of a deck: 0 for the one-deck view. */
+  off(deckId) {
+    return this.layout === 'all' ? (this.offsets.get(deckId) ?? 0) : 0;
+  }
+
+  /** One deck's geometry and heat map, in a group shifted by the deck's offset. */
+  deckGroup(d) {
     const { lo, hi } = this.bbox;
-    const vb = [lo[0] - MARGIN, -hi[1] - MARGIN - 2.5, hi[0] - lo[0] + 2 * MARGIN + 6, hi[1] - lo[1] + 2 * MARGIN + 5];
-    const svg = el('svg', { viewBox: vb.join(' '), 'data-deck': d.id, preserveAspectRatio: 'xMidYMid meet' });
-    svg.append(el('title', {}, `${d.name}: plan view, bow to the right, port side up`));
-    // Walkable areas with their holes (even-odd fill).
+    const g = el('g', { class: 'deck', 'data-deck': d.id, transform: `translate(0 ${this.off(d.id)})` });
     const base = el('g', { class: 'geom' });
     for (const a of d.walkable) {
       const dd = [ring(a.outer), ...(a.holes ?? []).map(ring)].join('');
@@ -70,12 +137,9 @@ export class DeckView {
         el('title', {}, `${p.id} (${p.kind})`)));
     }
     for (const o of d.obstacles ?? []) base.append(el('polygon', { class: 'obst', points: pts(o) }));
-    for (const r of d.handrails ?? []) {
-      base.append(el('polyline', { class: 'rail', points: pts(r), fill: 'none' }));
-    }
-    svg.append(base);
+    for (const r of d.handrails ?? []) base.append(el('polyline', { class: 'rail', points: pts(r), fill: 'none' }));
+    g.append(base);
 
-    // Heat map: cells above zero only.
     const map = this.maps.get(d.id);
     const heatLayer = el('g', { class: 'heat', 'data-mode': this.mode });
     if (map) {
@@ -87,58 +151,260 @@ export class DeckView {
           const v = vals[iy * map.nx + ix];
           if (!(v > 0.02 * max)) continue;
           const x = map.origin[0] + ix * c, y = map.origin[1] + iy * c;
-          heatLayer.append(el('rect', {
-            x, y: -(y + c), width: c, height: c, fill: heat(v / max), 'fill-opacity': 0.85,
-          }));
+          heatLayer.append(el('rect', { x, y: -(y + c), width: c, height: c, fill: heat(v / max), 'fill-opacity': 0.85 }));
         }
       }
     }
-    svg.append(heatLayer);
-
+    g.append(heatLayer);
     const over = el('g');
     for (const e of d.exits ?? []) {
       const [[x1, y1], [x2, y2]] = e.segment;
       over.append(el('line', { class: 'exit', x1, y1: -y1, x2, y2: -y2 }, el('title', {}, e.id)));
     }
-    for (const s of ship.stairs ?? []) {
+    for (const s of this.ship.stairs ?? []) {
       for (const end of [s.from, s.to]) {
         if (end.deck !== d.id) continue;
         const [[x1, y1], [x2, y2]] = end.segment;
         over.append(el('line', { class: 'stair', x1, y1: -y1, x2, y2: -y2 }, el('title', {}, s.id)));
       }
     }
-    svg.append(over);
-    // Orientation labels.
-    svg.append(el('text', { class: 'bow', x: hi[0] + 1, y: 0.6 }, 'BOW ▶'));
-    svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 }, 'PORT'));
-    svg.append(el('text', { class: 'lbl', x: lo[0], y: -lo[1] + 2.4 }, 'STARBOARD'));
-    svg.append(el('text', { class: 'lbl', x: (lo[0] + hi[0]) / 2, y: -hi[1] - 1.2, 'text-anchor': 'middle' }, d.name));
-
-    this.agentLayer = el('g', { class: 'agents' });
-    svg.append(this.agentLayer);
-    this.pool = [];
-    this.svg = svg;
-    this.container.append(svg);
+    g.append(over);
+    if (this.layout === 'all') {
+      g.append(el('text', { class: 'deck-name', x: lo[0], y: -hi[1] - 1.2 }, d.name));
+    }
+    return g;
   }
 
-  /** Draw people: [[x, y], ...] on the shown deck. */
-  setAgents(list) {
-    if (!this.agentLayer) return;
-    while (this.pool.length < list.length) {
-      const c = el('circle', { class: 'agent', r: 0.38 });
-      this.agentLayer.append(c);
-      this.pool.push(c);
+  /** Draw the chosen deck (one-deck view) or every deck stacked. Keeps the zoom. */
+  show(deckId) {
+    this.deck = deckId;
+    const ship = this.ship;
+    const keep = this.svg && this.vb && this.vb0 && this.lastLayout === this.layout ? this.zoomState() : null;
+    this.container.replaceChildren();
+    if (!ship) return;
+    const { lo, hi } = this.bbox;
+    const w = hi[0] - lo[0] + 2 * MARGIN + 6;
+    let vb, svg;
+    if (this.layout === 'all') {
+      const n = this.deckOrder.length;
+      const band = hi[1] - lo[1] + LABEL + GAP;
+      vb = [lo[0] - MARGIN, -MARGIN, w, n * band + 2 * MARGIN - GAP];
+      svg = el('svg', { viewBox: vb.join(' '), 'data-layout': 'all', preserveAspectRatio: 'xMidYMid meet' });
+      svg.append(el('title', {}, `All ${n} decks, top deck first: plan views, bow to the right, port side up; stairs between decks`));
+      // Stairs first, under the decks' outlines: a line from the lower end to the upper.
+      const links = el('g', { class: 'stair-links' });
+      for (const s of ship.stairs ?? []) {
+        const [fx, fy] = mid(s.from.segment), [tx, ty] = mid(s.to.segment);
+        links.append(el('line', { class: 'stair-link', x1: fx, y1: -fy + this.off(s.from.deck), x2: tx, y2: -ty + this.off(s.to.deck) },
+          el('title', {}, `${s.id}: ${s.from.deck} → ${s.to.deck}`)));
+      }
+      for (const d of this.deckOrder) svg.append(this.deckGroup(d));
+      svg.append(links);
+      svg.append(el('text', { class: 'bow', x: hi[0] + 1, y: this.off(this.deckOrder[0]?.id) + 0.6 }, 'BOW ▶'));
+    } else {
+      const d = ship.decks.find((k) => k.id === deckId);
+      if (!d) return;
+      vb = [lo[0] - MARGIN, -hi[1] - MARGIN - 2.5, w, hi[1] - lo[1] + 2 * MARGIN + 5];
+      svg = el('svg', { viewBox: vb.join(' '), 'data-deck': d.id, 'data-layout': 'one', preserveAspectRatio: 'xMidYMid meet' });
+      svg.append(el('title', {}, `${d.name}: plan view, bow to the right, port side up`));
+      svg.append(this.deckGroup(d));
+      svg.append(el('text', { class: 'bow', x: hi[0] + 1, y: 0.6 }, 'BOW ▶'));
+      svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 }, 'PORT'));
+      svg.append(el('text', { class: 'lbl', x: lo[0], y: -lo[1] + 2.4 }, 'STARBOARD'));
+      svg.append(el('text', { class: 'lbl', x: (lo[0] + hi[0]) / 2, y: -hi[1] - 1.2, 'text-anchor': 'middle' }, d.name));
     }
-    for (let i = 0; i < this.pool.length; i++) {
-      const c = this.pool[i];
+    this.stairLayer = el('g', { class: 'stair-agents' });
+    this.agentLayer = el('g', { class: 'agents' });
+    svg.append(this.agentLayer, this.stairLayer);
+    this.pool = [];
+    this.stairPool = [];
+    this.svg = svg;
+    this.vb0 = vb;
+    this.vb = [...vb];
+    this.lastLayout = this.layout;
+    this.container.append(svg);
+    if (keep) this.restoreZoom(keep);
+    else this.applyView();
+  }
+
+  /** Draw one split replay frame (`splitFrames`); returns {deck, stairs, total}. */
+  setFrame(f, deckIndexToId) {
+    if (!this.agentLayer || !f) return { deck: 0, stairs: 0, total: 0 };
+    const all = this.layout === 'all';
+    const here = [];
+    for (const [di, x, y] of f.onDeck) {
+      const id = deckIndexToId[di];
+      if (all) here.push([x, -y + this.off(id)]);
+      else if (id === this.deck) here.push([x, -y]);
+    }
+    this.place(this.agentLayer, this.pool, here, 'agent', all ? 0.75 : 0.38);
+    const stairs = [];
+    for (const s of f.onStair) {
+      const st = this.ship.stairs?.[s.stair];
+      if (!st) continue;
+      const [fx, fy] = mid(st.from.segment), [tx, ty] = mid(st.to.segment);
+      if (all) {
+        const a = [fx, -fy + this.off(st.from.deck)], b = [tx, -ty + this.off(st.to.deck)];
+        const u = s.up ? s.progress : 1 - s.progress;
+        stairs.push([a[0] + (b[0] - a[0]) * u, a[1] + (b[1] - a[1]) * u]);
+      } else if (st.from.deck === this.deck || st.to.deck === this.deck) {
+        // One deck: at the stair's end on this deck, the way they are going.
+        const [x, y] = st.from.deck === this.deck ? [fx, fy] : [tx, ty];
+        stairs.push([x + 0.5 * (stairs.length % 3), -y - 0.5 * (Math.floor(stairs.length / 3) % 3)]);
+      }
+    }
+    this.place(this.stairLayer, this.stairPool, stairs, 'agent on-stair', all ? 0.95 : 0.5);
+    return { deck: here.length, stairs: stairs.length, total: f.onDeck.length + f.onStair.length };
+  }
+
+  place(layer, pool, list, cls, r) {
+    while (pool.length < list.length) {
+      const c = el('circle', { class: cls, r });
+      layer.append(c);
+      pool.push(c);
+    }
+    for (const c of pool) c.setAttribute('r', r);
+    for (let i = 0; i < pool.length; i++) {
+      const c = pool[i];
       if (i < list.length) {
         c.setAttribute('cx', list[i][0].toFixed(2));
-        c.setAttribute('cy', (-list[i][1]).toFixed(2));
+        c.setAttribute('cy', list[i][1].toFixed(2));
         c.removeAttribute('display');
       } else {
         c.setAttribute('display', 'none');
       }
     }
+  }
+
+  /** Draw people: [[x, y], ...] on the shown deck (one-deck view). */
+  setAgents(list) {
+    if (this.agentLayer) this.place(this.agentLayer, this.pool, list.map(([x, y]) => [x, -y]), 'agent', 0.38);
+  }
+
+  // ---------------------------------------------------------------- pan and zoom
+
+  zoom() { return this.vb0 ? this.vb0[2] / this.vb[2] : 1; }
+
+  zoomState() {
+    const [x, y, w, h] = this.vb;
+    return { z: this.zoom(), cx: (x + w / 2 - this.vb0[0]) / this.vb0[2], cy: (y + h / 2 - this.vb0[1]) / this.vb0[3] };
+  }
+
+  restoreZoom(s) {
+    const [x0, y0, w0, h0] = this.vb0;
+    const w = w0 / s.z, h = h0 / s.z;
+    this.vb = [x0 + s.cx * w0 - w / 2, y0 + s.cy * h0 - h / 2, w, h];
+    this.applyView();
+  }
+
+  applyView() {
+    if (!this.svg || !this.vb0) return;
+    const [x0, y0, w0, h0] = this.vb0;
+    let [x, y, w, h] = this.vb;
+    const z = Math.min(MAX_ZOOM, Math.max(1, w0 / w));
+    w = w0 / z; h = h0 / z;
+    // Keep the view over the plan.
+    x = Math.min(Math.max(x, x0), x0 + w0 - w);
+    y = Math.min(Math.max(y, y0), y0 + h0 - h);
+    this.vb = [x, y, w, h];
+    this.svg.setAttribute('viewBox', this.vb.map((v) => +v.toFixed(3)).join(' '));
+    this.container.dataset.zoom = z.toFixed(2);
+    this.onView?.(z);
+  }
+
+  /** Zoom by `f` about the point (ux, uy) in plan coordinates (default: the centre). */
+  zoomBy(f, ux, uy) {
+    if (!this.vb) return;
+    const [x, y, w, h] = this.vb;
+    const cx = ux ?? x + w / 2, cy = uy ?? y + h / 2;
+    const z = Math.min(MAX_ZOOM, Math.max(1, this.zoom() * f));
+    const k = this.vb0[2] / z / w;
+    this.vb = [cx - (cx - x) * k, cy - (cy - y) * k, w * k, h * k];
+    this.applyView();
+  }
+
+  /** Pan by a share of the view (keyboard) or by plan units. */
+  panBy(dx, dy) {
+    if (!this.vb) return;
+    this.vb[0] += dx; this.vb[1] += dy;
+    this.applyView();
+  }
+
+  resetView() {
+    if (!this.vb0) return;
+    this.vb = [...this.vb0];
+    this.applyView();
+  }
+
+  /** Client (screen) point → plan coordinates, and client pixels → plan units. */
+  toUser(cx, cy) {
+    const m = this.svg?.getScreenCTM();
+    if (!m) return null;
+    const p = new DOMPoint(cx, cy).matrixTransform(m.inverse());
+    return [p.x, p.y, 1 / m.a];
+  }
+
+  bindGestures() {
+    const c = this.container;
+    const pointers = new Map();
+    let pinch = null;
+    c.addEventListener('wheel', (ev) => {
+      if (!this.svg) return;
+      ev.preventDefault();
+      const u = this.toUser(ev.clientX, ev.clientY);
+      const f = Math.exp(-Math.max(-200, Math.min(200, ev.deltaY)) * 0.002);
+      this.zoomBy(f, u?.[0], u?.[1]);
+    }, { passive: false });
+    c.addEventListener('pointerdown', (ev) => {
+      if (!this.svg || (ev.pointerType === 'mouse' && ev.button !== 0)) return;
+      try { c.setPointerCapture(ev.pointerId); } catch { /* synthetic or gone pointer */ }
+      pointers.set(ev.pointerId, [ev.clientX, ev.clientY]);
+      pinch = null;
+      c.classList.add('dragging');
+    });
+    const end = (ev) => {
+      pointers.delete(ev.pointerId);
+      pinch = null;
+      if (!pointers.size) c.classList.remove('dragging');
+    };
+    c.addEventListener('pointerup', end);
+    c.addEventListener('pointercancel', end);
+    c.addEventListener('pointermove', (ev) => {
+      if (!pointers.has(ev.pointerId) || !this.svg) return;
+      const prev = pointers.get(ev.pointerId);
+      pointers.set(ev.pointerId, [ev.clientX, ev.clientY]);
+      if (pointers.size === 1) {
+        const u = this.toUser(0, 0);
+        const s = u ? u[2] : 1;
+        this.panBy(-(ev.clientX - prev[0]) * s, -(ev.clientY - prev[1]) * s);
+      } else if (pointers.size === 2) {
+        const [a, b] = [...pointers.values()];
+        const d = Math.hypot(a[0] - b[0], a[1] - b[1]);
+        const mx = (a[0] + b[0]) / 2, my = (a[1] + b[1]) / 2;
+        if (pinch && pinch.d > 0) {
+          const u = this.toUser(mx, my);
+          this.zoomBy(d / pinch.d, u?.[0], u?.[1]);
+          const s = this.toUser(0, 0)?.[2] ?? 1;
+          this.panBy(-(mx - pinch.mx) * s, -(my - pinch.my) * s);
+        }
+        pinch = { d, mx, my };
+      }
+    });
+    c.addEventListener('keydown', (ev) => {
+      if (!this.vb) return;
+      const step = 0.1;
+      const [, , w, h] = this.vb;
+      const k = ev.key;
+      if (k === '+' || k === '=') this.zoomBy(1.25);
+      else if (k === '-' || k === '_') this.zoomBy(0.8);
+      else if (k === '0' || k === 'Home') this.resetView();
+      else if (k === 'ArrowLeft') this.panBy(-step * w, 0);
+      else if (k === 'ArrowRight') this.panBy(step * w, 0);
+      else if (k === 'ArrowUp') this.panBy(0, -step * h);
+      else if (k === 'ArrowDown') this.panBy(0, step * h);
+      else return;
+      ev.preventDefault();
+    });
   }
 }
 
@@ -160,6 +426,6 @@ export function legend(container, mode, max) {
   }
   const k = document.createElement('span');
   k.className = 'muted';
-  k.textContent = ' · green: exits and muster stations · blue: stairs';
+  k.textContent = ' · green: exits and muster stations · blue: stairs · ringed dots: people on a stair';
   container.append(k);
 }

@@ -149,3 +149,94 @@ export function goodBad(t) {
   const c = stops[i].map((a, k) => Math.round(a + (stops[i + 1][k] - a) * u));
   return `rgb(${c[0]},${c[1]},${c[2]})`;
 }
+
+/**
+ * Polar diagram of the 95th-percentile evacuation time against the wave heading, one
+ * line per speed: heading off the bow as the angle (0° head seas at the top, 90° waves
+ * from starboard on the right, as the compass of the Ask form), p95 as the distance from
+ * the centre (rings labelled in min:s; the centre is the lowest ring, not zero), each
+ * point's 95 % interval as a radial bar, the best option ringed.
+ * series: [{label, points: [{heading_deg, p95_s, ci95: [lo, hi] | null}]}]
+ * best: {speed_kn, heading_deg} or null; bestSeries: index of the best's series.
+ */
+export function polarChart(series, best, bestSeries) {
+  const W = 460, H = 460, cx = W / 2, cy = H / 2 + 4, R = 170, R0 = 26;
+  const vals = [];
+  for (const s of series) {
+    for (const p of s.points) {
+      if (p.p95_s == null) continue;
+      vals.push(p.p95_s);
+      if (p.ci95?.[0] != null) vals.push(p.ci95[0]);
+      if (p.ci95?.[1] != null) vals.push(p.ci95[1]);
+    }
+  }
+  const svg = el('svg', { viewBox: `0 0 ${W} ${H + 40}`, xmlns: NS, class: 'polar' });
+  if (!vals.length) {
+    svg.append(el('text', { x: cx, y: cy, 'text-anchor': 'middle' }, 'No finished options yet'));
+    return svg;
+  }
+  let lo = Math.min(...vals), hi = Math.max(...vals);
+  if (!(hi > lo)) { lo -= 5; hi += 5; }
+  // Rings at round steps: whole seconds or minutes, tenths when the options lie closer.
+  const rt = hi - lo >= 8 ? timeTicks(lo, hi, 4) : ticks(lo, hi, 4);
+  const step = rt.length > 1 ? rt[1] - rt[0] : Math.max(hi - lo, 1e-3);
+  const rmin = Math.floor(lo / step + 1e-9) * step, rmax = Math.max(Math.ceil(hi / step - 1e-9) * step, rmin + step);
+  const digits = step >= 1 ? 0 : step >= 0.1 ? 1 : 2;
+  const ringLabel = (v) => (v >= 60 && step >= 1 ? fmtClock(v) : `${v.toFixed(digits)} s`);
+  const rad = (v) => R0 + ((v - rmin) / (rmax - rmin || 1)) * (R - R0);
+  const at = (h, v) => {
+    const a = (h * Math.PI) / 180, r = rad(v);
+    return [cx + r * Math.sin(a), cy - r * Math.cos(a)];
+  };
+  const g = el('g', { class: 'polar-grid' });
+  for (let k = 0, v = rmin; v <= rmax + step * 1e-6 && k < 12; k++, v = rmin + k * step) {
+    g.append(el('circle', { class: 'grid', cx, cy, r: rad(v), fill: 'none' }));
+    g.append(el('text', { class: 'ring-label', x: cx + 3, y: cy - rad(v) - 2 }, ringLabel(v)));
+  }
+  for (let h = 0; h < 360; h += 30) {
+    const a = (h * Math.PI) / 180;
+    g.append(el('line', { class: 'grid', x1: cx + R0 * Math.sin(a), y1: cy - R0 * Math.cos(a), x2: cx + R * Math.sin(a), y2: cy - R * Math.cos(a) }));
+    const lx = cx + (R + 16) * Math.sin(a), ly = cy - (R + 16) * Math.cos(a) + 4;
+    g.append(el('text', { x: lx, y: ly, 'text-anchor': 'middle' }, `${h}°`));
+  }
+  g.append(el('text', { class: 'dir', x: cx, y: cy - R - 30, 'text-anchor': 'middle' }, 'head seas'));
+  g.append(el('text', { class: 'dir', x: W - 4, y: cy - 12, 'text-anchor': 'end' }, 'starboard'));
+  g.append(el('text', { class: 'dir', x: 4, y: cy - 12 }, 'port'));
+  g.append(el('text', { class: 'dir', x: cx, y: cy + R + 34, 'text-anchor': 'middle' }, 'following seas'));
+  // The ship, bow up, at the centre.
+  g.append(el('path', { class: 'hull', d: `M${cx},${cy - 18} C${cx + 6},${cy - 9} ${cx + 6},${cy - 3} ${cx + 6},${cy + 14} L${cx - 6},${cy + 14} C${cx - 6},${cy - 3} ${cx - 6},${cy - 9} ${cx},${cy - 18}Z` }));
+  svg.append(g);
+  series.forEach((s, si) => {
+    const pts = s.points.filter((p) => p.p95_s != null).sort((a, b) => a.heading_deg - b.heading_deg);
+    const grp = el('g', { class: `series s${si % 5}`, 'data-speed': s.label });
+    if (pts.length > 1) {
+      grp.append(el('path', { class: 'pline', d: pts.map((p, i) => { const [x, y] = at(p.heading_deg, p.p95_s); return `${i ? 'L' : 'M'}${x.toFixed(1)},${y.toFixed(1)}`; }).join('') }));
+    }
+    for (const p of pts) {
+      if (p.ci95?.[0] != null && p.ci95?.[1] != null) {
+        const [x1, y1] = at(p.heading_deg, p.ci95[0]), [x2, y2] = at(p.heading_deg, p.ci95[1]);
+        grp.append(el('line', { class: 'ci', x1, y1, x2, y2 }));
+      }
+      const [x, y] = at(p.heading_deg, p.p95_s);
+      grp.append(el('circle', { class: 'pt', cx: x, cy: y, r: 4 },
+        el('title', {}, `${s.label}, waves ${p.heading_deg}° off the bow: p95 ${fmtDuration(p.p95_s)}`
+          + (p.ci95?.[0] != null ? ` (95 % CI ${fmtDuration(p.ci95[0])}–${fmtDuration(p.ci95[1])})` : ''))));
+      if (best && si === bestSeries && p.heading_deg === best.heading_deg) {
+        grp.append(el('circle', { class: 'best-ring', cx: x, cy: y, r: 10 }));
+        grp.append(el('text', { class: 'best-label', x: x + 13, y: y - 8 }, 'best'));
+      }
+    }
+    svg.append(grp);
+  });
+  // Legend: one swatch per speed.
+  const leg = el('g', { class: 'polar-legend' });
+  series.forEach((s, si) => {
+    const x = 10 + si * 90, y = H + 28;
+    leg.append(el('g', { class: `series s${si % 5}` },
+      el('line', { class: 'pline', x1: x, y1: y - 4, x2: x + 24, y2: y - 4 }),
+      el('circle', { class: 'pt', cx: x + 12, cy: y - 4, r: 4 })));
+    leg.append(el('text', { x: x + 30, y }, s.label));
+  });
+  svg.append(leg);
+  return svg;
+}

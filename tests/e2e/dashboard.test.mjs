@@ -15,6 +15,9 @@ fs.mkdirSync(SHOTS, { recursive: true });
 
 let ctx;
 let profile;
+/** Ids made by earlier tests for later ones (tests run in order, one at a time). */
+let sweepId = null;
+let stairScenario = null;
 const pageErrors = [];
 
 before(async () => {
@@ -213,27 +216,60 @@ test('bad values: the server message appears by the field it names', async () =>
   await page.close();
 });
 
-test('sweep: p95 over speed × heading with the advice highlighted', async () => {
+test('sweep: p95 over speed × heading for two sea states, the advice highlighted, the polar diagram', async () => {
   const page = await open();
   await smallScenario(page);
-  await page.fill('#s-points', '5');
+  await page.fill('#s-points', '4, 5');
   await page.fill('#s-speeds', '5, 15');
   await page.fill('#s-headings', '0, 90');
   await page.fill('#s-reps', '2');
   await page.click('#sweep-submit');
-  await page.waitForFunction(() => /4 of 4 points done/.test(document.querySelector('#sweep-status')?.textContent ?? ''),
-    null, { timeout: 120000 });
-  await until(page, 'four sweep cells, one best, and the advice', () => {
+  await page.waitForFunction(() => /8 of 8 points done/.test(document.querySelector('#sweep-status')?.textContent ?? ''),
+    null, { timeout: 180000 });
+  await until(page, 'eight sweep cells, one best per sea state, and the advice', () => {
     const tds = [...document.querySelectorAll('#sweep-table td')];
-    return tds.length === 4 && tds.every((c) => /\d+ (s|min)/.test(c.textContent))
-      && document.querySelectorAll('#sweep-table td.best').length === 1
+    return tds.length === 8 && tds.every((c) => /\d+ (s|min)/.test(c.textContent))
+      && document.querySelectorAll('#sweep-table td.best').length === 2
+      && document.querySelectorAll('#advice > div').length === 2
       && /p95/.test(document.querySelector('#advice')?.textContent ?? '');
   });
   const cells = await page.$$eval('#sweep-table td', (t) => t.map((c) => c.textContent));
-  assert.equal(cells.length, 4);
+  assert.equal(cells.length, 8);
   assert.ok(cells.every((c) => /\d+ (s|min)/.test(c)), `cells: ${cells}`);
-  assert.equal(await page.$$eval('#sweep-table td.best', (t) => t.length), 1);
+  assert.equal(await page.$$eval('#sweep-table td.best', (t) => t.length), 2);
   assert.match(await page.textContent('#advice'), /p95/);
+  // The stable URL of the sweep.
+  assert.match(page.url(), /sweep=[0-9a-f]+/);
+  sweepId = new URL(page.url()).searchParams.get('sweep');
+
+  // Polar diagram of the chosen sea state: one line per speed, each point with its
+  // interval, the best ringed once, the paired margins in words beneath.
+  await until(page, 'the polar diagram with two speeds and its advice', () => {
+    const svg = document.querySelector('#polar svg');
+    return svg && svg.querySelectorAll(':scope > g.series').length === 2
+      && svg.querySelectorAll(':scope > g.series circle.pt').length === 4
+      && svg.querySelectorAll('circle.best-ring').length === 1
+      && document.querySelectorAll('#polar-advice li').length === 3;
+  });
+  const seas = await page.$$eval('#polar-sea option', (o) => o.map((x) => x.value));
+  assert.deepEqual(seas, ['4', '5']);
+  // An interval bar for every point whose p95 interval the runs bound.
+  const bounded = await page.evaluate(async (id) => {
+    const v = await (await fetch(`/api/v1/sweeps/${id}`)).json();
+    const sea = Number(document.querySelector('#polar-sea').value);
+    return v.points.filter((p) => p.sea_points === sea && p.p95_ci95?.[0] != null && p.p95_ci95?.[1] != null).length;
+  }, sweepId);
+  assert.equal(await page.$$eval('#polar svg line.ci', (l) => l.length), bounded);
+  const words = await page.textContent('#polar-advice');
+  assert.match(words, /paired 95 % CI/);
+  assert.match(words, /(slower than the best beyond the noise|no clear difference|not resolved yet)/);
+  const first = await page.textContent('#polar-advice .polar-head');
+  const other = (await page.inputValue('#polar-sea')) === '4' ? '5' : '4';
+  await page.selectOption('#polar-sea', other);
+  await until(page, 'the polar diagram of the other sea state', (f) => {
+    const h = document.querySelector('#polar-advice .polar-head')?.textContent ?? '';
+    return h !== f && /^\d points/.test(h) && document.querySelectorAll('#polar svg circle.best-ring').length === 1;
+  }, first);
   await page.locator('#compare').screenshot({ path: path.join(SHOTS, '05-sweep.png') });
   await page.close();
 });
@@ -259,4 +295,311 @@ test('night watch theme is remembered; tablet layout has no horizontal overflow'
   await until(page, 'the light theme', () => document.documentElement.dataset.theme === 'light');
   assert.equal(await page.getAttribute('html', 'data-theme'), 'light');
   await page.close();
+});
+
+// ------------------------------------------------------------------ second watch
+
+import { execFileSync } from 'node:child_process';
+
+/** A measured-motion record as `shipevac motion --csv` writes one: 60 s at 10 Hz. */
+function motionCsv() {
+  const rows = ['t,roll_deg,pitch_deg,heave'];
+  for (let k = 0; k <= 600; k++) {
+    const t = k / 10, w = 2 * Math.PI;
+    rows.push(`${t.toFixed(1)},${(3 * Math.sin((w * t) / 9)).toFixed(4)},${(0.8 * Math.sin((w * t) / 6)).toFixed(4)},${(0.4 * Math.sin((w * t) / 7)).toFixed(4)}`);
+  }
+  return rows.join('\n') + '\n';
+}
+
+const ROOT = path.resolve(path.dirname(new URL(import.meta.url).pathname), '../..');
+const roomShip = () => JSON.parse(fs.readFileSync(path.join(ROOT, 'examples/verification/imo-04.json'), 'utf8')).ship;
+
+test('deck plan: wheel, drag, keyboard and pinch zoom; all decks stacked with people on the stairs', async () => {
+  const page = await open();
+  // The ship whose muster is on the embarkation deck: people from the cabin decks take
+  // the stairs.
+  await page.selectOption('#f-ship', 'builtin:costa-allegra-embarkation');
+  await page.selectOption('#f-points', '5');
+  await page.fill('#f-count', '40');
+  await page.selectOption('#f-response', 'all_at_once');
+  await page.fill('#f-reps', '1');
+  await page.click('#submit');
+  await page.waitForFunction(() => /95 % of runs evacuated within/.test(document.querySelector('#headline')?.textContent ?? ''),
+    null, { timeout: 120000 });
+  await until(page, 'the deck plan and the replay', () => document.querySelector('#deck-plan svg g.agents')
+    && !document.querySelector('#replay').hidden);
+  stairScenario = new URL(page.url()).searchParams.get('scenario');
+  const zoom = () => page.$eval('#deck-plan', (d) => Number(d.dataset.zoom));
+  const vb = () => page.$eval('#deck-plan svg', (s) => s.getAttribute('viewBox').split(' ').map(Number));
+  assert.equal(await zoom(), 1);
+  // Mouse wheel over the plan zooms about the pointer.
+  await page.locator('#deck-plan').scrollIntoViewIfNeeded();
+  const box = await page.locator('#deck-plan svg').boundingBox();
+  await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
+  await page.mouse.wheel(0, -400);
+  await until(page, 'zoomed in by the wheel', () => Number(document.querySelector('#deck-plan').dataset.zoom) > 1.2);
+  // Drag pans.
+  const before = await vb();
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.3 + 120, box.y + box.height / 2 + 10, { steps: 6 });
+  await page.mouse.up();
+  await until(page, 'panned by the drag', (x0) => Number(document.querySelector('#deck-plan svg').getAttribute('viewBox').split(' ')[0]) < x0 - 1, before[0]);
+  // Keyboard: 0 fits, + zooms, arrows pan, − zooms out.
+  await page.focus('#deck-plan');
+  await page.keyboard.press('0');
+  await until(page, 'fit', () => document.querySelector('#deck-plan').dataset.zoom === '1.00');
+  await page.keyboard.press('+');
+  await page.keyboard.press('+');
+  await until(page, 'zoomed by +', () => Number(document.querySelector('#deck-plan').dataset.zoom) > 1.5);
+  const k0 = await vb();
+  await page.keyboard.press('ArrowRight');
+  await until(page, 'panned by the arrow key', (x0) => Number(document.querySelector('#deck-plan svg').getAttribute('viewBox').split(' ')[0]) > x0, k0[0]);
+  await page.keyboard.press('-');
+  await until(page, 'zoomed out by −', () => Number(document.querySelector('#deck-plan').dataset.zoom) < 1.5);
+  assert.match(await page.textContent('#zoom-level'), /×/);
+  // Touch: two pointers moving apart zoom in (pointer events, as a tablet sends them).
+  await page.keyboard.press('0');
+  await page.evaluate(() => {
+    const c = document.querySelector('#deck-plan');
+    const b = c.querySelector('svg').getBoundingClientRect();
+    const y = b.top + b.height / 2, x = b.left + b.width / 2;
+    const ev = (type, id, px) => c.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: px, clientY: y, bubbles: true, isPrimary: id === 1 }));
+    ev('pointerdown', 1, x - 20); ev('pointerdown', 2, x + 20);
+    for (let i = 1; i <= 5; i++) { ev('pointermove', 1, x - 20 - 12 * i); ev('pointermove', 2, x + 20 + 12 * i); }
+    ev('pointerup', 1, x - 80); ev('pointerup', 2, x + 80);
+  });
+  await until(page, 'zoomed in by the pinch', () => Number(document.querySelector('#deck-plan').dataset.zoom) > 2);
+
+  // All decks at once, stairs between them, and people on the stairs.
+  await page.click('#zoom-reset');
+  await page.selectOption('#deck-layout', 'all');
+  await until(page, 'eight decks stacked with the stairs between', () => {
+    const svg = document.querySelector('#deck-plan svg[data-layout="all"]');
+    return svg && svg.querySelectorAll('g.deck').length === 8 && svg.querySelectorAll('line.stair-link').length > 8;
+  });
+  const frame = await page.evaluate(() => {
+    const s = document.querySelector('#scrub');
+    for (let i = 0; i <= Number(s.max); i++) {
+      s.value = String(i); s.dispatchEvent(new Event('input'));
+      if (Number(document.querySelector('#replay-count').dataset.stairs) >= 2) return i;
+    }
+    return -1;
+  });
+  assert.ok(frame >= 0, 'a frame with people on the stairs');
+  const onStairs = await page.$$eval('#deck-plan svg g.stair-agents circle:not([display])', (c) => c.length);
+  assert.ok(onStairs >= 2, `people drawn on stairs: ${onStairs}`);
+  assert.match(await page.textContent('#replay-count'), /on stairs/);
+  // Someone on a stair is drawn between two decks, not on one.
+  const between = await page.evaluate(() => {
+    const decks = [...document.querySelectorAll('#deck-plan svg g.deck')].map((g) => {
+      const b = g.getBBox(); const t = g.transform.baseVal.consolidate()?.matrix.f ?? 0;
+      return [b.y + t, b.y + b.height + t];
+    });
+    return [...document.querySelectorAll('#deck-plan svg g.stair-agents circle:not([display])')]
+      .some((c) => { const y = Number(c.getAttribute('cy')); return !decks.some(([a, b]) => y > a + 1 && y < b - 1); });
+  });
+  assert.ok(between, 'a person on a stair drawn between the decks');
+  await page.locator('#deck-plan').screenshot({ path: path.join(SHOTS, '08-decks-stacked-stairs.png') });
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
+test('history: past scenarios and sweeps listed newest first, each opening its answer at a stable URL', async () => {
+  const page = await open();
+  await until(page, 'scenarios and a sweep in the history', () => {
+    const rows = [...document.querySelectorAll('#history-body tr')];
+    return rows.some((r) => r.dataset.kind === 'sweep') && rows.filter((r) => r.dataset.kind === 'scenario').length >= 2;
+  });
+  const rows = await page.$$eval('#history-body tr', (rs) => rs.map((r) => ({
+    kind: r.dataset.kind, id: r.dataset.id, href: r.querySelector('a').getAttribute('href'),
+    cells: [...r.cells].map((c) => c.textContent.trim()),
+  })));
+  assert.equal(rows[0].id, stairScenario, 'the newest first');
+  const sweep = rows.find((r) => r.kind === 'sweep');
+  assert.equal(sweep.id, sweepId);
+  assert.equal(sweep.href, `/?sweep=${sweepId}`);
+  assert.match(sweep.cells[2], /4, 5 points/);
+  assert.match(sweep.cells[6], /best \d/);
+  const sc = rows.find((r) => r.kind === 'scenario' && r.cells[5].startsWith('done'));
+  assert.equal(sc.href, `/?scenario=${sc.id}`);
+  assert.match(sc.cells[1], /Costa Allegra/);
+  assert.match(sc.cells[2], /sea state \d points/);
+  assert.match(sc.cells[6], /\d+ (s|min)/);
+  await shot(page, '09-history');
+  // Filters: only done runs.
+  await page.selectOption('#h-status', 'done');
+  await until(page, 'only done runs', () => {
+    const b = [...document.querySelectorAll('#history-body tr .badge')];
+    return b.length > 0 && b.every((x) => x.textContent === 'done');
+  });
+  // A scenario's link opens its answer.
+  await page.click(`#history-body tr[data-id="${sc.id}"] a`);
+  await page.waitForURL(new RegExp(`scenario=${sc.id}`));
+  await page.waitForSelector('body[data-ready="true"]');
+  await until(page, 'the answer of the linked scenario', (id) => /95 % of runs/.test(document.querySelector('#headline').textContent)
+    && document.querySelector('#inputs').textContent.includes(id), sc.id);
+  // A sweep's link opens its table, polar diagram and advice.
+  await page.goto(`${BASE}/?sweep=${sweepId}`);
+  await page.waitForSelector('body[data-ready="true"]');
+  await until(page, 'the linked sweep', () => document.querySelectorAll('#sweep-table td').length === 8
+    && document.querySelectorAll('#polar svg circle.best-ring').length === 1
+    && /8 of 8 points done/.test(document.querySelector('#sweep-status').textContent));
+  assert.equal(await page.inputValue('#s-points'), '4, 5');
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
+/** pdftotext / pdfinfo (poppler-utils, installed by run.sh) of a PDF file. */
+// -raw: in the order the page drew it, so a table row's cells stay together.
+const pdfText = (f) => execFileSync('pdftotext', ['-raw', f, '-'], { encoding: 'utf8' });
+function pdfInfo(f) {
+  const out = execFileSync('pdfinfo', [f], { encoding: 'utf8' });
+  return { pages: Number(/Pages:\s+(\d+)/.exec(out)?.[1]), size: /Page size:\s+(.*)/.exec(out)?.[1] ?? '' };
+}
+
+test('printable report: the answer and the sweep print as A4 PDFs with every part and no controls', async () => {
+  const page = await open();
+  await page.goto(`${BASE}/?scenario=${stairScenario}&sweep=${sweepId}`);
+  await page.waitForSelector('body[data-ready="true"]');
+  await until(page, 'the answer and the sweep drawn', () => /95 %/.test(document.querySelector('#headline').textContent)
+    && document.querySelector('#deck-plan svg g.heat') && document.querySelector('#plot-kde svg')
+    && document.querySelectorAll('#polar svg circle.best-ring').length === 1
+    && /shipevac \d/.test(document.querySelector('#inputs').textContent));
+  assert.equal(await page.isVisible('#print-answer'), true);
+  assert.equal(await page.isVisible('#print-sweep'), true);
+  const print = async (what) => {
+    await page.evaluate((w) => { document.body.dataset.print = w; }, what);
+    const f = path.join(SHOTS, `report-${what}.pdf`);
+    await page.pdf({ path: f, preferCSSPageSize: true, printBackground: true });
+    await page.evaluate(() => { delete document.body.dataset.print; });
+    return f;
+  };
+  const controls = /Estimate evacuation time|Night watch|Print report|Run the sweep|Show older runs|Keep a replay/;
+  const a = await print('answer');
+  const ai = pdfInfo(a);
+  assert.match(ai.size, /^59[45](\.\d+)? x 84[12](\.\d+)? pts \(A4\)/);
+  assert.ok(ai.pages >= 1 && ai.pages <= 6, `answer report pages: ${ai.pages}`);
+  const at = pdfText(a).replace(/\s+/g, ' ');
+  for (const want of [/95 % of runs evacuated within/, /IMO assessment/, /R: awareness \(response\) time/,
+    /T: travel time \(p95 of the runs\)/, /E \+ L: embarkation and launching/, /1\.25 × \(R \+ T\)/, /2\/3 × \(E \+ L\)/,
+    /Total: 1\.25 \(R \+ T\) \+ 2\/3 \(E \+ L\)/, /n: the limit/, /Verdict (pass|FAIL)/, /Worst places/,
+    /Seed 1/, /shipevac 0\.\d+\.\d+/, /Waves from 30° off the bow/, /sea state 5 points/, /40 people/,
+    // Text of the SVG plots: they are in the PDF as vectors, not pictures.
+    /evacuation time \(min:s\)/, /time since alarm/]) {
+    assert.match(at, want, `answer report lacks ${want}`);
+  }
+  assert.doesNotMatch(at, controls);
+  assert.doesNotMatch(at, /Polar diagram/, 'the answer report is the answer only');
+  const s = await print('sweep');
+  const si = pdfInfo(s);
+  assert.match(si.size, /A4/);
+  assert.ok(si.pages >= 1 && si.pages <= 4, `sweep report pages: ${si.pages}`);
+  const st = pdfText(s).replace(/\s+/g, ' ');
+  for (const want of [/Compare: speed × heading/, /Sea states 4 points, 5 points/, /Speeds 5 kn, 15 kn/,
+    /Polar diagram/, /head seas/, /following seas/, /best/, /paired 95 % CI/, /95 % CI/, /Seed \d+/,
+    /shipevac 0\.\d+\.\d+/, /4 points:/, /5 points:/]) {
+    assert.match(st, want, `sweep report lacks ${want}`);
+  }
+  assert.doesNotMatch(st, controls);
+  assert.doesNotMatch(st, /IMO assessment/, 'the sweep report is the sweep only');
+  // What the print stylesheet shows, as a picture of the first page.
+  await page.emulateMedia({ media: 'print' });
+  await page.evaluate(() => { document.body.dataset.print = 'answer'; });
+  await page.setViewportSize({ width: 794, height: 1123 });
+  await shot(page, '10-print-answer');
+  await page.emulateMedia({ media: 'screen' });
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
+test('own ship: every problem of a bad file listed with its path; a good one drawn and offered in the form', async () => {
+  const page = await open();
+  await page.click('#own-ship summary');
+  const bad = roomShip();
+  bad.decks[0].exits[0].segment = [[20, 20], [21, 20]];
+  bad.decks[0].walkable[0].outer = [[0, 0], [8, 5], [8, 0], [0, 5]];
+  await page.setInputFiles('#f-ship-file', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(bad)) });
+  await until(page, 'the problems listed', () => !document.querySelector('#ship-problems').hidden
+    && document.querySelectorAll('#ship-problems li').length >= 1);
+  const problems = await page.$$eval('#ship-problems li', (l) => l.map((x) => [x.querySelector('code').textContent, x.textContent]));
+  assert.ok(problems.every(([p]) => /^(ship\.)?decks\[0\]/.test(p)), `paths: ${JSON.stringify(problems)}`);
+  assert.match(await page.textContent('#ship-upload-status'), /broken\.json was not accepted: \d+ problem/);
+  assert.equal(await page.isVisible('#ship-preview'), false);
+  await page.locator('#own-ship').screenshot({ path: path.join(SHOTS, '11-own-ship-problems.png') });
+  // Not JSON at all: one problem, the server's message.
+  await page.setInputFiles('#f-ship-file', { name: 'notes.json', mimeType: 'application/json', buffer: Buffer.from('deck 1: cabins') });
+  await until(page, 'the parse error', () => /notes\.json was not accepted/.test(document.querySelector('#ship-upload-status').textContent)
+    && document.querySelectorAll('#ship-problems li').length === 1);
+  const good = roomShip();
+  good.name = `Drill room ${Date.now()}`;
+  await page.setInputFiles('#f-ship-file', { name: 'room.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(good)) });
+  await until(page, 'the ship accepted, drawn and chosen', () => /Accepted/.test(document.querySelector('#ship-upload-status').textContent)
+    && document.querySelector('#ship-preview svg path.walk') && /^ship:/.test(document.querySelector('#f-ship').value));
+  const chosen = await page.$eval('#f-ship', (s) => s.selectedOptions[0].textContent);
+  assert.equal(chosen, `${good.name} (uploaded)`);
+  assert.equal(await page.getAttribute('#ship-preview', 'data-decks'), String(good.decks.length));
+  assert.equal(await page.isVisible('#ship-problems'), false);
+  const inHistoryFilter = await page.$$eval('#h-ship option', (o) => o.map((x) => x.textContent));
+  assert.ok(inHistoryFilter.includes(good.name));
+  await page.locator('#ask').screenshot({ path: path.join(SHOTS, '12-own-ship-accepted.png') });
+  assert.deepEqual(pageErrors.filter((e) => !/status of 400/.test(e)), []);
+  pageErrors.length = 0;
+  await page.close();
+});
+
+test('measured motion: a pasted record is the sea of a scenario; a broken one is refused by its field', async () => {
+  const page = await open();
+  await smallScenario(page);
+  await page.fill('#f-reps', '1');
+  await page.check('input[name="sea_mode"][value="record"]');
+  assert.equal(await page.isVisible('#f-record'), true);
+  assert.equal(await page.isVisible('#f-points'), false);
+  // Broken: no heave column.
+  await page.fill('#f-record', 't,roll_deg,pitch_deg\n0,0,0\n0.1,0.1,0\n0.2,0.2,0\n');
+  await page.click('#submit');
+  await until(page, 'the record refused under its field', () => (document.querySelector('[id="e-sea.record"]')?.textContent.length ?? 0) > 0);
+  assert.match(await page.textContent('[id="e-sea.record"]'), /sea\.record/);
+  assert.equal(await page.isVisible('#job'), false, 'no job was started');
+  await page.setInputFiles('#f-record-file', { name: 'mru-watch.csv', mimeType: 'text/csv', buffer: Buffer.from(motionCsv()) });
+  await until(page, 'the file read into the box', () => document.querySelector('#f-record').value.startsWith('t,roll_deg')
+    && document.querySelector('#f-record-name').value === 'mru-watch'
+    && /601 rows, 1 min 00 s long/.test(document.querySelector('#record-info').textContent));
+  await page.locator('fieldset:has(#f-record)').screenshot({ path: path.join(SHOTS, '13-measured-motion.png') });
+  await page.click('#submit');
+  await page.waitForFunction(() => /95 % of runs evacuated within/.test(document.querySelector('#headline')?.textContent ?? ''),
+    null, { timeout: 120000 });
+  await until(page, 'the answer naming the record', () => /measured motion: mru-watch/.test(document.querySelector('#inputs').textContent)
+    && /Roll/.test(document.querySelector('#motion').textContent));
+  await until(page, 'the run in the history with its record', () => [...document.querySelectorAll('#history-body tr')]
+    .some((r) => /measured motion: mru-watch/.test(r.textContent)));
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
+test('screenshots: laptop and tablet, light and dark, no horizontal overflow', async () => {
+  for (const [size, viewport] of [['laptop', { width: 1366, height: 900 }], ['tablet', { width: 768, height: 1024 }]]) {
+    for (const theme of ['light', 'dark']) {
+      const page = await open(viewport);
+      await page.evaluate((t) => { document.documentElement.dataset.theme = t; }, theme);
+      await page.goto(`${BASE}/?scenario=${stairScenario}&sweep=${sweepId}`);
+      await page.evaluate((t) => { localStorage.setItem('shipevac-theme', t); }, theme);
+      await page.reload();
+      await page.waitForSelector('body[data-ready="true"]');
+      await until(page, 'everything drawn', (t) => document.documentElement.dataset.theme === t
+        && /95 %/.test(document.querySelector('#headline').textContent)
+        && document.querySelector('#deck-plan svg g.heat')
+        && document.querySelectorAll('#polar svg circle.best-ring').length === 1
+        && document.querySelectorAll('#history-body tr').length > 0, theme);
+      await page.selectOption('#deck-layout', 'all');
+      await page.$eval('#scrub', (s) => { s.value = String(Math.floor(Number(s.max) / 3)); s.dispatchEvent(new Event('input')); });
+      const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+      assert.ok(overflow <= 0, `${size} ${theme}: horizontal overflow ${overflow}px`);
+      await shot(page, `20-${size}-${theme}`);
+      await page.locator('#compare').screenshot({ path: path.join(SHOTS, `21-${size}-${theme}-compare.png`) });
+      await page.locator('#deck-plan').screenshot({ path: path.join(SHOTS, `22-${size}-${theme}-decks.png`) });
+      await page.locator('#history').screenshot({ path: path.join(SHOTS, `23-${size}-${theme}-history.png`) });
+      await page.close();
+    }
+  }
+  assert.deepEqual(pageErrors, []);
 });

@@ -30,6 +30,14 @@ if [ ! -x "$CHROMIUM" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
 fi
 
+# The report tests read the printed PDFs with poppler's pdftotext and pdfinfo.
+if ! command -v pdftotext >/dev/null || ! command -v pdfinfo >/dev/null; then
+  echo "e2e: installing poppler-utils (apt)"
+  if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq poppler-utils >/dev/null
+fi
+
 (cd "$HERE" && npm ci --no-audit --no-fund --loglevel=error)
 
 TMP="$(mktemp -d)"
