@@ -1539,7 +1539,10 @@ async fn history_lists_scenarios_and_sweeps_newest_first_a_page_at_a_time() {
     assert_eq!(sw["sea_points"], json!([3, 5]));
     assert_eq!(sw["speeds_kn"], json!([5.0, 10.0]));
     assert_eq!(sw["headings_deg"], json!([0.0, 90.0]));
-    assert_eq!((sw["jobs"].as_i64(), sw["jobs_final"].as_i64()), (Some(2), Some(2)));
+    assert_eq!(
+        (sw["jobs"].as_i64(), sw["jobs_final"].as_i64()),
+        (Some(2), Some(2))
+    );
     assert_eq!(sw["links"]["page"], format!("/?sweep={sweep}"));
     let (_, view) = app.get(&format!("/api/v1/sweeps/{sweep}")).await;
     let best = view["advice"]
@@ -1571,9 +1574,7 @@ async fn history_lists_scenarios_and_sweeps_newest_first_a_page_at_a_time() {
     // A new run does not shift a page already being read.
     let (_, p1) = app.get("/api/v1/scenarios?limit=2").await;
     let _later = app.submit(&tiny(1)).await;
-    let (_, p2) = app
-        .get(p1["links"]["next"].as_str().unwrap())
-        .await;
+    let (_, p2) = app.get(p1["links"]["next"].as_str().unwrap()).await;
     assert_eq!(p2["items"][0]["id"], ids[2]);
 
     // Filters: by ship reference, by status, both.
@@ -1590,15 +1591,24 @@ async fn history_lists_scenarios_and_sweeps_newest_first_a_page_at_a_time() {
     assert_eq!(p["items"].as_array().unwrap().len(), 1);
     assert_eq!(p["items"][0]["id"], d.as_str());
     let (_, p) = app
-        .get(&format!("/api/v1/scenarios?status=done&ship={ship}&limit=1"))
+        .get(&format!(
+            "/api/v1/scenarios?status=done&ship={ship}&limit=1"
+        ))
         .await;
     assert_eq!(p["items"][0]["id"], sweep.as_str());
     let next = p["links"]["next"].as_str().unwrap();
-    assert!(next.contains("status=done") && next.contains("ship=ship:"), "{next}");
+    assert!(
+        next.contains("status=done") && next.contains("ship=ship:"),
+        "{next}"
+    );
     let (_, p) = app.get(next).await;
     assert_eq!(p["items"][0]["id"], c.as_str());
     let (_, p) = app.get("/api/v1/scenarios?status=queued").await;
-    assert_eq!(p["items"].as_array().unwrap().len(), 1, "the later run: {p}");
+    assert_eq!(
+        p["items"].as_array().unwrap().len(),
+        1,
+        "the later run: {p}"
+    );
 
     // Refusals name the parameter.
     for (query, field) in [

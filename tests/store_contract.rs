@@ -497,7 +497,11 @@ async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
                 "c" => continue,
                 _ => "not json either",
             };
-            assert!(s.finish_done(&c.id, c.attempt, &report(text)).await.unwrap());
+            assert!(
+                s.finish_done(&c.id, c.attempt, &report(text))
+                    .await
+                    .unwrap()
+            );
         }
         assert_eq!(claimed, ["a", "b", "c", "p0"], "{l}: FIFO");
         let all = |q: HistoryQuery| {
@@ -510,7 +514,11 @@ async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
         };
         let full = all(q(50)).await;
         let ids: HashSet<&str> = full.iter().map(|e| e.id.as_str()).collect();
-        assert_eq!(ids, HashSet::from(["a", "b", "c", "d", "w"]), "{l}: sweep points are not listed apart");
+        assert_eq!(
+            ids,
+            HashSet::from(["a", "b", "c", "d", "w"]),
+            "{l}: sweep points are not listed apart"
+        );
         for pair in full.windows(2) {
             assert!(
                 (pair[0].created_ms, &pair[0].id) > (pair[1].created_ms, &pair[1].id),
@@ -519,21 +527,53 @@ async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
         }
         let by = |id: &str| full.iter().find(|e| e.id == id).unwrap().clone();
         let (a, b, c, d, w) = (by("a"), by("b"), by("c"), by("d"), by("w"));
-        assert_eq!((a.kind, a.status), (HistoryKind::Scenario, JobStatus::Done), "{l}");
+        assert_eq!(
+            (a.kind, a.status),
+            (HistoryKind::Scenario, JobStatus::Done),
+            "{l}"
+        );
         assert_eq!(a.ship.as_deref(), Some("builtin:x"), "{l}");
-        assert_eq!((a.sea_points, a.speed_kn, a.heading_deg), (Some(5.0), Some(15.0), Some(30.0)));
+        assert_eq!(
+            (a.sea_points, a.speed_kn, a.heading_deg),
+            (Some(5.0), Some(15.0), Some(30.0))
+        );
         assert_eq!(a.p95_s, Some(123.5), "{l}");
         assert!(a.finished_ms.is_some());
-        assert_eq!((b.ship.as_deref(), b.ship_name.as_deref()), (None, Some("Room")), "{l}");
-        assert_eq!((b.hs_m, b.tp_s, b.p95_s), (Some(2.5), Some(8.0), None), "{l}");
+        assert_eq!(
+            (b.ship.as_deref(), b.ship_name.as_deref()),
+            (None, Some("Room")),
+            "{l}"
+        );
+        assert_eq!(
+            (b.hs_m, b.tp_s, b.p95_s),
+            (Some(2.5), Some(8.0), None),
+            "{l}"
+        );
         assert_eq!(c.record.as_deref(), Some("mru"), "{l}");
-        assert_eq!(c.status, JobStatus::Running, "{l}: c is claimed but not done");
-        assert_eq!((d.status, d.ship.clone(), d.jobs_final), (JobStatus::Cancelled, None, 1), "{l}");
-        assert_eq!((w.kind, w.name.as_str()), (HistoryKind::Sweep, "grid"), "{l}");
-        assert_eq!(w.status, JobStatus::Running, "{l}: one point done, one queued");
+        assert_eq!(
+            c.status,
+            JobStatus::Running,
+            "{l}: c is claimed but not done"
+        );
+        assert_eq!(
+            (d.status, d.ship.clone(), d.jobs_final),
+            (JobStatus::Cancelled, None, 1),
+            "{l}"
+        );
+        assert_eq!(
+            (w.kind, w.name.as_str()),
+            (HistoryKind::Sweep, "grid"),
+            "{l}"
+        );
+        assert_eq!(
+            w.status,
+            JobStatus::Running,
+            "{l}: one point done, one queued"
+        );
         assert_eq!((w.jobs, w.jobs_final, w.p95_s), (2, 1, Some(90.0)), "{l}");
         assert_eq!(w.finished_ms, None, "{l}");
-        let list = |t: &Option<String>| serde_json::from_str::<Vec<f64>>(t.as_deref().unwrap()).unwrap();
+        let list =
+            |t: &Option<String>| serde_json::from_str::<Vec<f64>>(t.as_deref().unwrap()).unwrap();
         assert_eq!(list(&w.sea_list), [3.0, 5.0], "{l}");
         assert_eq!(list(&w.heading_list), [0.0, 90.0], "{l}");
         assert_eq!(w.speed_kn, Some(10.0));
@@ -541,9 +581,21 @@ async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
         // The sweep finishes: done, its best option the lower of the two.
         let c2 = s.claim("w", HOUR).await.unwrap().unwrap();
         assert_eq!(c2.id, "p1", "{l}");
-        assert!(s.finish_done("p1", c2.attempt, &report(r#"{"advice":{"best_p95_s":80.0}}"#)).await.unwrap());
+        assert!(
+            s.finish_done(
+                "p1",
+                c2.attempt,
+                &report(r#"{"advice":{"best_p95_s":80.0}}"#)
+            )
+            .await
+            .unwrap()
+        );
         let w = all(q(50)).await.into_iter().find(|e| e.id == "w").unwrap();
-        assert_eq!((w.status, w.jobs_final, w.p95_s), (JobStatus::Done, 2, Some(80.0)), "{l}");
+        assert_eq!(
+            (w.status, w.jobs_final, w.p95_s),
+            (JobStatus::Done, 2, Some(80.0)),
+            "{l}"
+        );
         assert!(w.finished_ms.is_some(), "{l}");
 
         // Pages of two by the cursor give the full list in order.
@@ -571,14 +623,22 @@ async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
             ..HistoryQuery::default()
         })
         .await;
-        assert_eq!(ids(ship), HashSet::from(["a".to_string(), "w".to_string()]), "{l}");
+        assert_eq!(
+            ids(ship),
+            HashSet::from(["a".to_string(), "w".to_string()]),
+            "{l}"
+        );
         let done = all(HistoryQuery {
             limit: 50,
             status: Some(JobStatus::Done),
             ..HistoryQuery::default()
         })
         .await;
-        assert_eq!(ids(done), HashSet::from(["a".to_string(), "b".to_string(), "w".to_string()]), "{l}");
+        assert_eq!(
+            ids(done),
+            HashSet::from(["a".to_string(), "b".to_string(), "w".to_string()]),
+            "{l}"
+        );
         let cancelled = all(HistoryQuery {
             limit: 50,
             status: Some(JobStatus::Cancelled),
