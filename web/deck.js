@@ -5,9 +5,11 @@
 
 import { el, heat } from './plots.js';
 
-const MARGIN = 3; // m around the hull
-const LABEL = 4; // m above each deck in the stacked view, for its name
-const GAP = 3; // m between stacked decks
+// Sizes of a 250 m ship's drawing [m]; `DeckView.u` scales them to the ship's length, so
+// a small ship (a room, a ferry's one deck) is not drowned in its own labels.
+const MARGIN = 3; // around the hull
+const LABEL = 5.5; // above each deck in the stacked view, for its name
+const GAP = 3; // between stacked decks
 const MAX_ZOOM = 24;
 /** Walking speed assumed on a stair to place people along it [m/s] (the replay keeps
  * only who is on which stair, not how far along: a stair walker is drawn as if walking
@@ -100,10 +102,11 @@ export class DeckView {
       }
     }
     this.bbox = { lo, hi };
+    this.u = Math.min(1, Math.max((hi[0] - lo[0]) / 250, (hi[1] - lo[1]) / 40, 0.02));
     // Top deck first in the stacked view.
     this.deckOrder = [...ship.decks].sort((a, b) => (b.z ?? 0) - (a.z ?? 0));
-    const band = hi[1] - lo[1] + LABEL + GAP;
-    this.offsets = new Map(this.deckOrder.map((d, k) => [d.id, k * band + LABEL + hi[1]]));
+    const band = hi[1] - lo[1] + (LABEL + GAP) * this.u;
+    this.offsets = new Map(this.deckOrder.map((d, k) => [d.id, k * band + LABEL * this.u + hi[1]]));
   }
 
   setBottlenecks(bn) {
@@ -170,7 +173,7 @@ export class DeckView {
     }
     g.append(over);
     if (this.layout === 'all') {
-      g.append(el('text', { class: 'deck-name', x: lo[0], y: -hi[1] - 1.2 }, d.name));
+      g.append(el('text', { class: 'deck-name', x: lo[0], y: -hi[1] - 1.2 * this.u, 'font-size': 3.4 * this.u }, d.name));
     }
     return g;
   }
@@ -183,12 +186,13 @@ export class DeckView {
     this.container.replaceChildren();
     if (!ship) return;
     const { lo, hi } = this.bbox;
-    const w = hi[0] - lo[0] + 2 * MARGIN + 6;
+    const u = this.u, M = MARGIN * u;
+    const w = hi[0] - lo[0] + 2 * M + 6 * u;
     let vb, svg;
     if (this.layout === 'all') {
       const n = this.deckOrder.length;
-      const band = hi[1] - lo[1] + LABEL + GAP;
-      vb = [lo[0] - MARGIN, -MARGIN, w, n * band + 2 * MARGIN - GAP];
+      const band = hi[1] - lo[1] + (LABEL + GAP) * u;
+      vb = [lo[0] - M, -M, w, n * band + 2 * M - GAP * u];
       svg = el('svg', { viewBox: vb.join(' '), 'data-layout': 'all', preserveAspectRatio: 'xMidYMid meet' });
       svg.append(el('title', {}, `All ${n} decks, top deck first: plan views, bow to the right, port side up; stairs between decks`));
       // Stairs first, under the decks' outlines: a line from the lower end to the upper.
@@ -200,18 +204,19 @@ export class DeckView {
       }
       for (const d of this.deckOrder) svg.append(this.deckGroup(d));
       svg.append(links);
-      svg.append(el('text', { class: 'bow', x: hi[0] + 1, y: this.off(this.deckOrder[0]?.id) + 0.6 }, 'BOW ▶'));
+      svg.append(el('text', { class: 'bow', x: hi[0] + u, y: this.off(this.deckOrder[0]?.id) + 0.6 * u, 'font-size': 1.8 * u }, 'BOW ▶'));
     } else {
       const d = ship.decks.find((k) => k.id === deckId);
       if (!d) return;
-      vb = [lo[0] - MARGIN, -hi[1] - MARGIN - 2.5, w, hi[1] - lo[1] + 2 * MARGIN + 5];
+      vb = [lo[0] - M, -hi[1] - M - 2.5 * u, w, hi[1] - lo[1] + 2 * M + 5 * u];
       svg = el('svg', { viewBox: vb.join(' '), 'data-deck': d.id, 'data-layout': 'one', preserveAspectRatio: 'xMidYMid meet' });
       svg.append(el('title', {}, `${d.name}: plan view, bow to the right, port side up`));
       svg.append(this.deckGroup(d));
-      svg.append(el('text', { class: 'bow', x: hi[0] + 1, y: 0.6 }, 'BOW ▶'));
-      svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 }, 'PORT'));
-      svg.append(el('text', { class: 'lbl', x: lo[0], y: -lo[1] + 2.4 }, 'STARBOARD'));
-      svg.append(el('text', { class: 'lbl', x: (lo[0] + hi[0]) / 2, y: -hi[1] - 1.2, 'text-anchor': 'middle' }, d.name));
+      const fs = 1.6 * u;
+      svg.append(el('text', { class: 'bow', x: hi[0] + u, y: 0.6 * u, 'font-size': 1.8 * u }, 'BOW ▶'));
+      svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 * u, 'font-size': fs }, 'PORT'));
+      svg.append(el('text', { class: 'lbl', x: lo[0], y: -lo[1] + 2.4 * u, 'font-size': fs }, 'STARBOARD'));
+      svg.append(el('text', { class: 'lbl', x: (lo[0] + hi[0]) / 2, y: -hi[1] - 1.2 * u, 'text-anchor': 'middle', 'font-size': fs }, d.name));
     }
     this.stairLayer = el('g', { class: 'stair-agents' });
     this.agentLayer = el('g', { class: 'agents' });

@@ -911,9 +911,11 @@ async fn list_history(
     let mut rows = state.store.history(&q).await?;
     let more = rows.len() as i64 > limit;
     rows.truncate(usize::try_from(limit).unwrap_or(0));
-    let next = more
-        .then(|| rows.last().map(|e| format!("{}.{}", e.created_ms, e.id)))
-        .flatten();
+    let next = if more {
+        rows.last().map(|e| format!("{}.{}", e.created_ms, e.id))
+    } else {
+        None
+    };
     let next_link = next.as_ref().map(|c| {
         let mut url = format!("/api/v1/scenarios?limit={limit}&before={}", query_value(c));
         if let Some(s) = &q.ship {

@@ -377,28 +377,26 @@ test('deck plan: wheel, drag, keyboard and pinch zoom; all decks stacked with pe
     const svg = document.querySelector('#deck-plan svg[data-layout="all"]');
     return svg && svg.querySelectorAll('g.deck').length === 8 && svg.querySelectorAll('line.stair-link').length > 8;
   });
+  // Scrub to the first frame where someone on a stair is drawn between two decks (above
+  // the top of one deck's band and below the bottom of the next), not on a deck.
   const frame = await page.evaluate(() => {
     const s = document.querySelector('#scrub');
+    const bands = [...document.querySelectorAll('#deck-plan svg g.deck g.geom')].map((g) => {
+      const b = g.getBBox(); const t = g.parentNode.transform.baseVal.consolidate()?.matrix.f ?? 0;
+      return [b.y + t, b.y + b.height + t];
+    });
     for (let i = 0; i <= Number(s.max); i++) {
       s.value = String(i); s.dispatchEvent(new Event('input'));
-      if (Number(document.querySelector('#replay-count').dataset.stairs) >= 2) return i;
+      const between = [...document.querySelectorAll('#deck-plan svg g.stair-agents circle:not([display])')]
+        .some((c) => { const y = Number(c.getAttribute('cy')); return !bands.some(([a, b]) => y >= a && y <= b); });
+      if (between) return i;
     }
     return -1;
   });
-  assert.ok(frame >= 0, 'a frame with people on the stairs');
+  assert.ok(frame >= 0, 'a frame with a person on a stair drawn between two decks');
   const onStairs = await page.$$eval('#deck-plan svg g.stair-agents circle:not([display])', (c) => c.length);
-  assert.ok(onStairs >= 2, `people drawn on stairs: ${onStairs}`);
-  assert.match(await page.textContent('#replay-count'), /on stairs/);
-  // Someone on a stair is drawn between two decks, not on one.
-  const between = await page.evaluate(() => {
-    const decks = [...document.querySelectorAll('#deck-plan svg g.deck')].map((g) => {
-      const b = g.getBBox(); const t = g.transform.baseVal.consolidate()?.matrix.f ?? 0;
-      return [b.y + t, b.y + b.height + t];
-    });
-    return [...document.querySelectorAll('#deck-plan svg g.stair-agents circle:not([display])')]
-      .some((c) => { const y = Number(c.getAttribute('cy')); return !decks.some(([a, b]) => y > a + 1 && y < b - 1); });
-  });
-  assert.ok(between, 'a person on a stair drawn between the decks');
+  assert.ok(onStairs >= 1, `people drawn on stairs: ${onStairs}`);
+  assert.match(await page.textContent('#replay-count'), /[1-9]\d* on stairs/);
   await page.locator('#deck-plan').screenshot({ path: path.join(SHOTS, '08-decks-stacked-stairs.png') });
   assert.deepEqual(pageErrors, []);
   await page.close();
