@@ -890,6 +890,35 @@ async fn the_served_openapi_is_the_checked_in_one_and_lists_every_route() {
             .map(|o| o.as_object().unwrap().len())
             .sum::<usize>()
     );
+    // The history: its parameters are the documented ones, and a served page and its
+    // entries have every required key and no undocumented one.
+    let get = &paths["/api/v1/scenarios"]["get"];
+    let names: Vec<&str> = get["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["limit", "before", "ship", "status"]);
+    assert_eq!(get["parameters"][0]["schema"]["maximum"], 200);
+    assert_eq!(get["parameters"][0]["schema"]["default"], 50);
+    let schemas = &file["components"]["schemas"];
+    let keys_match = |value: &Value, schema: &Value, what: &str| {
+        let props = schema["properties"].as_object().unwrap();
+        for k in schema["required"].as_array().unwrap() {
+            assert!(
+                value.get(k.as_str().unwrap()).is_some(),
+                "{what} lacks {k}: {value}"
+            );
+        }
+        for k in value.as_object().unwrap().keys() {
+            assert!(props.contains_key(k), "{what} has undocumented {k}");
+        }
+    };
+    app.submit(&tiny(1)).await;
+    let (_, page) = app.get("/api/v1/scenarios?limit=1").await;
+    keys_match(&page, &schemas["HistoryPage"], "HistoryPage");
+    keys_match(&page["items"][0], &schemas["HistoryEntry"], "HistoryEntry");
     app.stop().await;
 }
 const ROUTES_COUNT: usize = shipevac::service::routes::ROUTES.len();
