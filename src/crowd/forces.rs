@@ -199,7 +199,7 @@ mod tests {
             Vec2::ZERO,
             1.0,
         );
-        let expect = p.wall_strength * (0.05f64 / 0.08).exp() + p.wall_body_force * 0.05;
+        let expect = p.wall_strength * (0.05 / p.wall_range).exp() + p.wall_body_force * 0.05;
         assert!((f.y - expect).abs() < 1e-9);
     }
 

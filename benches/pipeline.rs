@@ -1,0 +1,96 @@
+//! `cargo bench`: the pipeline's costs, stage by stage (criterion). `shipevac bench`
+//! prints the same headline figures without criterion's statistics.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use shipevac::files::parse_json;
+use shipevac::scenario::Scenario;
+use shipevac::ship::builtin;
+
+/// The built-in ship with `n` people who all start at once, for `seconds` simulated.
+fn builtin_scenario(n: usize, seconds: f64) -> Scenario {
+    parse_json(&format!(
+        r#"{{ "ship": "builtin:costa-allegra",
+              "population": {{ "count": {n}, "response": "all_at_once" }},
+              "sim": {{ "max_time_s": {seconds} }} }}"#
+    ))
+    .expect("benchmark scenario parses")
+}
+
+fn crowd_step(c: &mut Criterion) {
+    let ship = builtin::get("costa-allegra").expect("built-in ship");
+    let mut g = c.benchmark_group("crowd_step");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for n in [250usize, 1000, 4000] {
+        let world = builtin_scenario(n, 5.0)
+            .world(ship.clone())
+            .expect("valid scenario");
+        // Throughput in agent-steps: the people walking at each step, counted by a run.
+        let steps = world.run_with(1, false).agent_steps;
+        g.throughput(Throughput::Elements(steps));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &world, |b, w| {
+            b.iter(|| black_box(w.run_with(1, false)))
+        });
+    }
+    g.finish();
+}
+
+fn motion_hour(c: &mut Criterion) {
+    let sea = shipevac::sea::SeaSpec::from_points(7).expect("table row");
+    let hull = shipevac::sea::Hull::default();
+    let mut g = c.benchmark_group("motion");
+    g.sample_size(10);
+    g.bench_function("1 h, dt 0.05 s, sea state 7, 15 kn, 30°", |b| {
+        b.iter(|| {
+            shipevac::sea::simulate(
+                &hull,
+                &sea,
+                15.0 * shipevac::sea::KNOT_M_S,
+                30f64.to_radians(),
+                3600.0,
+                0.05,
+                1,
+            )
+            .expect("motion")
+        })
+    });
+    g.finish();
+}
+
+fn route_graph(c: &mut Criterion) {
+    let ship = builtin::get("costa-allegra").expect("built-in ship");
+    let sc = builtin_scenario(1, 1.0);
+    let mut g = c.benchmark_group("route_graph");
+    g.sample_size(10);
+    // Building the world is the deck maps, the quadtree, the route graph and its fields.
+    g.bench_function("built-in ship", |b| {
+        b.iter(|| sc.world(ship.clone()).expect("valid"))
+    });
+    g.finish();
+}
+
+fn seed_replication(c: &mut Criterion) {
+    let ship = builtin::get("costa-allegra").expect("built-in ship");
+    let mut sc: Scenario =
+        parse_json(include_str!("../examples/costa-allegra-500.json")).expect("example parses");
+    sc.sea = shipevac::scenario::SeaInput::Points { points: 7 };
+    sc.speed_kn = 15.0;
+    let world = sc.world(ship).expect("valid");
+    let mut g = c.benchmark_group("replication");
+    g.sample_size(10).measurement_time(Duration::from_secs(60));
+    g.bench_function("seed scenario, 500 people, sea state 7, 15 kn, 30°", |b| {
+        b.iter(|| black_box(world.run_with(1, false)))
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    crowd_step,
+    motion_hour,
+    route_graph,
+    seed_replication
+);
+criterion_main!(benches);
