@@ -19,21 +19,52 @@ fn builtin_scenario(n: usize, seconds: f64) -> Scenario {
     .expect("benchmark scenario parses")
 }
 
+/// A square room at IMO test 9's density (1000 people in 600 m²: 1.67 p/m²) with a 2 m
+/// exit in the middle of each wall, so that the cost per agent-step is compared at the
+/// same crowding whatever the number of people.
+fn room_scenario(n: usize, seconds: f64) -> Scenario {
+    let side = (n as f64 * 0.6).sqrt();
+    let (a, b) = (0.5 * side - 1.0, 0.5 * side + 1.0);
+    parse_json(&format!(
+        r#"{{ "ship": {{ "name": "room", "decks": [{{ "id": "d0", "name": "d0", "z": 0,
+              "walkable": [{{ "outer": [[0, 0], [{side}, 0], [{side}, {side}], [0, {side}]] }}],
+              "exits": [{{ "id": "s", "segment": [[{a}, 0], [{b}, 0]] }},
+                        {{ "id": "n", "segment": [[{a}, {side}], [{b}, {side}]] }},
+                        {{ "id": "w", "segment": [[0, {a}], [0, {b}]] }},
+                        {{ "id": "e", "segment": [[{side}, {a}], [{side}, {b}]] }}] }}] }},
+              "population": {{ "groups": [{{ "count": {n}, "demographic": {{ "group": "male_30_to_50" }},
+                "placement": {{ "region": {{ "deck": "d0",
+                  "polygon": [[0, 0], [{side}, 0], [{side}, {side}], [0, {side}]] }} }} }}] }},
+              "sim": {{ "max_time_s": {seconds} }} }}"#
+    ))
+    .expect("benchmark scenario parses")
+}
+
 fn crowd_step(c: &mut Criterion) {
-    let ship = builtin::get("costa-allegra").expect("built-in ship");
     let mut g = c.benchmark_group("crowd_step");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for n in [250usize, 1000, 4000] {
-        let world = builtin_scenario(n, 5.0)
-            .world(ship.clone())
-            .expect("valid scenario");
+        let sc = room_scenario(n, 5.0);
+        let ship = match &sc.ship {
+            shipevac::scenario::ShipRef::Inline(s) => (**s).clone(),
+            _ => unreachable!("inline ship"),
+        };
+        let world = sc.world(ship).expect("valid scenario");
         // Throughput in agent-steps: the people walking at each step, counted by a run.
         let steps = world.run_with(1, false).agent_steps;
         g.throughput(Throughput::Elements(steps));
-        g.bench_with_input(BenchmarkId::from_parameter(n), &world, |b, w| {
+        g.bench_with_input(BenchmarkId::new("room", n), &world, |b, w| {
             b.iter(|| black_box(w.run_with(1, false)))
         });
     }
+    let ship = builtin::get("costa-allegra").expect("built-in ship");
+    let world = builtin_scenario(1000, 5.0)
+        .world(ship)
+        .expect("valid scenario");
+    g.throughput(Throughput::Elements(world.run_with(1, false).agent_steps));
+    g.bench_with_input(BenchmarkId::new("built-in ship", 1000), &world, |b, w| {
+        b.iter(|| black_box(w.run_with(1, false)))
+    });
     g.finish();
 }
 
