@@ -531,6 +531,7 @@ impl<'w> Sim<'w> {
         let my_cost = (cost[i], i);
         let mut give_way: Option<Vec2> = None;
         let map = &self.w.routes.decks[d].map;
+        let walls_near = map.walls_near(pi);
         let mut f = Vec2::ZERO;
         let mut oncoming = false;
         let mut blocked = false;
@@ -552,7 +553,7 @@ impl<'w> Sim<'w> {
             // (the first release looked only within 0.5 m, where HFV's B = 0.08 m had
             // left 4 N).
             let close = dist < r_sum + FACING_GAP;
-            if map.move_hits_wall(pi, pos[j]) {
+            if map.hits_any(walls_near, pi, pos[j]) {
                 return;
             }
             // Coincident centres: push apart along a fixed, deterministic direction.

@@ -137,6 +137,15 @@ impl DeckMap {
         self.wall_hit(p, q).is_some()
     }
 
+    /// Whether the segment p → q crosses or touches one of `walls` (indices, as
+    /// `walls_near` gives them: a caller testing many segments from one point looks the
+    /// cell up once).
+    #[inline]
+    pub fn hits_any(&self, walls: &[u32], p: Vec2, q: Vec2) -> bool {
+        let m = Segment::new(p, q);
+        walls.iter().any(|&w| self.walls[w as usize].intersects(&m))
+    }
+
     /// The first wall (in index order) that the short move p → q crosses or touches.
     pub fn wall_hit(&self, p: Vec2, q: Vec2) -> Option<Segment> {
         let m = Segment::new(p, q);
