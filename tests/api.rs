@@ -219,6 +219,12 @@ async fn submit_poll_and_read_the_result() {
     assert_eq!(job["progress"], 1.0);
     assert_eq!(job["attempts"], 1);
     assert!(job["finished_ms"].as_i64().unwrap() >= job["started_ms"].as_i64().unwrap());
+    // Who ran it: one attempt, by this process's worker, done.
+    let log = job["attempt_log"].as_array().expect("attempt_log");
+    assert_eq!(log.len(), 1, "{job}");
+    assert_eq!(log[0]["attempt"], 1);
+    assert_eq!(log[0]["outcome"], "done");
+    assert!(!log[0]["worker"].as_str().unwrap().is_empty(), "{job}");
 
     let (s, r) = app.get(&format!("/api/v1/scenarios/{id}/result")).await;
     assert_eq!(s, 200);

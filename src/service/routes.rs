@@ -31,7 +31,7 @@ use crate::ship::validate::Problem;
 use super::errors::{ApiError, json_errors};
 use super::extract::{ApiJson, require_token};
 use super::jobs::{self, JobEvent, resolve_ship};
-use super::store::{Job, JobStatus, NewScenario, Part, StoredShip};
+use super::store::{Attempt, Job, JobStatus, NewScenario, Part, StoredShip};
 use super::sweeps::{self, SweepRequest};
 use super::{AppState, MAX_BODY_BYTES, REQUEST_TIMEOUT, VALIDATION_WAIT, metrics, web};
 
@@ -154,12 +154,19 @@ fn links(id: &str) -> Links {
 struct JobView {
     #[serde(flatten)]
     job: Job,
+    /// Who ran each attempt and how it ended (only on `GET /jobs/{id}`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    attempt_log: Option<Vec<Attempt>>,
     links: Links,
 }
 
 fn job_view(job: Job) -> JobView {
     let links = links(&job.id);
-    JobView { job, links }
+    JobView {
+        job,
+        attempt_log: None,
+        links,
+    }
 }
 
 /// A slot for a validation (`Config::max_validations`), or `503` with `Retry-After` when
@@ -339,7 +346,9 @@ async fn get_job(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<JobView>, ApiError> {
-    Ok(Json(job_view(find_job(&state, &id).await?)))
+    let mut view = job_view(find_job(&state, &id).await?);
+    view.attempt_log = Some(state.store.attempts(&id).await?);
+    Ok(Json(view))
 }
 
 async fn cancel_job(
