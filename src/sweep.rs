@@ -95,6 +95,20 @@ impl Grid {
     }
 }
 
+/// A sweep sets each point's sea state, so its base scenario's sea must be one a sea
+/// state can replace: a measured motion record (the motion the ship made at one speed
+/// and heading) cannot be swept over speeds and headings.
+pub fn check_base(base: &Scenario) -> Result<(), FieldError> {
+    if matches!(base.sea, SeaInput::Record { .. }) {
+        return Err(FieldError::new(
+            "scenario.sea",
+            "a sweep sets the sea state of each point; a measured motion record holds one \
+             speed and heading and cannot be swept (run it as a scenario)",
+        ));
+    }
+    Ok(())
+}
+
 /// The base scenario at one grid point: its sea, speed and heading replaced, all else
 /// (population, seed, replications) kept.
 pub fn point_scenario(base: &Scenario, at: GridPoint) -> Scenario {
@@ -226,6 +240,7 @@ pub fn run_question(
     cancel: &AtomicBool,
 ) -> Result<QuestionResult, EvalError> {
     settings.check()?;
+    check_base(base)?;
     base.assessment.validate()?;
     let options: Vec<GridPoint> = grid
         .points()
@@ -390,6 +405,7 @@ pub fn run(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<SweepResult, FieldError> {
     grid.validate()?;
+    check_base(base)?;
     check_size(base, grid)?;
     let most = grid.points().len() as u64 * u64::from(base.replications.max_runs());
     let never = AtomicBool::new(false);

@@ -494,6 +494,17 @@ async fn bad_inputs_get_the_right_status_and_field() {
             Some("scenario.replications"),
         ),
         (
+            "/api/v1/sweeps",
+            sweep(&|w| {
+                w["scenario"]["sea"] =
+                    json!({"record": {"csv": "t,roll_deg,pitch_deg,heave\n0,1,0,0\n1,1,0,0\n", "name": "mru"}})
+            })
+            .to_string(),
+            422,
+            "invalid",
+            Some("scenario.sea"),
+        ),
+        (
             "/api/v1/ships",
             bad_ship.to_string(),
             422,

@@ -80,6 +80,7 @@ impl SweepRequest {
     /// on the sweep's size; the base scenario is checked by the caller.
     pub fn validate(&self) -> Result<(), ApiError> {
         self.grid().validate()?;
+        crate::sweep::check_base(&self.scenario)?;
         self.advice.check()?;
         self.scenario
             .replications
