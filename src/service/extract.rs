@@ -23,17 +23,7 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
     async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
         // Every body of this API is JSON and must say so: a form or `text/plain` post is
         // what a page on another origin can send without a CORS preflight.
-        let declared = req
-            .headers()
-            .get(header::CONTENT_TYPE)
-            .and_then(|v| v.to_str().ok())
-            .map(|v| {
-                v.split(';')
-                    .next()
-                    .unwrap_or("")
-                    .trim()
-                    .to_ascii_lowercase()
-            });
+        let declared = media_type(&req);
         if declared.as_deref() != Some("application/json") {
             return Err(ApiError::UnsupportedMediaType(format!(
                 "the body must be sent as Content-Type: application/json (got {})",
@@ -53,6 +43,20 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
         })?;
         parse(&bytes).map(ApiJson)
     }
+}
+
+/// The media type a request declares, lower case, without parameters.
+pub fn media_type(req: &Request) -> Option<String> {
+    req.headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .map(|v| {
+            v.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        })
 }
 
 /// Parse a JSON document into `T`, with the API's errors. Anything after the document

@@ -29,7 +29,7 @@ use crate::sea::{Extend, RecordError, record};
 
 use super::AppState;
 use super::errors::ApiError;
-use super::extract::{parse, require_token};
+use super::extract::{media_type, parse, require_token};
 use super::routes::validation_slot;
 use super::store::{MotionRecordMeta, Store, StoredMotionRecord, now_ms};
 
@@ -146,20 +146,6 @@ fn check_name(name: &str) -> Result<(), ApiError> {
         ));
     }
     Ok(())
-}
-
-/// The media type a request declares, lower case, without parameters.
-fn media_type(req: &Request) -> Option<String> {
-    req.headers()
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .map(|v| {
-            v.split(';')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_ascii_lowercase()
-        })
 }
 
 /// `POST /api/v1/motion-records`: the CSV as `text/csv` (name in `?name=`), or JSON

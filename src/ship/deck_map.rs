@@ -134,7 +134,7 @@ impl DeckMap {
 
     /// Whether the straight move p → q (short, ≤ `WALL_REACH`) crosses or touches a wall.
     pub fn move_hits_wall(&self, p: Vec2, q: Vec2) -> bool {
-        self.wall_hit(p, q).is_some()
+        self.hits_any(self.walls_near(p), p, q)
     }
 
     /// Whether the segment p → q crosses or touches one of `walls` (indices, as
