@@ -492,6 +492,30 @@ impl ValidScenario {
     pub fn world(&self) -> &World {
         &self.world
     }
+
+    /// Parse `other`, which may differ from this scenario only in its sea, speed and
+    /// heading (a sweep's grid point), sharing this world's ship and route graph instead
+    /// of building them again; any other difference is parsed in full.
+    pub fn for_point(
+        &self,
+        other: &Scenario,
+        budgets: &Budgets,
+    ) -> Result<ValidScenario, FieldError> {
+        let same_but_motion = Scenario {
+            sea: self.scenario.sea.clone(),
+            speed_kn: self.scenario.speed_kn,
+            heading_deg: self.scenario.heading_deg,
+            ..other.clone()
+        } == self.scenario;
+        if !same_but_motion {
+            return other.parse_within((*self.world.ship).clone(), budgets);
+        }
+        // Ship, population, settings, limits and replay are this scenario's, checked.
+        Ok(ValidScenario {
+            scenario: other.clone(),
+            world: self.world.with_motion(Some(other.deck_motion()?))?,
+        })
+    }
 }
 
 impl Scenario {

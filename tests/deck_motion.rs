@@ -254,3 +254,33 @@ fn people_on_a_rolling_deck_tip_in_a_storm_and_not_in_calm_water() {
     let per_deck: u32 = storm_runs[0].mii.iter().map(|d| d.events).sum();
     assert_eq!(per_deck, events, "each MII is counted on its deck");
 }
+
+/// A sweep's grid point built on another point's world (ship and route graph shared)
+/// runs exactly as the same point parsed from scratch; a point differing in anything
+/// but its sea, speed and heading is not taken for one that shares.
+#[test]
+fn a_grid_point_sharing_the_route_graph_runs_as_if_parsed_alone() {
+    let (base, ship) = rolling_room(0, 12.0);
+    let (point, _) = rolling_room(8, 12.0);
+    let budgets = shipevac::budget::Budgets::default();
+    let first = base.parse(ship.clone()).expect("valid");
+    let shared = first.for_point(&point, &budgets).expect("valid");
+    let alone = point.parse(ship.clone()).expect("valid");
+    assert!(std::sync::Arc::ptr_eq(
+        &shared.world().routes,
+        &first.world().routes
+    ));
+    for seed in [3] {
+        let (a, b) = (shared.world().run(seed), alone.world().run(seed));
+        assert_eq!(a.evacuation_time_s, b.evacuation_time_s);
+        assert_eq!(a.agent_steps, b.agent_steps);
+        assert!(a.motion.is_some());
+    }
+    let mut other = point.clone();
+    other.heel_deg = 5.0;
+    let listed = first.for_point(&other, &budgets).expect("valid");
+    assert!(!std::sync::Arc::ptr_eq(
+        &listed.world().routes,
+        &first.world().routes
+    ));
+}

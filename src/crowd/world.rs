@@ -91,22 +91,25 @@ impl SimSettings {
 }
 
 /// Everything a replication needs that does not change between replications: the ship,
-/// its route graph, the population recipe and the parameters.
+/// its route graph, the population recipe and the parameters. The costly parts (ship,
+/// route graph, fields, rails) are shared, so the options of a sweep that differ only in
+/// how the deck moves build them once (`World::with_motion`).
+#[derive(Clone)]
 pub struct World {
-    pub ship: Ship,
-    pub routes: Routes,
+    pub ship: Arc<Ship>,
+    pub routes: Arc<Routes>,
     pub groups: Vec<GroupSpec>,
     pub params: SocialForceParams,
     pub settings: SimSettings,
     /// Route field index of each population group.
     pub(super) group_field: Vec<usize>,
-    pub(super) fields: Vec<RouteField>,
+    pub(super) fields: Arc<Vec<RouteField>>,
     /// Inward unit normal of each stair end's landing: [from, to].
-    pub(super) landing_normals: Vec<[Vec2; 2]>,
+    pub(super) landing_normals: Arc<Vec<[Vec2; 2]>>,
     /// The moving deck, if the ship moves or lists.
     pub motion: Option<DeckMotion>,
     /// Handrail segments of each deck.
-    pub(super) handrails: Vec<Vec<Segment>>,
+    pub(super) handrails: Arc<Vec<Vec<Segment>>>,
 }
 
 /// How the ship moves: a sea, the hull, speed and heading, static heel and trim. Each
@@ -256,16 +259,28 @@ impl World {
             })
             .collect();
         Ok(World {
-            ship,
-            routes,
+            ship: Arc::new(ship),
+            routes: Arc::new(routes),
             groups,
             params,
             settings,
             group_field,
-            fields,
-            landing_normals,
+            fields: Arc::new(fields),
+            landing_normals: Arc::new(landing_normals),
             motion,
-            handrails,
+            handrails: Arc::new(handrails),
+        })
+    }
+
+    /// This world with the deck moving otherwise (another sea, speed or heading), its
+    /// ship, route graph and fields shared rather than built again.
+    pub fn with_motion(&self, motion: Option<DeckMotion>) -> Result<World, FieldError> {
+        if let Some(m) = &motion {
+            m.validate()?;
+        }
+        Ok(World {
+            motion: motion.filter(|m| !m.is_still_and_level()),
+            ..self.clone()
         })
     }
 
