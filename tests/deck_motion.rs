@@ -270,12 +270,10 @@ fn a_grid_point_sharing_the_route_graph_runs_as_if_parsed_alone() {
         &shared.world().routes,
         &first.world().routes
     ));
-    for seed in [3] {
-        let (a, b) = (shared.world().run(seed), alone.world().run(seed));
-        assert_eq!(a.evacuation_time_s, b.evacuation_time_s);
-        assert_eq!(a.agent_steps, b.agent_steps);
-        assert!(a.motion.is_some());
-    }
+    let (a, b) = (shared.world().run(3), alone.world().run(3));
+    assert_eq!(a.evacuation_time_s, b.evacuation_time_s);
+    assert_eq!(a.agent_steps, b.agent_steps);
+    assert!(a.motion.is_some());
     let mut other = point.clone();
     other.heel_deg = 5.0;
     let listed = first.for_point(&other, &budgets).expect("valid");
