@@ -1,21 +1,40 @@
-//! Neighbours of each agent: a uniform grid over all decks (cell ≈ interaction cutoff),
-//! rebuilt every step as linked cell lists.
+//! Neighbours of each agent: a uniform grid over all decks (cell ≈ interaction cutoff).
+//! Every step the agents on decks are sorted by cell, and what their neighbours' forces
+//! read of them is copied into one array in that order, so the neighbour loop walks
+//! contiguous memory instead of chasing indices through a dozen per-agent arrays.
 
 use crate::crowd::World;
 use crate::geometry::Vec2;
 
-/// Neighbour grid over all decks: agents sorted by cell, rebuilt every step.
+/// What the force on one agent reads of a neighbour, frozen for the step.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Neighbour {
+    pub pos: Vec2,
+    pub vel: Vec2,
+    /// Desired direction.
+    pub heading: Vec2,
+    pub radius: f64,
+    pub frustration: f64,
+    /// Route cost to safety at the last re-plan (who gives way at a door).
+    pub cost: f64,
+    pub index: u32,
+    /// Walking (rather than still waiting for the alarm).
+    pub walking: bool,
+}
+
+/// Neighbour grid over all decks, rebuilt every step.
 pub(super) struct NeighbourGrid {
     cell: f64,
     /// Per deck: origin, nx, ny, offset of its first cell.
     decks: Vec<(Vec2, usize, usize, usize)>,
-    /// First agent of each cell, the next agent after each agent, the cells in use.
-    head: Vec<u32>,
-    next: Vec<u32>,
+    /// Per cell, the range of `near` it holds (empty unless touched this step).
+    ranges: Vec<(u32, u32)>,
     touched: Vec<u32>,
+    /// (cell, !agent) of every agent on a deck, sorted: by cell, then by descending
+    /// agent index within a cell (the order the forces have always been summed in).
+    keys: Vec<(u32, u32)>,
+    near: Vec<Neighbour>,
 }
-
-const NONE: u32 = u32::MAX;
 
 impl NeighbourGrid {
     pub(super) fn new(world: &World, cell: f64) -> Self {
@@ -31,14 +50,15 @@ impl NeighbourGrid {
         NeighbourGrid {
             cell,
             decks,
-            head: vec![NONE; total],
-            next: Vec::new(),
+            ranges: vec![(0, 0); total],
             touched: Vec::new(),
+            keys: Vec::new(),
+            near: Vec::new(),
         }
     }
 
     #[inline]
-    pub(super) fn coords(&self, deck: usize, p: Vec2) -> (usize, usize) {
+    fn coords(&self, deck: usize, p: Vec2) -> (usize, usize) {
         let (o, nx, ny, _) = self.decks[deck];
         let cx = (((p.x - o.x) / self.cell).max(0.0) as usize).min(nx - 1);
         let cy = (((p.y - o.y) / self.cell).max(0.0) as usize).min(ny - 1);
@@ -46,46 +66,82 @@ impl NeighbourGrid {
     }
 
     #[inline]
-    pub(super) fn index(&self, deck: usize, p: Vec2) -> usize {
+    fn index(&self, deck: usize, p: Vec2) -> usize {
         let (cx, cy) = self.coords(deck, p);
         let (_, nx, _, off) = self.decks[deck];
         off + cy * nx + cx
     }
 
-    /// Rebuild as linked cell lists; only the cells used last time are cleared, so the
-    /// cost follows the number of people, not the size of the ship.
-    pub(super) fn rebuild(&mut self, on_deck: &[bool], deck: &[u32], pos: &[Vec2]) {
+    /// Sort the agents on decks by cell and copy what neighbours read of each with
+    /// `neighbour(i)`. Only the cells used last time are cleared, so the cost follows the
+    /// number of people, not the size of the ship.
+    pub(super) fn rebuild(
+        &mut self,
+        on_deck: impl Fn(usize) -> bool,
+        deck: &[u32],
+        pos: &[Vec2],
+        neighbour: impl Fn(usize) -> Neighbour,
+    ) {
         for &c in &self.touched {
-            self.head[c as usize] = NONE;
+            self.ranges[c as usize] = (0, 0);
         }
         self.touched.clear();
-        self.next.clear();
-        self.next.resize(pos.len(), NONE);
+        self.keys.clear();
         for i in 0..pos.len() {
-            if on_deck[i] {
-                let c = self.index(deck[i] as usize, pos[i]);
-                if self.head[c] == NONE {
-                    self.touched.push(c as u32);
-                }
-                self.next[i] = self.head[c];
-                self.head[c] = i as u32;
+            if on_deck(i) {
+                self.keys
+                    .push((self.index(deck[i] as usize, pos[i]) as u32, !(i as u32)));
             }
+        }
+        // Agents move little in a step, so the keys come nearly sorted.
+        self.keys.sort_unstable();
+        self.near.clear();
+        for (k, &(c, not_i)) in self.keys.iter().enumerate() {
+            let k = k as u32;
+            let r = &mut self.ranges[c as usize];
+            if k > 0 && r.1 == k {
+                r.1 = k + 1;
+            } else {
+                // First agent of this cell (its range was cleared).
+                *r = (k, k + 1);
+                self.touched.push(c);
+            }
+            self.near.push(neighbour(!not_i as usize));
         }
     }
 
-    /// Call `f(j)` for every agent in the 3×3 cells around `p` on `deck`.
+    /// Everyone within √`cutoff2` of `p` on `deck` (`p`'s own agent included): their
+    /// place in the step's array and their distance², in the order the 3×3 cells around
+    /// `p` hold them. The three cells of a row are adjacent in the array, so each row is
+    /// one contiguous run, scanned without a branch per person (half of those in the
+    /// cells are beyond the cut-off, a branch the processor cannot predict).
     #[inline]
-    pub(super) fn for_near(&self, deck: usize, p: Vec2, mut f: impl FnMut(usize)) {
+    pub(super) fn within(&self, deck: usize, p: Vec2, cutoff2: f64, out: &mut Vec<(u32, f64)>) {
+        out.clear();
         let (cx, cy) = self.coords(deck, p);
         let (_, nx, ny, off) = self.decks[deck];
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
         for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-            for x in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                let mut j = self.head[off + y * nx + x];
-                while j != NONE {
-                    f(j as usize);
-                    j = self.next[j as usize];
-                }
+            let row = &self.ranges[off + y * nx + x0..=off + y * nx + x1];
+            let Some(start) = row.iter().find(|r| r.1 > r.0).map(|r| r.0) else {
+                continue;
+            };
+            let end = row.iter().rev().find(|r| r.1 > r.0).map_or(start, |r| r.1);
+            let run = &self.near[start as usize..end as usize];
+            let mut n = out.len();
+            out.resize(n + run.len(), (0, 0.0));
+            for (k, nb) in run.iter().enumerate() {
+                let d2 = (p - nb.pos).norm2();
+                out[n] = (start + k as u32, d2);
+                n += usize::from(d2 <= cutoff2);
             }
+            out.truncate(n);
         }
+    }
+
+    /// The neighbour at place `k` of the step's array (from `within`).
+    #[inline]
+    pub(super) fn get(&self, k: u32) -> &Neighbour {
+        &self.near[k as usize]
     }
 }

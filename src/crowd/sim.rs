@@ -17,7 +17,7 @@ use crate::crowd::World;
 use crate::crowd::deck_motion::{MOTION_FIRST_S, motion_series};
 use crate::crowd::density::{DENSITY_DT, DeckDensity};
 use crate::crowd::forces;
-use crate::crowd::neighbours::NeighbourGrid;
+use crate::crowd::neighbours::{Neighbour, NeighbourGrid};
 use crate::crowd::openings::OnStair;
 use crate::crowd::outcome::{
     AgentOutcome, DeckMii, Delay, FailureReason, FlowStats, Frame, MotionStats, Outcome,
@@ -109,6 +109,8 @@ pub(super) struct Sim<'w> {
     pub(super) noise_rng: ChaCha8Rng,
     pub(super) seed: u64,
     pub(super) grid: NeighbourGrid,
+    /// Scratch: the neighbours within the cut-off of the agent being moved.
+    pub(super) within: Vec<(u32, f64)>,
 }
 
 /// An agent passes an opening when its centre crosses the opening's line or comes within
@@ -281,6 +283,7 @@ impl<'w> Sim<'w> {
             noise_rng,
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),
+            within: Vec::new(),
             specs,
         }
     }
@@ -328,7 +331,6 @@ impl<'w> Sim<'w> {
                 .iter()
                 .map(|&s| matches!(s, State::Waiting | State::Walking))
                 .collect();
-            self.grid.rebuild(&on_deck, &self.deck, &self.pos);
             for i in 0..self.specs.len() {
                 if self.state[i] == State::Walking && (step + i as u64).is_multiple_of(route_every)
                 {
@@ -340,6 +342,24 @@ impl<'w> Sim<'w> {
             }
             self.motion_stage(t, route_every as u32);
             self.headings();
+            // Who stood on a deck at the start of the step, as their neighbours see them now.
+            let (state, specs, pos, vel) = (&self.state, &self.specs, &self.pos, &self.vel);
+            let (heading, frustration, cost) = (&self.heading, &self.frustration, &self.route_cost);
+            self.grid.rebuild(
+                |i| on_deck[i],
+                &self.deck,
+                pos,
+                |i| Neighbour {
+                    pos: pos[i],
+                    vel: vel[i],
+                    heading: heading[i],
+                    radius: specs[i].radius,
+                    frustration: frustration[i],
+                    cost: cost[i],
+                    index: i as u32,
+                    walking: state[i] == State::Walking,
+                },
+            );
             for (i, a) in acc.iter_mut().enumerate() {
                 *a = if self.state[i] == State::Walking {
                     agent_steps += 1;
@@ -518,17 +538,7 @@ impl<'w> Sim<'w> {
         let cutoff2 = p.agent_cutoff * p.agent_cutoff;
         let scale = forces::social_scale(v0);
         let range = forces::agent_range(p, vi.norm(), v0);
-        let (pos, vel, state, specs, deck, heading, frustrations, cost) = (
-            &self.pos,
-            &self.vel,
-            &self.state,
-            &self.specs,
-            &self.deck,
-            &self.heading,
-            &self.frustration,
-            &self.route_cost,
-        );
-        let my_cost = (cost[i], i);
+        let my_cost = (self.route_cost[i], i);
         let mut give_way: Option<Vec2> = None;
         let map = &self.w.routes.decks[d].map;
         let walls_near = map.walls_near(pi);
@@ -536,25 +546,25 @@ impl<'w> Sim<'w> {
         let mut oncoming = false;
         let mut blocked = false;
         let mut social = Vec2::ZERO;
-        self.grid.for_near(d, pi, |j| {
-            if j == i || deck[j] as usize != d {
-                return;
+        let mut within = std::mem::take(&mut self.within);
+        self.grid.within(d, pi, cutoff2, &mut within);
+        for &(k, dist2) in &within {
+            let nb = self.grid.get(k);
+            let j = nb.index as usize;
+            if j == i {
+                continue;
             }
-            let dp = pi - pos[j];
-            let dist2 = dp.norm2();
-            if dist2 > cutoff2 {
-                return;
-            }
+            let dp = pi - nb.pos;
             let dist = dist2.sqrt().max(1e-6);
-            let mut r_sum = ri + specs[j].radius;
+            let mut r_sum = ri + nb.radius;
             // Nobody feels or dodges a person on the other side of a wall (a cabin's thin
             // wall lies within the cut-off of the corridor behind it). The avoidance range
             // B = 0.5 m leaves ≈ 40 N at the cut-off, so everyone within it is looked at
             // (the first release looked only within 0.5 m, where HFV's B = 0.08 m had
             // left 4 N).
             let close = dist < r_sum + FACING_GAP;
-            if map.hits_any(walls_near, pi, pos[j]) {
-                return;
+            if map.hits_any(walls_near, pi, nb.pos) {
+                continue;
             }
             // Coincident centres: push apart along a fixed, deterministic direction.
             let n = if dist2 > 1e-12 {
@@ -566,23 +576,23 @@ impl<'w> Sim<'w> {
             // Someone within a step straight ahead: slow progress is queueing.
             blocked |= dist < r_sum + QUEUE_GAP && -n.dot(e) > 0.7;
             let mut vj = Vec2::ZERO;
-            if state[j] == State::Walking {
-                vj = vel[j];
-                let ej = heading[j];
+            if nb.walking {
+                vj = nb.vel;
+                let ej = nb.heading;
                 if close && e.dot(ej) < -0.5 {
                     // Two stuck people heading opposite ways turn their shoulders and
                     // squeeze past each other (bodies 0.5 m wide are ~0.3 m deep).
-                    r_sum *= 1.0 - SQUEEZE * frustration.min(frustrations[j]);
+                    r_sum *= 1.0 - SQUEEZE * frustration.min(nb.frustration);
                     oncoming |= n.dot(e) < 0.0;
                 }
                 // Two people stuck at a door, each in the other's way: the one further from
                 // safety steps back (otherwise the standoff lasts until noise breaks it).
                 if frustration > GIVE_WAY_FRUSTRATION
-                    && frustrations[j] > GIVE_WAY_FRUSTRATION
+                    && nb.frustration > GIVE_WAY_FRUSTRATION
                     && dist < r_sum + QUEUE_GAP
                     && -n.dot(e) > 0.3
                     && n.dot(ej) > 0.3
-                    && (cost[j], j) < my_cost
+                    && (nb.cost, j) < my_cost
                 {
                     give_way = Some(n);
                 }
@@ -592,7 +602,8 @@ impl<'w> Sim<'w> {
                 forces::agent_pair(p, MASS, dt, r_sum, dist, n, vj - vi, wgt, range);
             social += soc;
             f += contact;
-        });
+        }
+        self.within = within;
         f += forces::limit_avoidance(p, MASS, v0, e, social);
         // Facing someone heading the other way, a frustrated walker turns to its right.
         let mut drive_dir = e;
