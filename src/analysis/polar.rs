@@ -67,7 +67,8 @@ pub fn polar_svg(title: &str, points: &[PolarPoint]) -> String {
         let r = radius(t);
         (cx + r * a.sin(), cy - r * a.cos())
     };
-    // Rings and spokes (0–180°, starboard side).
+    // Rings and spokes (0–180°, starboard side). Ring times are written on the stern
+    // side of the axis, clear of the bow marker and the 0° label.
     let mut t = t0;
     while t <= t1 + 1e-9 {
         let r = radius(t);
@@ -77,13 +78,15 @@ pub fn polar_svg(title: &str, points: &[PolarPoint]) -> String {
             cy - r,
             cy + r,
             cx - 4.0,
-            cy - r + 4.0
+            cy + r + 4.0
         );
         t += step;
     }
     for deg in (0..=180).step_by(30) {
         let (x, y) = xy(t1, f64::from(deg));
-        let (lx, ly) = xy(t1 + 0.08 * (t1 - t0), f64::from(deg));
+        // Heading labels just outside the outer ring (its time label sits inside).
+        let a = f64::from(deg).to_radians();
+        let (lx, ly) = (cx + (r_max + 16.0) * a.sin(), cy - (r_max + 16.0) * a.cos());
         let _ = write!(
             s,
             r##"<line x1="{cx}" y1="{cy}" x2="{x:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{lx:.1}" y="{:.1}" text-anchor="middle" fill="#555">{deg}°</text>"##,
@@ -175,5 +178,55 @@ mod tests {
         assert_eq!(svg.matches("<polygon").count(), 2);
         assert!(svg.contains(">180°<") && svg.contains(">15 kn<"));
         assert!(!svg.contains("NaN"));
+    }
+
+    /// The text boxes of the chart: (left, top, right, bottom) at 12 px type, ≈ 7 px a
+    /// character (a generous sans-serif width).
+    fn label_boxes(svg: &str) -> Vec<(String, [f64; 4])> {
+        let attr = |tag: &str, name: &str| -> Option<f64> {
+            let tag = format!(" {tag}");
+            let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+            tag[at..].split('"').next()?.parse().ok()
+        };
+        svg.split("<text ")
+            .skip(1)
+            .filter_map(|t| {
+                let (tag, rest) = t.split_once('>')?;
+                let text = rest.split("</text>").next()?.to_string();
+                let (x, y) = (attr(tag, "x")?, attr(tag, "y")?);
+                if tag.contains("font-size") {
+                    return None; // title and caption, above the chart
+                }
+                let w = 7.0 * text.chars().count() as f64;
+                let left = if tag.contains("\"end\"") {
+                    x - w
+                } else if tag.contains("\"middle\"") {
+                    x - w / 2.0
+                } else {
+                    x
+                };
+                Some((text, [left, y - 10.0, left + w, y + 2.0]))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn no_two_labels_overlap() {
+        let pts: Vec<PolarPoint> = (0..=6)
+            .map(|k| PolarPoint {
+                speed_kn: 15.0,
+                heading_deg: f64::from(k * 30),
+                p95_s: 80.0 + f64::from(k),
+                p95_ci95: [Some(77.0), Some(126.0)],
+            })
+            .collect();
+        let boxes = label_boxes(&polar_svg("7 points", &pts));
+        assert!(boxes.iter().any(|(t, _)| t == "0°") && boxes.iter().any(|(t, _)| t == "bow"));
+        for (i, (a, p)) in boxes.iter().enumerate() {
+            for (b, q) in &boxes[i + 1..] {
+                let apart = p[2] <= q[0] || q[2] <= p[0] || p[3] <= q[1] || q[3] <= p[1];
+                assert!(apart, "{a:?} {p:?} overlaps {b:?} {q:?}");
+            }
+        }
     }
 }
