@@ -16,8 +16,7 @@
 //! run not yet drawn. Reports give `max_ci95: null` and, as the honest stand-in for the
 //! tail, p99 with its interval.
 //!
-//! The regularised incomplete beta is written here (log-gamma is the sea module's): a few
-//! dozen lines, well tested.
+//! The binomial and Student's t distributions are statrs's.
 
 /// A two-sided 95 % interval [lo, hi]; a side is `None` when the data cannot bound it.
 pub type Ci = [Option<f64>; 2];
@@ -27,85 +26,12 @@ pub const LEVEL: f64 = 0.95;
 /// Standard normal 97.5 % quantile.
 pub const Z975: f64 = 1.959_963_984_540_054;
 
-/// ln Γ(x) for x > 0: the sea's Lanczos routine (one copy for the spreading function and
-/// these intervals).
-pub use crate::sea::field::ln_gamma;
+use statrs::distribution::{Binomial, ContinuousCDF, DiscreteCDF, StudentsT};
 
-/// The regularised incomplete beta function I_x(a, b) (continued fraction, Lentz's
-/// method, as in Numerical Recipes §6.4).
-pub fn beta_inc(a: f64, b: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 0.0;
-    }
-    if x >= 1.0 {
-        return 1.0;
-    }
-    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
-    if x < (a + 1.0) / (a + b + 2.0) {
-        ln_front.exp() * beta_cf(a, b, x) / a
-    } else {
-        1.0 - ln_front.exp() * beta_cf(b, a, 1.0 - x) / b
-    }
-}
-
-fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
-    const TINY: f64 = 1e-300;
-    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
-    let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if d.abs() < TINY {
-        d = TINY;
-    }
-    d = 1.0 / d;
-    let mut h = d;
-    for m in 1..300 {
-        let m = f64::from(m);
-        let m2 = 2.0 * m;
-        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        h *= d * c;
-        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        let del = d * c;
-        h *= del;
-        if (del - 1.0).abs() < 1e-15 {
-            break;
-        }
-    }
-    h
-}
-
-/// P(B ≤ k) for every k = 0..n of B ~ Binomial(n, p) (pmf summed in log space).
+/// P(B ≤ k) for every k = 0..n of B ~ Binomial(n, p).
 pub fn binomial_cdf(n: usize, p: f64) -> Vec<f64> {
-    let (lp, lq) = (p.ln(), (1.0 - p).ln());
-    let ln_n = ln_gamma(n as f64 + 1.0);
-    let mut acc = 0.0;
-    (0..=n)
-        .map(|k| {
-            let kf = k as f64;
-            let ln_pmf = ln_n - ln_gamma(kf + 1.0) - ln_gamma((n - k) as f64 + 1.0)
-                + kf * lp
-                + (n - k) as f64 * lq;
-            acc += ln_pmf.exp();
-            acc.min(1.0)
-        })
-        .collect()
+    let b = Binomial::new(p, n as u64).expect("0 ≤ p ≤ 1");
+    (0..=n as u64).map(|k| b.cdf(k)).collect()
 }
 
 /// 1-based ranks (l, u) of the order statistics that bound quantile `q` of `n` runs
@@ -136,29 +62,9 @@ pub fn quantile_ci(sorted: &[f64], q: f64) -> Ci {
     [l.map(|j| sorted[j - 1]), u.map(|j| sorted[j - 1])]
 }
 
-/// Student's t cumulative distribution with `df` degrees of freedom.
-pub fn t_cdf(t: f64, df: f64) -> f64 {
-    let x = df / (df + t * t);
-    let tail = 0.5 * beta_inc(df / 2.0, 0.5, x);
-    if t > 0.0 { 1.0 - tail } else { tail }
-}
-
-/// Quantile `p` (0.5–1) of Student's t with `df` degrees of freedom (bisection on the
-/// cdf; 1e-10 is far below anything a report prints).
+/// Quantile `p` of Student's t with `df` degrees of freedom.
 pub fn t_quantile(p: f64, df: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 1.0);
-    while t_cdf(hi, df) < p {
-        hi *= 2.0;
-    }
-    while hi - lo > 1e-10 * hi.max(1.0) {
-        let mid = 0.5 * (lo + hi);
-        if t_cdf(mid, df) < p {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+    StudentsT::new(0.0, 1.0, df).expect("df > 0").inverse_cdf(p)
 }
 
 /// Mean and its t interval; no interval from fewer than two values.
@@ -203,11 +109,6 @@ mod tests {
 
     #[test]
     fn special_functions_match_known_values() {
-        assert!((ln_gamma(5.0) - 24f64.ln()).abs() < 1e-12);
-        assert!((ln_gamma(0.5) - std::f64::consts::PI.sqrt().ln()).abs() < 1e-12);
-        // I_x(1, 1) = x; I_x(a, 1) = x^a.
-        assert!((beta_inc(1.0, 1.0, 0.3) - 0.3).abs() < 1e-12);
-        assert!((beta_inc(3.0, 1.0, 0.5) - 0.125).abs() < 1e-12);
         // t quantiles from the tables.
         assert!((t_quantile(0.975, 1.0) - 12.706).abs() < 1e-3);
         assert!((t_quantile(0.975, 9.0) - 2.262).abs() < 1e-3);
