@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::density::ShipDensity;
 use crate::analysis::imo::AssessmentInput;
 use crate::budget::{Budgets, Frames, Horizon, ScenarioCost};
 use crate::crowd::inertial::MotionParams;
@@ -574,6 +575,10 @@ pub fn run(
     let (sc, world) = (&v.scenario, &v.world);
     let done = AtomicU32::new(0);
     let max = sc.replications.max_runs();
+    // Each run's density record is summed as soon as it ends and then dropped: it is
+    // most of a run's memory (10 bytes per m² of deck), and the sums are exact, so the
+    // order runs end in does not matter.
+    let density = std::sync::Mutex::new(ShipDensity::default());
     let batch = |from: u32, to: u32| -> Option<Vec<Outcome>> {
         (from..to)
             .into_par_iter()
@@ -586,7 +591,11 @@ pub fn run(
                     Some(t) => t.replication == k,
                     None => world.settings.trajectory_dt.is_some(),
                 };
-                let o = world.run_cancellable(replication_seed(sc.seed, k), frames, cancel)?;
+                let mut o = world.run_cancellable(replication_seed(sc.seed, k), frames, cancel)?;
+                density
+                    .lock()
+                    .expect("no panic while adding")
+                    .add(&std::mem::take(&mut o.density));
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(f64::from(d) / f64::from(max));
                 Some(o)
@@ -618,10 +627,12 @@ pub fn run(
             batches.push(next);
         }
     }
+    let density = density.into_inner().expect("no panic while adding");
     let mut report = crate::analysis::report::build(
         &sc.name,
         world,
         &outcomes,
+        &density,
         &sc.assessment,
         sc.trajectories.map(|t| t.replication),
     );

@@ -60,30 +60,103 @@ pub struct Bottleneck {
     pub level_of_service: char,
 }
 
-/// Average per-replication records of one deck (all with the same grid).
-pub fn aggregate(deck: &str, runs: &[&DeckDensity]) -> Option<DensityMap> {
-    let first = runs.first()?;
-    let n = runs.len() as f32;
-    let area = (first.cell_m * first.cell_m) as f32;
-    let cells = first.nx * first.ny;
-    let mut peak = vec![0f32; cells];
-    let mut congested = vec![0f32; cells];
-    for r in runs {
-        for c in 0..cells {
-            peak[c] += f32::from(r.peak[c]) / area / n;
-            congested[c] += r.congested_s[c] / n;
+/// The running sum of one deck's per-replication records (all with the same grid): what
+/// the map needs, so that each replication's record can be dropped once added and the
+/// memory of a scenario does not grow with its replications.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DensitySum {
+    origin: [f64; 2],
+    cell_m: f64,
+    nx: usize,
+    ny: usize,
+    /// Sum over runs of each cell's peak count (exact in integers).
+    peak: Vec<u64>,
+    /// Sum over runs of each cell's time at ≥ 4 p/m² [s].
+    congested_s: Vec<f64>,
+    runs: u32,
+}
+
+impl DensitySum {
+    pub fn new(first: &DeckDensity) -> Self {
+        let cells = first.nx * first.ny;
+        DensitySum {
+            origin: first.origin,
+            cell_m: first.cell_m,
+            nx: first.nx,
+            ny: first.ny,
+            peak: vec![0; cells],
+            congested_s: vec![0.0; cells],
+            runs: 0,
         }
     }
-    Some(DensityMap {
-        deck: deck.to_string(),
-        origin: first.origin,
-        cell_m: first.cell_m,
-        nx: first.nx,
-        ny: first.ny,
-        level_of_service: peak.iter().map(|&d| fruin_level(f64::from(d))).collect(),
-        peak_density: peak,
-        congested_s: congested,
-    })
+
+    pub fn add(&mut self, run: &DeckDensity) {
+        for (s, &p) in self.peak.iter_mut().zip(&run.peak) {
+            *s += u64::from(p);
+        }
+        for (s, &c) in self.congested_s.iter_mut().zip(&run.congested_s) {
+            *s += f64::from(c);
+        }
+        self.runs += 1;
+    }
+
+    /// The mean map over the runs added.
+    pub fn map(&self, deck: &str) -> Option<DensityMap> {
+        if self.runs == 0 {
+            return None;
+        }
+        let n = f64::from(self.runs);
+        let area = self.cell_m * self.cell_m;
+        let peak: Vec<f32> = self
+            .peak
+            .iter()
+            .map(|&p| (p as f64 / area / n) as f32)
+            .collect();
+        Some(DensityMap {
+            deck: deck.to_string(),
+            origin: self.origin,
+            cell_m: self.cell_m,
+            nx: self.nx,
+            ny: self.ny,
+            level_of_service: peak.iter().map(|&d| fruin_level(f64::from(d))).collect(),
+            peak_density: peak,
+            congested_s: self.congested_s.iter().map(|&c| (c / n) as f32).collect(),
+        })
+    }
+}
+
+/// Running sums of every deck's records over the runs added. The sums are exact (integer
+/// peak counts; congested times in multiples of `DENSITY_DT` = 0.5 s, exact in f64), so
+/// the runs may be added in any order and the maps are the same for any thread count.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ShipDensity {
+    decks: Vec<Option<DensitySum>>,
+}
+
+impl ShipDensity {
+    /// Add one replication's records (one per deck).
+    pub fn add(&mut self, run: &[DeckDensity]) {
+        if self.decks.len() < run.len() {
+            self.decks.resize(run.len(), None);
+        }
+        for (sum, r) in self.decks.iter_mut().zip(run) {
+            sum.get_or_insert_with(|| DensitySum::new(r)).add(r);
+        }
+    }
+
+    /// The mean map of deck `d` over the runs added.
+    pub fn map(&self, d: usize, deck: &str) -> Option<DensityMap> {
+        self.decks.get(d)?.as_ref()?.map(deck)
+    }
+}
+
+/// Mean of per-replication records of one deck (all with the same grid).
+pub fn aggregate(deck: &str, runs: &[&DeckDensity]) -> Option<DensityMap> {
+    let mut sum = DensitySum::new(runs.first()?);
+    for r in runs {
+        sum.add(r);
+    }
+    sum.map(deck)
 }
 
 /// Ranked bottlenecks of a map: cells at or above `min_density` grouped into 8-connected

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::density::{self, Bottleneck, DensityMap};
+use crate::analysis::density::{self, Bottleneck, DensityMap, ShipDensity};
 use crate::analysis::imo::{Assessment, AssessmentInput};
 use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::percentile_sorted;
@@ -126,12 +126,11 @@ fn failures(outcomes: &[Outcome]) -> Failures {
     }
 }
 
-fn bottleneck_maps(world: &World, outcomes: &[Outcome], assembly_s: f64) -> Bottlenecks {
+fn bottleneck_maps(world: &World, sums: &ShipDensity, assembly_s: f64) -> Bottlenecks {
     let mut maps = Vec::new();
     let mut ranked = Vec::new();
     for (d, deck) in world.ship.decks.iter().enumerate() {
-        let runs: Vec<_> = outcomes.iter().filter_map(|o| o.density.get(d)).collect();
-        if let Some(map) = density::aggregate(&deck.id, &runs) {
+        if let Some(map) = sums.map(d, &deck.id) {
             ranked.extend(density::bottlenecks(
                 &map,
                 assembly_s,
@@ -150,11 +149,13 @@ fn bottleneck_maps(world: &World, outcomes: &[Outcome], assembly_s: f64) -> Bott
     Bottlenecks { maps, ranked }
 }
 
-/// Build the report of `outcomes` (replication k at index k).
+/// Build the report of `outcomes` (replication k at index k), whose density records were
+/// summed into `density` (and may since have been dropped).
 pub fn build(
     name: &str,
     world: &World,
     outcomes: &[Outcome],
+    density: &ShipDensity,
     assessment: &AssessmentInput,
     trajectories_of: Option<u32>,
 ) -> ScenarioReport {
@@ -189,7 +190,7 @@ pub fn build(
         evacuated_share: share_curve(outcomes),
         failures: failures(outcomes),
         imo,
-        bottlenecks: bottleneck_maps(world, outcomes, assembly_s),
+        bottlenecks: bottleneck_maps(world, density, assembly_s),
         trajectories,
         motion: summary.motion,
         summary,
