@@ -14,15 +14,20 @@
 //! from the results alone, so the answer is the same for the same seed on any number
 //! of threads.
 //!
-//! `run_question` is the one path: the CLI's `sweep` runs it per sea state, the API runs
-//! each sea state's question as one job (`service::sweeps`).
+//! `QuestionPlan` is the one path, a state machine over rounds of *parts* (one option,
+//! a contiguous range of replications, at most `PART_RUNS` runs): the CLI's `sweep`
+//! runs every part of a round on this machine (`run_question`); the service makes each
+//! part a job any worker process claims and replays the plan from the stored parts to
+//! decide the next round or assemble the result (`service::sweeps`). Both give the same
+//! numbers for the same request and seed, since a run depends only on the option and
+//! its replication index and the plan only on the rows.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::adaptive::{Convergence, next_total};
+use crate::analysis::adaptive::{AutoReplications, Convergence, Replications, next_total};
 use crate::analysis::advice::{Advice, AdviceSettings, GridPoint, OptionRuns, Verdict, advise_sea};
 use crate::analysis::ci::half_width;
 use crate::analysis::imo::Assessment;
@@ -30,7 +35,8 @@ use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::{ShareStats, Summary, share_stats, summarize};
 use crate::error::FieldError;
 use crate::handling::{check_heading_deg, check_speed_kn};
-use crate::scenario::{EvalError, Scenario, SeaInput, replication_seed};
+use crate::analysis::imo::AssessmentInput;
+use crate::scenario::{EvalError, Scenario, SeaInput, ValidScenario, replication_seed};
 use crate::ship::Ship;
 
 /// Largest number of grid points × replications one sweep may ask for.
@@ -121,8 +127,9 @@ pub fn point_scenario(base: &Scenario, at: GridPoint) -> Scenario {
     sc
 }
 
-/// One replication of one grid point, as a row of `runs.csv`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// One replication of one grid point, as a row of `runs.csv` (and of a stored part's
+/// result: `serde_json`'s `float_roundtrip` reads every number back bit for bit).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRow {
     #[serde(flatten)]
     pub at: GridPoint,
@@ -188,7 +195,7 @@ pub struct SweepResult {
 }
 
 fn point_summary(
-    sc: &Scenario,
+    assessment: &AssessmentInput,
     at: GridPoint,
     rows: &[&RunRow],
     convergence: Option<Convergence>,
@@ -211,7 +218,7 @@ fn point_summary(
         convergence,
         evacuation_time_kde: kde(&times, 200),
         evacuated_share_kde: kde(&shares, 200),
-        imo: stats.map(|t| sc.assessment.assess(t.p95, simulated_response)),
+        imo: stats.map(|t| assessment.assess(t.p95, simulated_response)),
     }
 }
 
@@ -227,109 +234,245 @@ pub fn check_size(base: &Scenario, grid: &Grid) -> Result<(), FieldError> {
     Ok(())
 }
 
-/// Run one sea state's question: every speed × heading of `grid` at `sea_points`, until
-/// resolved (auto) or the fixed replications. `progress(done, most)` after every run;
-/// stops when `cancel` is set.
-pub fn run_question(
-    base: &Scenario,
-    ship: &Ship,
-    sea_points: u8,
-    grid: &Grid,
-    settings: &AdviceSettings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+/// Most runs in one part of a question (`QuestionPlan::next_parts`): a part is what one
+/// worker claims at a time, so this bounds how long one grid point holds one worker (25
+/// runs of the 500-person seed scenario take about a minute on one core) while keeping
+/// the per-part cost (building the option's world, one claim and one result row) small
+/// against the runs. Auto replications' batches are multiples of 10 runs, so 25 splits
+/// a first batch of 20 into one part and a batch of 50 into two.
+pub const PART_RUNS: u32 = 25;
+
+/// One part of a question: replications `from..to` of option `option` (an index into
+/// `QuestionPlan::options`), in round `round` (the first batch is round 0, each batch
+/// auto replications add is the next).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartSpec {
+    pub round: u32,
+    pub option: usize,
+    pub from: u32,
+    pub to: u32,
+}
+
+/// What a part computed: its runs, replication `from` first, and whether the option's
+/// world simulates response times (the IMO assessment needs it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PartResult {
+    pub rows: Vec<RunRow>,
+    pub simulates_response: bool,
+}
+
+/// Run one part: its replications on the rayon pool (each single-threaded and seeded
+/// from the scenario's seed and its index alone, so a part's runs are the same whoever
+/// runs them and however the question is split). `on_run` after every run; stops with
+/// `Cancelled` when `cancel` is set.
+pub fn run_part(
+    option: &ValidScenario,
+    at: GridPoint,
+    part: &PartSpec,
+    on_run: &(dyn Fn() + Sync),
     cancel: &AtomicBool,
-) -> Result<QuestionResult, EvalError> {
-    settings.check()?;
-    check_base(base)?;
-    base.assessment.validate()?;
-    let options: Vec<GridPoint> = grid
-        .points()
-        .into_iter()
-        .filter(|p| p.sea_points == sea_points)
-        .collect();
-    let mut parsed = Vec::new();
-    for &at in &options {
-        let sc = point_scenario(base, at);
-        let v = sc.parse(ship.clone()).map_err(|e| FieldError {
-            message: format!(
-                "{} (at the grid point {} points, {} kn, {}°)",
-                e.message, at.sea_points, at.speed_kn, at.heading_deg
-            ),
-            ..e
-        })?;
-        parsed.push(v);
-    }
-    let reps = base.replications;
-    let auto = reps.auto();
-    let most = options.len() as u64 * u64::from(reps.max_runs());
-    let done = AtomicU64::new(0);
-    let mut rows: Vec<Vec<RunRow>> = vec![Vec::new(); options.len()];
-    let mut targets: Vec<u32> = vec![reps.first_batch(); options.len()];
-    let mut batches: Vec<Vec<u32>> = vec![Vec::new(); options.len()];
-    let tol = settings.tolerance_s;
-    loop {
-        // This round's runs, all options together, in a fixed order.
-        let jobs: Vec<(usize, u32)> = (0..options.len())
-            .flat_map(|i| (rows[i].len() as u32..targets[i]).map(move |k| (i, k)))
-            .collect();
-        if jobs.is_empty() {
-            break;
-        }
-        let new: Option<Vec<RunRow>> = jobs
-            .par_iter()
-            .map(|&(i, k)| {
-                if cancel.load(Ordering::Relaxed) {
-                    return None;
-                }
-                let o = parsed[i]
-                    .world()
-                    .run_with(replication_seed(base.seed, k), false);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, most);
-                let n = o.agents.len().max(1) as f64;
-                Some(RunRow {
-                    at: options[i],
-                    replication: k,
-                    seed: o.seed,
-                    evacuation_time_s: o.evacuation_time_s,
-                    agents: o.agents.len(),
-                    evacuated: o.evacuated,
-                    failed: o.failed,
-                    evacuated_share: o.evacuated as f64 / n,
-                    lost_footing_share: o.agents.iter().filter(|a| a.slip_events > 0).count()
-                        as f64
-                        / n,
-                    agent_steps: o.agent_steps,
-                })
+) -> Result<PartResult, EvalError> {
+    let seed = option.scenario().seed;
+    let rows: Option<Vec<RunRow>> = (part.from..part.to)
+        .into_par_iter()
+        .map(|k| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let o = option.world().run_with(replication_seed(seed, k), false);
+            on_run();
+            let n = o.agents.len().max(1) as f64;
+            Some(RunRow {
+                at,
+                replication: k,
+                seed: o.seed,
+                evacuation_time_s: o.evacuation_time_s,
+                agents: o.agents.len(),
+                evacuated: o.evacuated,
+                failed: o.failed,
+                evacuated_share: o.evacuated as f64 / n,
+                lost_footing_share: o.agents.iter().filter(|a| a.slip_events > 0).count() as f64
+                    / n,
+                agent_steps: o.agent_steps,
             })
-            .collect();
-        for (&(i, _), r) in jobs.iter().zip(new.ok_or(EvalError::Cancelled)?) {
-            rows[i].push(r);
+        })
+        .collect();
+    Ok(PartResult {
+        rows: rows.ok_or(EvalError::Cancelled)?,
+        simulates_response: option.world().simulates_response(),
+    })
+}
+
+/// One sea state's question as a state machine, free of threads and I/O, so that the
+/// CLI (all parts on this machine's rayon pool) and the service (each part a job any
+/// worker claims, the state kept in the database) run the same decisions and give the
+/// same numbers: `next_parts` says what the current round still needs, `absorb` takes
+/// the round's results (in any order) and decides the next round (auto replications:
+/// the options whose statistic or margin is still open get more runs), `finish` makes
+/// the points and the paired advice once `next_parts` is empty.
+///
+/// Everything it decides follows from the rows absorbed, never from who ran them or
+/// when, so replaying the stored parts of a question rebuilds the very same plan (the
+/// service's join does that: it keeps no state in memory between rounds).
+#[derive(Clone, Debug)]
+pub struct QuestionPlan {
+    sea_points: u8,
+    options: Vec<GridPoint>,
+    settings: AdviceSettings,
+    replications: Replications,
+    seed: u64,
+    assessment: AssessmentInput,
+    part_runs: u32,
+    round: u32,
+    /// Per option: its runs so far, replication 0 first.
+    rows: Vec<Vec<RunRow>>,
+    /// Per option: the runs it must have at the end of this round.
+    targets: Vec<u32>,
+    /// Per option: its run count after each round (`Convergence::batches`).
+    batches: Vec<Vec<u32>>,
+    simulates_response: Vec<Option<bool>>,
+}
+
+impl QuestionPlan {
+    /// The plan of every speed × heading of `grid` at `sea_points`, checking what the
+    /// question needs beyond each option's own scenario (parsed by whoever runs it);
+    /// at most `part_runs` runs per part.
+    pub fn new(
+        base: &Scenario,
+        sea_points: u8,
+        grid: &Grid,
+        settings: &AdviceSettings,
+        part_runs: u32,
+    ) -> Result<QuestionPlan, EvalError> {
+        settings.check()?;
+        check_base(base)?;
+        base.assessment.validate()?;
+        base.replications.check()?;
+        if part_runs == 0 {
+            return Err(EvalError::Internal("a part must hold at least one run".into()));
         }
-        for (i, b) in batches.iter_mut().enumerate() {
-            if b.last() != Some(&(rows[i].len() as u32)) {
-                b.push(rows[i].len() as u32);
+        let options: Vec<GridPoint> = grid
+            .points()
+            .into_iter()
+            .filter(|p| p.sea_points == sea_points)
+            .collect();
+        let n = options.len();
+        Ok(QuestionPlan {
+            sea_points,
+            options,
+            settings: *settings,
+            replications: base.replications,
+            seed: base.seed,
+            assessment: base.assessment.clone(),
+            part_runs,
+            round: 0,
+            rows: vec![Vec::new(); n],
+            targets: vec![base.replications.first_batch(); n],
+            batches: vec![Vec::new(); n],
+            simulates_response: vec![None; n],
+        })
+    }
+
+    /// The options, speeds slowest, headings fastest.
+    pub fn options(&self) -> &[GridPoint] {
+        &self.options
+    }
+
+    /// The round `next_parts` belongs to.
+    pub fn round(&self) -> u32 {
+        self.round
+    }
+
+    /// Most runs the question may take (every option at its maximum).
+    pub fn most_runs(&self) -> u64 {
+        self.options.len() as u64 * u64::from(self.replications.max_runs())
+    }
+
+    /// The parts of the current round: per option (in order) the runs it still lacks,
+    /// in consecutive ranges of at most `part_runs`. Empty once the question is
+    /// resolved (or at its fixed replications).
+    pub fn next_parts(&self) -> Vec<PartSpec> {
+        let mut parts = Vec::new();
+        for (option, rows) in self.rows.iter().enumerate() {
+            let mut from = rows.len() as u32;
+            while from < self.targets[option] {
+                let to = (from + self.part_runs).min(self.targets[option]);
+                parts.push(PartSpec {
+                    round: self.round,
+                    option,
+                    from,
+                    to,
+                });
+                from = to;
             }
         }
-        let Some(auto) = auto else { break };
-        // Next round: each option's own statistic, then the margins still open.
-        let runs = option_runs(&options, &rows);
+        parts
+    }
+
+    /// Take the results of every part `next_parts` gave (any order), then plan the next
+    /// round. Results that are not exactly this round's parts are refused (a bug or a
+    /// corrupt store, never the user's input), leaving the plan as it was.
+    pub fn absorb(&mut self, mut results: Vec<(PartSpec, PartResult)>) -> Result<(), EvalError> {
+        results.sort_by_key(|(p, _)| (p.option, p.from));
+        let want = self.next_parts();
+        let got: Vec<PartSpec> = results.iter().map(|(p, _)| *p).collect();
+        if got != want {
+            return Err(EvalError::Internal(format!(
+                "round {} of sea state {}: got parts {got:?}, expected {want:?}",
+                self.round, self.sea_points
+            )));
+        }
+        for (p, r) in &results {
+            let at = self.options[p.option];
+            let ks: Vec<u32> = r.rows.iter().map(|r| r.replication).collect();
+            if ks != (p.from..p.to).collect::<Vec<_>>() || r.rows.iter().any(|r| r.at != at) {
+                return Err(EvalError::Internal(format!(
+                    "part {p:?} of sea state {}: its rows are not replications {}..{} at {at:?}",
+                    self.sea_points, p.from, p.to
+                )));
+            }
+        }
+        for (p, r) in results {
+            self.rows[p.option].extend(r.rows);
+            self.simulates_response[p.option] = Some(r.simulates_response);
+        }
+        for (i, b) in self.batches.iter_mut().enumerate() {
+            if b.last() != Some(&(self.rows[i].len() as u32)) {
+                b.push(self.rows[i].len() as u32);
+            }
+        }
+        self.round += 1;
+        if let Some(auto) = self.replications.auto() {
+            self.plan_more(auto);
+        }
+        Ok(())
+    }
+
+    /// Auto replications' next round: each option's own statistic, then the margins
+    /// still open (the best option's runs grow with its rivals', so pairs stay paired).
+    fn plan_more(&mut self, auto: AutoReplications) {
+        let tol = self.settings.tolerance_s;
+        let runs = option_runs(&self.options, &self.rows);
         for (i, r) in runs.iter().enumerate() {
-            let n = rows[i].len() as u32;
+            let n = self.rows[i].len() as u32;
             let times: Vec<f64> = r.times_s.iter().flatten().copied().collect();
             let ci = summarize(&times).map_or([None, None], |s| s.get(auto.statistic).1);
             let half = half_width(ci);
             if half.is_none_or(|h| h > auto.half_width_s) {
-                targets[i] = targets[i].max(next_total(n, half, auto.half_width_s, auto.max));
+                self.targets[i] =
+                    self.targets[i].max(next_total(n, half, auto.half_width_s, auto.max));
             }
         }
-        if let Some(adv) = advise_sea(sea_points, &runs, settings, base.seed) {
-            let b = options.iter().position(|p| *p == adv.best).unwrap_or(0);
+        if let Some(adv) = advise_sea(self.sea_points, &runs, &self.settings, self.seed) {
+            let b = self.options.iter().position(|p| *p == adv.best).unwrap_or(0);
             for c in adv
                 .comparisons
                 .iter()
                 .filter(|c| c.verdict == Verdict::NotResolved)
             {
-                let Some(j) = options
+                let Some(j) = self
+                    .options
                     .iter()
                     .position(|p| p.speed_kn == c.speed_kn && p.heading_deg == c.heading_deg)
                 else {
@@ -340,48 +483,109 @@ pub fn run_question(
                 let d = c.margin_s.abs();
                 let aim = (tol - d).max(d).max(tol / 4.0);
                 let half = c.margin_ci95.map(|[lo, hi]| 0.5 * (hi - lo));
-                let n = rows[j].len().min(rows[b].len()) as u32;
+                let n = self.rows[j].len().min(self.rows[b].len()) as u32;
                 let want = next_total(n, half, aim, auto.max);
-                targets[j] = targets[j].max(want);
-                targets[b] = targets[b].max(want);
+                self.targets[j] = self.targets[j].max(want);
+                self.targets[b] = self.targets[b].max(want);
             }
         }
     }
-    let runs = option_runs(&options, &rows);
-    let advice = advise_sea(sea_points, &runs, settings, base.seed);
-    let points: Vec<PointSummary> = options
-        .iter()
-        .enumerate()
-        .map(|(i, &at)| {
-            let sc = parsed[i].scenario();
-            let refs: Vec<&RunRow> = rows[i].iter().collect();
-            let convergence = auto.map(|a| {
-                let times: Vec<f64> = refs.iter().filter_map(|r| r.evacuation_time_s).collect();
-                let (v, ci) = summarize(&times).map_or((None, [None, None]), |s| {
-                    let (v, ci) = s.get(a.statistic);
-                    (Some(v), ci)
+
+    /// The points and the advice, once `next_parts` is empty.
+    pub fn finish(self) -> Result<QuestionResult, EvalError> {
+        if !self.next_parts().is_empty() {
+            return Err(EvalError::Internal(format!(
+                "sea state {}: finished with parts of round {} still to run",
+                self.sea_points, self.round
+            )));
+        }
+        let auto = self.replications.auto();
+        let runs = option_runs(&self.options, &self.rows);
+        let advice = advise_sea(self.sea_points, &runs, &self.settings, self.seed);
+        let points: Vec<PointSummary> = self
+            .options
+            .iter()
+            .enumerate()
+            .map(|(i, &at)| {
+                let refs: Vec<&RunRow> = self.rows[i].iter().collect();
+                let convergence = auto.map(|a| {
+                    let times: Vec<f64> =
+                        refs.iter().filter_map(|r| r.evacuation_time_s).collect();
+                    let (v, ci) = summarize(&times).map_or((None, [None, None]), |s| {
+                        let (v, ci) = s.get(a.statistic);
+                        (Some(v), ci)
+                    });
+                    Convergence::new(&a, v, ci, self.batches[i].clone())
                 });
-                Convergence::new(&a, v, ci, batches[i].clone())
-            });
-            point_summary(
-                sc,
-                at,
-                &refs,
-                convergence,
-                parsed[i].world().simulates_response(),
-            )
+                point_summary(
+                    &self.assessment,
+                    at,
+                    &refs,
+                    convergence,
+                    self.simulates_response[i].unwrap_or(false),
+                )
+            })
+            .collect();
+        let rows: Vec<RunRow> = self.rows.into_iter().flatten().collect();
+        Ok(QuestionResult {
+            sea_points: self.sea_points,
+            agents: rows.first().map_or(0, |r| r.agents),
+            runs: rows.len() as u64,
+            agent_steps: rows.iter().map(|r| r.agent_steps).sum(),
+            points,
+            advice,
+            rows,
         })
-        .collect();
-    let rows: Vec<RunRow> = rows.into_iter().flatten().collect();
-    Ok(QuestionResult {
-        sea_points,
-        agents: rows.first().map_or(0, |r| r.agents),
-        runs: rows.len() as u64,
-        agent_steps: rows.iter().map(|r| r.agent_steps).sum(),
-        points,
-        advice,
-        rows,
-    })
+    }
+}
+
+/// Parse option `at` of a sweep: the base scenario there, its errors naming the point.
+pub fn parse_option(base: &Scenario, ship: &Ship, at: GridPoint) -> Result<ValidScenario, FieldError> {
+    point_scenario(base, at)
+        .parse(ship.clone())
+        .map_err(|e| FieldError {
+            message: format!(
+                "{} (at the grid point {} points, {} kn, {}°)",
+                e.message, at.sea_points, at.speed_kn, at.heading_deg
+            ),
+            ..e
+        })
+}
+
+/// Run one sea state's question on this machine: every speed × heading of `grid` at
+/// `sea_points`, round after round of `QuestionPlan`, each round's parts together on
+/// the rayon pool. `progress(done, most)` after every run; stops when `cancel` is set.
+pub fn run_question(
+    base: &Scenario,
+    ship: &Ship,
+    sea_points: u8,
+    grid: &Grid,
+    settings: &AdviceSettings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+    cancel: &AtomicBool,
+) -> Result<QuestionResult, EvalError> {
+    let mut plan = QuestionPlan::new(base, sea_points, grid, settings, PART_RUNS)?;
+    let parsed = plan
+        .options()
+        .iter()
+        .map(|&at| parse_option(base, ship, at))
+        .collect::<Result<Vec<_>, _>>()?;
+    let most = plan.most_runs();
+    let done = AtomicU64::new(0);
+    let on_run = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, most);
+    loop {
+        let parts = plan.next_parts();
+        if parts.is_empty() {
+            break;
+        }
+        let options = plan.options();
+        let results = parts
+            .par_iter()
+            .map(|p| run_part(&parsed[p.option], options[p.option], p, &on_run, cancel))
+            .collect::<Result<Vec<_>, _>>()?;
+        plan.absorb(parts.into_iter().zip(results).collect())?;
+    }
+    plan.finish()
 }
 
 fn option_runs(options: &[GridPoint], rows: &[Vec<RunRow>]) -> Vec<OptionRuns> {
