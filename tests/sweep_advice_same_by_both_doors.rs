@@ -1,7 +1,8 @@
 //! The CLI's `sweep` and the API's sweeps advise alike: for the same base scenario, grid
 //! and seed, `shipevac::sweep::run` and the `shipevac sweep` binary (the CLI path) and
-//! the API's question jobs (`service::sweeps::Question`, run and stored as the worker
-//! runs and stores them, then read by `service::sweeps::view`) give the same p95 and
+//! the API's question and part jobs (`service::sweeps::Question::join`,
+//! `service::sweeps::PartRef::run`, run and stored as the workers run and store them,
+//! then read by `service::sweeps::view`) give the same p95 and
 //! interval per point and the same paired advice, with a fixed number of replications
 //! and with auto replications.
 
@@ -13,8 +14,8 @@ use serde_json::Value;
 use shipevac::analysis::advice::AdviceSettings;
 use shipevac::scenario::{AutoReplications, Replications, Scenario};
 use shipevac::service::jobs::split_report;
-use shipevac::service::store::{Job, JobStatus, SweepPoint};
-use shipevac::service::sweeps::{QuestionJob, SweepRequest, SweepView, view};
+use shipevac::service::store::{Job, JobStatus, StoredPart, SweepPoint};
+use shipevac::service::sweeps::{Join, PartJob, QuestionJob, SweepRequest, SweepView, view};
 use shipevac::ship::Ship;
 
 fn room(replications: Replications) -> (Scenario, Ship) {
@@ -26,8 +27,11 @@ fn room(replications: Replications) -> (Scenario, Ship) {
     (base, ship)
 }
 
-/// The API path: one job per sea state, its body stored as text, parsed back and run
-/// as the worker does, its report split for the store.
+/// The API path as the workers take it: one job per sea state, its body stored as text
+/// and parsed back; its joins (`Question::join`) over the parts stored so far, each
+/// part's body and result stored as text and run as a worker runs it
+/// (`PartRef::run`), rounds until the join gives the result, stored split as the
+/// worker stores it and read by `view`.
 fn api(req: &SweepRequest, ship: &Ship) -> SweepView {
     req.validate().unwrap();
     let stored: Vec<SweepPoint> = req
@@ -35,15 +39,39 @@ fn api(req: &SweepRequest, ship: &Ship) -> SweepView {
         .into_iter()
         .enumerate()
         .map(|(i, (_, body))| {
+            let id = format!("job{i}");
             let q: QuestionJob = serde_json::from_str(&body).unwrap();
-            let report = q
-                .sweep_question
-                .run(ship.clone(), &|_| {}, &AtomicBool::new(false))
-                .unwrap();
+            let q = q.sweep_question;
+            let mut parts: Vec<StoredPart> = Vec::new();
+            let report = loop {
+                match q.join(&id, &parts).unwrap() {
+                    Join::Done(r) => break r,
+                    Join::Failed(m) => panic!("{m}"),
+                    Join::Parts(new) => {
+                        assert!(!new.is_empty());
+                        // In reverse: the join must not depend on the order parts end.
+                        for p in new.into_iter().rev() {
+                            let job: PartJob = serde_json::from_str(&p.body).unwrap();
+                            let r = job
+                                .sweep_part
+                                .run(&q, ship, &|_| {}, &AtomicBool::new(false))
+                                .unwrap();
+                            parts.push(StoredPart {
+                                id: p.id,
+                                status: JobStatus::Done,
+                                error: None,
+                                body: p.body,
+                                report: Some(split_report(r).report),
+                            });
+                        }
+                    }
+                }
+            };
+            let n = parts.len() as i64;
             SweepPoint {
                 index: i as i64,
                 job: Job {
-                    id: format!("job{i}"),
+                    id,
                     name: String::new(),
                     status: JobStatus::Done,
                     progress: 1.0,
@@ -55,6 +83,8 @@ fn api(req: &SweepRequest, ship: &Ship) -> SweepView {
                     sweep_id: Some("sweep".into()),
                 },
                 report: Some(split_report(report).report),
+                parts_known: n,
+                parts_done: n,
             }
         })
         .collect();

@@ -17,8 +17,8 @@ use crate::ship::layout::Ship;
 
 use super::AppState;
 use super::errors::ApiError;
-use super::store::{Job, JobStatus, ReportParts, Store, StoreError};
-use super::sweeps::{Question, QuestionJob};
+use super::store::{Job, JobStatus, NewPart, ReportParts, Store, StoreError, StoredPart};
+use super::sweeps::{Join, PartJob, PartRef, Question, QuestionJob};
 
 /// Runs a scenario: `evaluate` in production, a stand-in in tests (to make a job panic).
 pub type Runner = Arc<
@@ -98,7 +98,19 @@ pub fn split_report(mut report: Value) -> ReportParts {
 /// What a job runs.
 enum JobBody {
     Scenario(Scenario),
-    Question(Question),
+    /// A sweep question's join, over its parts stored so far.
+    Question(Question, Vec<StoredPart>),
+    /// A part of the question with this body.
+    Part(PartRef, Box<Question>),
+}
+
+/// What the blocking work of a job ended with.
+enum Outcome {
+    Report(Value),
+    /// A join queued (to queue) the next round of its question.
+    Parts(Vec<NewPart>),
+    /// A join found a failed part: the question fails with this message.
+    Failed(String),
 }
 
 /// What one call of `run_one` did.
@@ -193,19 +205,34 @@ async fn run_claimed(
     body: &str,
     cancel: Arc<AtomicBool>,
 ) -> Result<JobStatus, StoreError> {
-    // A job is a scenario or one sea state of a sweep (`sweeps::QuestionJob`).
-    let parsed: Result<JobBody, serde_json::Error> = if body.starts_with("{\"sweep_question\":") {
-        serde_json::from_str::<QuestionJob>(body).map(|q| JobBody::Question(q.sweep_question))
+    // A job is a scenario, one sea state of a sweep (`sweeps::QuestionJob`: its join)
+    // or a part of one (`sweeps::PartJob`).
+    let parsed: Result<JobBody, String> = if body.starts_with("{\"sweep_question\":") {
+        match serde_json::from_str::<QuestionJob>(body) {
+            Ok(q) => Ok(JobBody::Question(q.sweep_question, state.store.parts(id).await?)),
+            Err(e) => Err(format!("stored scenario: {e}")),
+        }
+    } else if body.starts_with("{\"sweep_part\":") {
+        match serde_json::from_str::<PartJob>(body) {
+            Ok(p) => {
+                let q = state.store.scenario(&p.sweep_part.question).await?;
+                match q.as_deref().map(serde_json::from_str::<QuestionJob>) {
+                    Some(Ok(q)) => Ok(JobBody::Part(p.sweep_part, Box::new(q.sweep_question))),
+                    Some(Err(e)) => Err(format!("stored question: {e}")),
+                    None => Err(format!("no question {:?}", p.sweep_part.question)),
+                }
+            }
+            Err(e) => Err(format!("stored part: {e}")),
+        }
     } else {
-        serde_json::from_str::<Scenario>(body).map(JobBody::Scenario)
+        serde_json::from_str::<Scenario>(body)
+            .map(JobBody::Scenario)
+            .map_err(|e| format!("stored scenario: {e}"))
     };
     let mut job = match parsed {
         Ok(s) => s,
         Err(e) => {
-            state
-                .store
-                .finish_failed(id, attempt, &format!("stored scenario: {e}"))
-                .await?;
+            state.store.finish_failed(id, attempt, &e).await?;
             return Ok(JobStatus::Failed);
         }
     };
@@ -219,19 +246,24 @@ async fn run_claimed(
             .await?;
         return Ok(JobStatus::Failed);
     }
+    // A join simulates nothing: it needs no ship.
     let ship_ref = match &job {
-        JobBody::Scenario(sc) => &sc.ship,
-        JobBody::Question(q) => &q.scenario.ship,
+        JobBody::Scenario(sc) => Some(&sc.ship),
+        JobBody::Part(_, q) => Some(&q.scenario.ship),
+        JobBody::Question(..) => None,
     };
-    let ship = match resolve_ship(state.store.as_ref(), ship_ref).await {
-        Ok(s) => s,
-        Err(e) => {
-            state
-                .store
-                .finish_failed(id, attempt, &e.to_string())
-                .await?;
-            return Ok(JobStatus::Failed);
-        }
+    let ship = match ship_ref {
+        None => None,
+        Some(r) => match resolve_ship(state.store.as_ref(), r).await {
+            Ok(s) => Some(s),
+            Err(e) => {
+                state
+                    .store
+                    .finish_failed(id, attempt, &e.to_string())
+                    .await?;
+                return Ok(JobStatus::Failed);
+            }
+        },
     };
 
     // Heartbeat: the simulation's threads raise an atomic; a ticker renews the lease and
@@ -279,21 +311,46 @@ async fn run_claimed(
 
     let runner = state.runner.clone();
     let flag = cancel.clone();
+    let job_id = id.to_string();
     let outcome = tokio::task::spawn_blocking(move || {
         let report = |p: f64| {
             // Positive floats order like their bit patterns.
             progress.fetch_max(p.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
         };
-        std::panic::catch_unwind(AssertUnwindSafe(|| match &job {
-            JobBody::Scenario(sc) => runner(sc, ship, &report, &flag),
-            JobBody::Question(q) => q.run(ship, &report, &flag),
+        std::panic::catch_unwind(AssertUnwindSafe(|| match (&job, ship) {
+            (JobBody::Scenario(sc), Some(ship)) => {
+                runner(sc, ship, &report, &flag).map(Outcome::Report)
+            }
+            (JobBody::Part(p, q), Some(ship)) => {
+                p.run(q, &ship, &report, &flag).map(Outcome::Report)
+            }
+            (JobBody::Question(q, parts), _) => q.join(&job_id, parts).map(|j| match j {
+                Join::Parts(p) => Outcome::Parts(p),
+                Join::Done(r) => Outcome::Report(r),
+                Join::Failed(m) => Outcome::Failed(m),
+            }),
+            (_, None) => Err(EvalError::Internal("no ship resolved".into())),
         }))
     })
     .await;
     ticker.abort();
 
     match outcome {
-        Ok(Ok(Ok(report))) => {
+        Ok(Ok(Ok(Outcome::Parts(parts)))) => {
+            let n = parts.len();
+            if state.store.enqueue_parts(id, attempt, &parts).await? {
+                tracing::info!(job = %id, parts = n, "sweep parts queued");
+                wake(state, n);
+                Ok(JobStatus::Running)
+            } else {
+                Ok(JobStatus::Cancelled)
+            }
+        }
+        Ok(Ok(Ok(Outcome::Failed(message)))) => {
+            state.store.finish_failed(id, attempt, &message).await?;
+            Ok(JobStatus::Failed)
+        }
+        Ok(Ok(Ok(Outcome::Report(report)))) => {
             if state
                 .store
                 .finish_done(id, attempt, &split_report(report))

@@ -16,6 +16,7 @@ use super::store::{
     Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
     Store, StoreError, StoredShip, SweepPoint, now_ms,
 };
+use super::store::{NewPart, StoredPart};
 use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
 
 /// The channel submissions `NOTIFY` and workers `LISTEN` on.
@@ -98,8 +99,10 @@ impl PgStore {
         })
     }
 
+    /// Queued jobs that count against the queue limit (parts do not: their sweep was
+    /// admitted whole).
     async fn queued(tx: &mut PgConnection) -> Result<i64, sqlx::Error> {
-        sqlx::query("SELECT COUNT(*) FROM jobs WHERE status = 'queued'")
+        sqlx::query("SELECT COUNT(*) FROM jobs WHERE status = 'queued' AND parent_id IS NULL")
             .fetch_one(&mut *tx)
             .await
             .map(|r| r.get(0))
@@ -163,6 +166,59 @@ impl PgStore {
         .await
         .map(|r| r.as_ref().map(job_from_row))
     }
+}
+
+/// The question a part job belongs to (never changes once queued, so it may be read
+/// outside the transaction that uses it).
+async fn parent_of(pool: &PgPool, id: &str) -> Result<Option<String>, sqlx::Error> {
+    Ok(sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = $1")
+        .bind(id)
+        .fetch_optional(pool)
+        .await?
+        .flatten())
+}
+
+/// Lock a part's question row before the part's own row is written. Two parts ending
+/// at once then take turns, and the second, reading after the first committed (READ
+/// COMMITTED: each statement sees what committed before it), sees that it is the last;
+/// without the lock both could count the other as still open and neither would queue
+/// the join. Always question before part (cancel too), so they cannot deadlock.
+async fn lock_parent(tx: &mut PgConnection, parent: &str) -> Result<(), sqlx::Error> {
+    sqlx::query("SELECT 1 FROM jobs WHERE id = $1 FOR UPDATE")
+        .bind(parent)
+        .execute(&mut *tx)
+        .await?;
+    Ok(())
+}
+
+/// After a part of `parent` ended (same transaction, parent locked): record the
+/// parent's progress (parts done / parts queued) and, if no part is open any more and
+/// the parent is parked, queue it again (and wake the workers) so that one worker joins
+/// the round.
+async fn settle_parent(tx: &mut PgConnection, parent: &str) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "UPDATE jobs SET progress = COALESCE((SELECT \
+             (COUNT(*) FILTER (WHERE status = 'done'))::DOUBLE PRECISION \
+             / NULLIF(COUNT(*), 0) FROM jobs WHERE parent_id = $1), progress) \
+         WHERE id = $1 AND status = 'running'",
+    )
+    .bind(parent)
+    .execute(&mut *tx)
+    .await?;
+    let n = sqlx::query(
+        "UPDATE jobs SET status = 'queued', started_ms = NULL, worker = NULL \
+         WHERE id = $1 AND status = 'running' AND lease_until_ms IS NULL \
+           AND NOT EXISTS (SELECT 1 FROM jobs WHERE parent_id = $1 \
+                           AND status IN ('queued', 'running'))",
+    )
+    .bind(parent)
+    .execute(&mut *tx)
+    .await?
+    .rows_affected();
+    if n == 1 {
+        PgStore::notify(tx).await?;
+    }
+    Ok(())
 }
 
 async fn end_attempt(
@@ -342,6 +398,18 @@ impl Store for PgStore {
             .execute(&mut *tx)
             .await?;
                 end_attempt(&mut tx, &id, attempt, "failed").await?;
+                let parent: Option<String> =
+                    sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = $1")
+                        .bind(&id)
+                        .fetch_one(&mut *tx)
+                        .await?;
+                if let Some(p) = &parent {
+                    // Part before question here, against the rule of `lock_parent`: a
+                    // deadlock with a cancel of the question at this very moment is
+                    // broken by PostgreSQL (one transaction fails and is retried).
+                    lock_parent(&mut tx, p).await?;
+                    settle_parent(&mut tx, p).await?;
+                }
                 tx.commit().await?;
                 tracing::error!(job = %id, lost, "poison job failed");
                 continue;
@@ -365,7 +433,8 @@ impl Store for PgStore {
     ) -> Result<bool, StoreError> {
         let n = sqlx::query(
             "UPDATE jobs SET lease_until_ms = now_ms() + $1, progress = GREATEST(progress, $2) \
-             WHERE id = $3 AND attempts = $4 AND status = 'running'",
+             WHERE id = $3 AND attempts = $4 AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(lease_ms(lease))
         .bind(progress)
@@ -383,14 +452,19 @@ impl Store for PgStore {
         attempt: i64,
         report: &ReportParts,
     ) -> Result<bool, StoreError> {
+        let parent = parent_of(&self.pool, id).await?;
         let mut tx = self.pool.begin().await?;
+        if let Some(p) = &parent {
+            lock_parent(&mut tx, p).await?;
+        }
         let now = now_ms();
         // The row lock this takes makes a concurrent second writer wait, then find the
         // status changed and write nothing.
         let n = sqlx::query(
             "UPDATE jobs SET status = 'done', progress = 1, finished_ms = now_ms(), \
                  lease_until_ms = NULL \
-             WHERE id = $1 AND attempts = $2 AND status = 'running'",
+             WHERE id = $1 AND attempts = $2 AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(id)
         .bind(attempt)
@@ -413,6 +487,9 @@ impl Store for PgStore {
         .execute(&mut *tx)
         .await?;
         end_attempt(&mut tx, id, attempt, "done").await?;
+        if let Some(p) = &parent {
+            settle_parent(&mut tx, p).await?;
+        }
         tx.commit().await?;
         Ok(true)
     }
@@ -423,11 +500,16 @@ impl Store for PgStore {
         attempt: i64,
         message: &str,
     ) -> Result<bool, StoreError> {
+        let parent = parent_of(&self.pool, id).await?;
         let mut tx = self.pool.begin().await?;
+        if let Some(p) = &parent {
+            lock_parent(&mut tx, p).await?;
+        }
         let n = sqlx::query(
             "UPDATE jobs SET status = 'failed', error = $1, finished_ms = now_ms(), \
                  lease_until_ms = NULL \
-             WHERE id = $2 AND attempts = $3 AND status = 'running'",
+             WHERE id = $2 AND attempts = $3 AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(message)
         .bind(id)
@@ -437,9 +519,83 @@ impl Store for PgStore {
         .rows_affected();
         if n == 1 {
             end_attempt(&mut tx, id, attempt, "failed").await?;
+            if let Some(p) = &parent {
+                settle_parent(&mut tx, p).await?;
+            }
         }
         tx.commit().await?;
         Ok(n == 1)
+    }
+
+    async fn enqueue_parts(
+        &self,
+        parent: &str,
+        attempt: i64,
+        parts: &[NewPart],
+    ) -> Result<bool, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        // Park first: the row lock and the attempt check make this one attempt's.
+        let n = sqlx::query(
+            "UPDATE jobs SET lease_until_ms = NULL, worker = NULL \
+             WHERE id = $1 AND attempts = $2 AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
+        )
+        .bind(parent)
+        .bind(attempt)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        if n == 0 {
+            tx.rollback().await?;
+            return Ok(false);
+        }
+        let now = now_ms();
+        for part in parts {
+            sqlx::query(
+                "INSERT INTO scenarios (id, name, body, created_ms) VALUES ($1, $2, $3, $4)",
+            )
+            .bind(&part.id)
+            .bind(&part.name)
+            .bind(&part.body)
+            .bind(now)
+            .execute(&mut *tx)
+            .await?;
+            sqlx::query(
+                "INSERT INTO jobs (id, status, created_ms, parent_id) \
+                 VALUES ($1, 'queued', $2, $3)",
+            )
+            .bind(&part.id)
+            .bind(now)
+            .bind(parent)
+            .execute(&mut *tx)
+            .await?;
+        }
+        end_attempt(&mut tx, parent, attempt, "parts").await?;
+        // Records the progress; queues the parent again only if `parts` was empty.
+        settle_parent(&mut tx, parent).await?;
+        Self::notify(&mut tx).await?;
+        tx.commit().await?;
+        Ok(true)
+    }
+
+    async fn parts(&self, parent: &str) -> Result<Vec<StoredPart>, StoreError> {
+        Ok(sqlx::query(
+            "SELECT j.id, j.status, j.error, s.body, r.report FROM jobs j \
+             JOIN scenarios s ON s.id = j.id LEFT JOIN results r ON r.job_id = j.id \
+             WHERE j.parent_id = $1 ORDER BY j.seq",
+        )
+        .bind(parent)
+        .fetch_all(&self.pool)
+        .await?
+        .iter()
+        .map(|r| StoredPart {
+            id: r.get(0),
+            status: JobStatus::parse(r.get::<&str, _>(1)),
+            error: r.get(2),
+            body: r.get(3),
+            report: r.get(4),
+        })
+        .collect())
     }
 
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError> {
@@ -447,7 +603,8 @@ impl Store for PgStore {
         let n = sqlx::query(
             "UPDATE jobs SET status = 'queued', started_ms = NULL, progress = 0, \
                  lease_until_ms = NULL, worker = NULL \
-             WHERE id = $1 AND attempts = $2 AND status = 'running'",
+             WHERE id = $1 AND attempts = $2 AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(id)
         .bind(attempt)
@@ -466,14 +623,25 @@ impl Store for PgStore {
         let Some(before) = self.job_by_id(id).await? else {
             return Ok(None);
         };
-        sqlx::query(
-            "UPDATE jobs SET status = 'cancelled', finished_ms = $1, lease_until_ms = NULL \
-             WHERE id = $2 AND status IN ('queued', 'running')",
-        )
-        .bind(now_ms())
-        .bind(id)
-        .execute(&self.pool)
-        .await?;
+        let parent = parent_of(&self.pool, id).await?;
+        let mut tx = self.pool.begin().await?;
+        if let Some(p) = &parent {
+            lock_parent(&mut tx, p).await?;
+        }
+        // The job first (its row lock orders this against its parts' ends), then its
+        // parts: a part can never be claimed after its question was cancelled.
+        for sql in [
+            "UPDATE jobs SET status = 'cancelled', finished_ms = now_ms(), lease_until_ms = NULL \
+             WHERE id = $1 AND status IN ('queued', 'running')",
+            "UPDATE jobs SET status = 'cancelled', finished_ms = now_ms(), lease_until_ms = NULL \
+             WHERE parent_id = $1 AND status IN ('queued', 'running')",
+        ] {
+            sqlx::query(sql).bind(id).execute(&mut *tx).await?;
+        }
+        if let Some(p) = &parent {
+            settle_parent(&mut tx, p).await?;
+        }
+        tx.commit().await?;
         Ok(Some(before))
     }
 
@@ -572,7 +740,9 @@ impl Store for PgStore {
         let rows = sqlx::query(concat!(
             "SELECT ",
             job_columns!(),
-            ", s.sweep_index, r.report \
+            ", s.sweep_index, r.report, \
+                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id), \
+                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id AND p.status = 'done') \
              FROM scenarios s JOIN jobs j ON j.id = s.id LEFT JOIN results r ON r.job_id = j.id \
              WHERE s.sweep_id = $1 ORDER BY s.sweep_index"
         ))
@@ -585,6 +755,8 @@ impl Store for PgStore {
                 index: r.get(10),
                 job: job_from_row(r),
                 report: r.get(11),
+                parts_known: r.get(12),
+                parts_done: r.get(13),
             })
             .collect();
         Ok(Some((body, points)))
@@ -748,6 +920,7 @@ SELECT * FROM (
   LEFT JOIN results r ON r.job_id = s.id
   WHERE ($3::TEXT IS NULL OR shipevac_str(s.b->'ship') = $3)
     AND ($4::TEXT IS NULL OR j.status = $4)
+    AND j.parent_id IS NULL
   ORDER BY s.created_ms DESC, s.id DESC LIMIT $5) a
 UNION ALL
 SELECT * FROM (

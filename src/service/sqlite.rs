@@ -15,6 +15,7 @@ use super::store::{
     Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
     Store, StoreError, StoredShip, SweepPoint, now_ms,
 };
+use super::store::{NewPart, StoredPart};
 use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
 
 /// The embedded SQLite store (WAL, foreign keys on).
@@ -74,8 +75,10 @@ impl SqliteStore {
         Ok(SqliteStore { pool })
     }
 
+    /// Queued jobs that count against the queue limit (parts do not: their sweep was
+    /// admitted whole).
     async fn queued(tx: &mut sqlx::SqliteConnection) -> Result<i64, sqlx::Error> {
-        sqlx::query("SELECT COUNT(*) FROM jobs WHERE status = 'queued'")
+        sqlx::query("SELECT COUNT(*) FROM jobs WHERE status = 'queued' AND parent_id IS NULL")
             .fetch_one(&mut *tx)
             .await
             .map(|r| r.get(0))
@@ -102,6 +105,41 @@ async fn end_attempt(
     .bind(id)
     .bind(attempt)
     .execute(tx)
+    .await?;
+    Ok(())
+}
+
+/// The question a part job belongs to (never changes once queued, so it may be read
+/// outside the transaction that uses it).
+async fn parent_of(pool: &Pool, id: &str) -> Result<Option<String>, sqlx::Error> {
+    Ok(sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = ?")
+        .bind(id)
+        .fetch_optional(pool)
+        .await?
+        .flatten())
+}
+
+/// After a part of `parent` ended (in the same transaction): record the parent's
+/// progress (parts done / parts queued) and, if no part is open any more and the parent
+/// is parked, queue it again so that one worker joins the round. SQLite runs one writer
+/// at a time, so two parts ending together cannot both miss being the last.
+async fn settle_parent(tx: &mut sqlx::SqliteConnection, parent: &str) -> Result<(), sqlx::Error> {
+    sqlx::query(
+        "UPDATE jobs SET progress = COALESCE((SELECT CAST(SUM(status = 'done') AS REAL) \
+             / NULLIF(COUNT(*), 0) FROM jobs WHERE parent_id = ?1), progress) \
+         WHERE id = ?1 AND status = 'running'",
+    )
+    .bind(parent)
+    .execute(&mut *tx)
+    .await?;
+    sqlx::query(
+        "UPDATE jobs SET status = 'queued', started_ms = NULL, worker = NULL \
+         WHERE id = ?1 AND status = 'running' AND lease_until_ms IS NULL \
+           AND NOT EXISTS (SELECT 1 FROM jobs WHERE parent_id = ?1 \
+                           AND status IN ('queued', 'running'))",
+    )
+    .bind(parent)
+    .execute(&mut *tx)
     .await?;
     Ok(())
 }
@@ -330,6 +368,14 @@ impl Store for SqliteStore {
             .execute(&mut *tx)
             .await?;
                 end_attempt(&mut tx, &id, attempt, "failed", now).await?;
+                let parent: Option<String> =
+                    sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = ?")
+                        .bind(&id)
+                        .fetch_one(&mut *tx)
+                        .await?;
+                if let Some(p) = &parent {
+                    settle_parent(&mut tx, p).await?;
+                }
                 tx.commit().await?;
                 tracing::error!(job = %id, lost, "poison job failed");
                 continue;
@@ -353,7 +399,8 @@ impl Store for SqliteStore {
     ) -> Result<bool, StoreError> {
         let n = sqlx::query(
             "UPDATE jobs SET lease_until_ms = ?, progress = MAX(progress, ?) \
-             WHERE id = ? AND attempts = ? AND status = 'running'",
+             WHERE id = ? AND attempts = ? AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(now_ms() + lease_ms(lease))
         .bind(progress)
@@ -371,11 +418,13 @@ impl Store for SqliteStore {
         attempt: i64,
         report: &ReportParts,
     ) -> Result<bool, StoreError> {
+        let parent = parent_of(&self.pool, id).await?;
         let mut tx = self.pool.begin().await?;
         let now = now_ms();
         let n = sqlx::query(
             "UPDATE jobs SET status = 'done', progress = 1, finished_ms = ?, lease_until_ms = NULL \
-             WHERE id = ? AND attempts = ? AND status = 'running'",
+             WHERE id = ? AND attempts = ? AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(now)
         .bind(id)
@@ -399,6 +448,9 @@ impl Store for SqliteStore {
         .execute(&mut *tx)
         .await?;
         end_attempt(&mut tx, id, attempt, "done", now).await?;
+        if let Some(p) = &parent {
+            settle_parent(&mut tx, p).await?;
+        }
         tx.commit().await?;
         Ok(true)
     }
@@ -409,11 +461,13 @@ impl Store for SqliteStore {
         attempt: i64,
         message: &str,
     ) -> Result<bool, StoreError> {
+        let parent = parent_of(&self.pool, id).await?;
         let mut tx = self.pool.begin().await?;
         let now = now_ms();
         let n = sqlx::query(
             "UPDATE jobs SET status = 'failed', error = ?, finished_ms = ?, lease_until_ms = NULL \
-             WHERE id = ? AND attempts = ? AND status = 'running'",
+             WHERE id = ? AND attempts = ? AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(message)
         .bind(now)
@@ -424,9 +478,81 @@ impl Store for SqliteStore {
         .rows_affected();
         if n == 1 {
             end_attempt(&mut tx, id, attempt, "failed", now).await?;
+            if let Some(p) = &parent {
+                settle_parent(&mut tx, p).await?;
+            }
         }
         tx.commit().await?;
         Ok(n == 1)
+    }
+
+    async fn enqueue_parts(
+        &self,
+        parent: &str,
+        attempt: i64,
+        parts: &[NewPart],
+    ) -> Result<bool, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let now = now_ms();
+        // Park first (this takes the write lock): only the attempt holding the job may.
+        let n = sqlx::query(
+            "UPDATE jobs SET lease_until_ms = NULL, worker = NULL \
+             WHERE id = ? AND attempts = ? AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
+        )
+        .bind(parent)
+        .bind(attempt)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected();
+        if n == 0 {
+            tx.rollback().await?;
+            return Ok(false);
+        }
+        for part in parts {
+            sqlx::query(
+                "INSERT INTO scenarios (id, name, body, created_ms) VALUES (?, ?, ?, ?)",
+            )
+            .bind(&part.id)
+            .bind(&part.name)
+            .bind(&part.body)
+            .bind(now)
+            .execute(&mut *tx)
+            .await?;
+            sqlx::query(
+                "INSERT INTO jobs (id, status, created_ms, parent_id) VALUES (?, 'queued', ?, ?)",
+            )
+            .bind(&part.id)
+            .bind(now)
+            .bind(parent)
+            .execute(&mut *tx)
+            .await?;
+        }
+        end_attempt(&mut tx, parent, attempt, "parts", now).await?;
+        // Records the progress; queues the parent again only if `parts` was empty.
+        settle_parent(&mut tx, parent).await?;
+        tx.commit().await?;
+        Ok(true)
+    }
+
+    async fn parts(&self, parent: &str) -> Result<Vec<StoredPart>, StoreError> {
+        Ok(sqlx::query(
+            "SELECT j.id, j.status, j.error, s.body, r.report FROM jobs j \
+             JOIN scenarios s ON s.id = j.id LEFT JOIN results r ON r.job_id = j.id \
+             WHERE j.parent_id = ? ORDER BY j.rowid",
+        )
+        .bind(parent)
+        .fetch_all(&self.pool)
+        .await?
+        .iter()
+        .map(|r| StoredPart {
+            id: r.get(0),
+            status: JobStatus::parse(r.get::<&str, _>(1)),
+            error: r.get(2),
+            body: r.get(3),
+            report: r.get(4),
+        })
+        .collect())
     }
 
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError> {
@@ -434,7 +560,8 @@ impl Store for SqliteStore {
         let n = sqlx::query(
             "UPDATE jobs SET status = 'queued', started_ms = NULL, progress = 0, \
                  lease_until_ms = NULL, worker = NULL \
-             WHERE id = ? AND attempts = ? AND status = 'running'",
+             WHERE id = ? AND attempts = ? AND status = 'running' \
+               AND lease_until_ms IS NOT NULL",
         )
         .bind(id)
         .bind(attempt)
@@ -452,14 +579,22 @@ impl Store for SqliteStore {
         let Some(before) = job_by_id(&self.pool, id).await? else {
             return Ok(None);
         };
+        let parent = parent_of(&self.pool, id).await?;
+        let mut tx = self.pool.begin().await?;
+        // The job and its parts (a sweep question's), in one transaction: a part can
+        // never be claimed after its question was cancelled.
         sqlx::query(
-            "UPDATE jobs SET status = 'cancelled', finished_ms = ? \
-             WHERE id = ? AND status IN ('queued', 'running')",
+            "UPDATE jobs SET status = 'cancelled', finished_ms = ?1, lease_until_ms = NULL \
+             WHERE (id = ?2 OR parent_id = ?2) AND status IN ('queued', 'running')",
         )
         .bind(now_ms())
         .bind(id)
-        .execute(&self.pool)
+        .execute(&mut *tx)
         .await?;
+        if let Some(p) = &parent {
+            settle_parent(&mut tx, p).await?;
+        }
+        tx.commit().await?;
         Ok(Some(before))
     }
 
@@ -552,7 +687,9 @@ impl Store for SqliteStore {
         };
         let rows = sqlx::query(
             "SELECT j.id, s.name, j.status, j.progress, j.error, j.attempts, \
-                 j.created_ms, j.started_ms, j.finished_ms, s.sweep_id, s.sweep_index, r.report \
+                 j.created_ms, j.started_ms, j.finished_ms, s.sweep_id, s.sweep_index, r.report, \
+                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id), \
+                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id AND p.status = 'done') \
              FROM scenarios s JOIN jobs j ON j.id = s.id LEFT JOIN results r ON r.job_id = j.id \
              WHERE s.sweep_id = ? ORDER BY s.sweep_index",
         )
@@ -565,6 +702,8 @@ impl Store for SqliteStore {
                 index: r.get(10),
                 job: job_from_row(r),
                 report: r.get(11),
+                parts_known: r.get(12),
+                parts_done: r.get(13),
             })
             .collect();
         Ok(Some((body, points)))
@@ -723,6 +862,7 @@ SELECT * FROM (
   LEFT JOIN results r ON r.job_id = s.id
   WHERE (?3 IS NULL OR (json_type(s.b, '$.ship') = 'text' AND json_extract(s.b, '$.ship') = ?3))
     AND (?4 IS NULL OR j.status = ?4)
+    AND j.parent_id IS NULL
   ORDER BY s.created_ms DESC, s.id DESC LIMIT ?5)
 UNION ALL
 SELECT * FROM (

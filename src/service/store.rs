@@ -10,6 +10,14 @@
 //! claimed) and only applies while the job is still running under that attempt, so a
 //! worker that lost its lease can never overwrite the new attempt's work, and a result is
 //! written once (plus the `results` primary key).
+//!
+//! Parts: a sweep question's job splits its runs into part jobs (`enqueue_parts`), each
+//! claimed, leased and written like any job. Meanwhile the question's job is *parked*:
+//! `running` without a lease, so no claim takes it and its old attempt can no longer
+//! write. The transaction that ends the last open part (done, failed, cancelled) puts
+//! the question back in the queue, so exactly one worker joins the round, and a join
+//! lost with its worker is claimed again like any job: the join is driven by the
+//! database, never by a process's memory.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -155,11 +163,33 @@ pub struct StoredShip {
     pub body: String,
 }
 
-/// One point of a sweep with its job and, when done, its report.
+/// One point of a sweep (a sea state's question) with its job and, when done, its
+/// report; and its parts so far.
 #[derive(Clone, Debug)]
 pub struct SweepPoint {
     pub index: i64,
     pub job: Job,
+    pub report: Option<String>,
+    /// Part jobs queued so far (auto replications add rounds) and those done.
+    pub parts_known: i64,
+    pub parts_done: i64,
+}
+
+/// A part job to queue under its question's job.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NewPart {
+    pub id: String,
+    pub name: String,
+    pub body: String,
+}
+
+/// A part job as stored: its state and, when done, its result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StoredPart {
+    pub id: String,
+    pub status: JobStatus,
+    pub error: Option<String>,
+    pub body: String,
     pub report: Option<String>,
 }
 
@@ -238,9 +268,21 @@ pub trait Store: Send + Sync {
         attempt: i64,
         message: &str,
     ) -> Result<bool, StoreError>;
+    /// Queue `parts` under the job `parent` and park it (running, no lease) until the
+    /// last of them ends, which queues it again; all in one transaction, ending the
+    /// attempt as `parts`. `false` (nothing written) when `attempt` no longer holds the
+    /// job. Parts do not count against the queue limit: their sweep was admitted whole.
+    async fn enqueue_parts(
+        &self,
+        parent: &str,
+        attempt: i64,
+        parts: &[NewPart],
+    ) -> Result<bool, StoreError>;
+    /// Every part ever queued under `parent`, in the order queued.
+    async fn parts(&self, parent: &str) -> Result<Vec<StoredPart>, StoreError>;
     /// Put a running attempt back in the queue (shutdown while it ran).
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError>;
-    /// Cancel a queued or running job; returns the job as it was before.
+    /// Cancel a queued or running job and its parts; returns the job as it was before.
     async fn cancel(&self, id: &str) -> Result<Option<Job>, StoreError>;
     /// Jobs whose worker died (lease ran out) go back to the queue; returns how many.
     /// `claim` takes such jobs anyway; this makes them show as queued sooner.

@@ -1,14 +1,22 @@
 //! Sweeps: a grid over sea state × speed × heading around one scenario. Each sea state is
-//! one question ("which speed and heading in this sea?") and one job: its options share
-//! random numbers and, with auto replications, add runs to the options still in
-//! contention, so a question cannot be split over jobs. The grid, its checks, the run
-//! and the paired advice are the core's (`crate::sweep::run_question`,
-//! `crate::analysis::advice`), the very path `shipevac sweep` takes, so the API gives
-//! the same numbers and advice for the same request and seed; this module adds what
-//! only the service knows: the jobs' state and the gain over the base scenario's own
-//! speed and heading.
+//! one question ("which speed and heading in this sea?") and one job; the question's
+//! runs are split into *part* jobs (one option, at most `PART_RUNS` consecutive
+//! replications) that any worker process claims, so one grid point never holds one
+//! worker for long and a sweep spreads over every worker there is.
+//!
+//! The question's job is the coordinator, and it keeps nothing in memory: each time it
+//! is claimed (at first, then again when the store has ended the last part of a round,
+//! `Store::enqueue_parts`) its worker *joins*: it replays the core's plan
+//! (`crate::sweep::QuestionPlan`) over the parts stored so far, round by round, and
+//! either queues the next round's parts (auto replications) or stores the question's
+//! result. The plan decides from the rows alone, so a replay after a crash decides
+//! exactly what the lost join decided, and the result is the one `shipevac sweep`
+//! computes in-process (`crate::sweep::run_question`) for the same request and seed.
+//! This module adds what only the service knows: the job bodies, the parts' ids, the
+//! jobs' state and the gain over the base scenario's own speed and heading.
 
-use std::sync::atomic::AtomicBool;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -17,10 +25,10 @@ use crate::analysis::advice::{AdviceSettings, GridPoint};
 use crate::analysis::ci::Ci;
 use crate::scenario::{EvalError, Scenario};
 use crate::ship::Ship;
-use crate::sweep::{Grid, run_question};
+use crate::sweep::{Grid, PART_RUNS, PartResult, PartSpec, QuestionPlan, parse_option, run_part};
 
 use super::errors::ApiError;
-use super::store::{JobStatus, SweepPoint};
+use super::store::{JobStatus, NewPart, StoredPart, SweepPoint};
 use super::{MAX_SWEEP_POINTS, MAX_SWEEP_REPLICATIONS};
 
 /// The body of `POST /api/v1/sweeps`.
@@ -52,6 +60,14 @@ pub struct Question {
     pub speeds_kn: Vec<f64>,
     pub headings_deg: Vec<f64>,
     pub advice: AdviceSettings,
+    /// Most runs per part, fixed when the sweep is queued so that every join of the
+    /// question (in whatever version of the service) replays the same parts.
+    #[serde(default = "default_part_runs")]
+    pub part_runs: u32,
+}
+
+fn default_part_runs() -> u32 {
+    PART_RUNS
 }
 
 /// A job's stored body when it is a sweep question.
@@ -126,6 +142,7 @@ impl SweepRequest {
                     speeds_kn: self.speeds_kn.clone(),
                     headings_deg: self.headings_deg.clone(),
                     advice: self.advice,
+                    part_runs: PART_RUNS,
                 }
             })
             .collect()
@@ -155,24 +172,164 @@ impl Question {
         }
     }
 
-    /// Run it (the core's `run_question`), its result as JSON for the store.
-    pub fn run(
-        &self,
-        ship: Ship,
-        progress: &(dyn Fn(f64) + Sync),
-        cancel: &AtomicBool,
-    ) -> Result<Value, EvalError> {
-        let r = run_question(
+    /// The core's plan of this question.
+    pub fn plan(&self) -> Result<QuestionPlan, EvalError> {
+        QuestionPlan::new(
             &self.scenario,
-            &ship,
             self.sea_points,
             &self.grid(),
             &self.advice,
-            &|done, most| progress(done as f64 / most.max(1) as f64),
+            self.part_runs,
+        )
+    }
+
+    /// Join the question's job `id` from its stored parts: replay the plan over every
+    /// round whose parts are all done; then queue the first round that has none
+    /// (`Join::Parts`), or, when the plan needs no more runs, its result as JSON for the
+    /// store (`Join::Done`). A failed or cancelled part fails the question, naming it.
+    pub fn join(&self, id: &str, stored: &[StoredPart]) -> Result<Join, EvalError> {
+        let mut plan = self.plan()?;
+        let by_id: HashMap<&str, &StoredPart> = stored.iter().map(|p| (p.id.as_str(), p)).collect();
+        loop {
+            let want = plan.next_parts();
+            if want.is_empty() {
+                let r = plan.finish()?;
+                return serde_json::to_value(&r).map(Join::Done).map_err(|e| {
+                    EvalError::Internal(format!("sweep result does not serialise: {e}"))
+                });
+            }
+            let ids: Vec<String> = want.iter().map(|p| part_id(id, p)).collect();
+            if ids.iter().all(|i| !by_id.contains_key(i.as_str())) {
+                return Ok(Join::Parts(self.new_parts(id, &want)));
+            }
+            let mut results = Vec::with_capacity(want.len());
+            for (spec, pid) in want.iter().zip(&ids) {
+                let Some(p) = by_id.get(pid.as_str()) else {
+                    return Err(EvalError::Internal(format!(
+                        "part {pid} of round {} is missing while others are stored",
+                        spec.round
+                    )));
+                };
+                match p.status {
+                    JobStatus::Done => {
+                        let text = p.report.as_deref().unwrap_or_default();
+                        let r: PartResult = serde_json::from_str(text).map_err(|e| {
+                            EvalError::Internal(format!("stored result of part {pid}: {e}"))
+                        })?;
+                        results.push((*spec, r));
+                    }
+                    JobStatus::Failed => {
+                        return Ok(Join::Failed(format!(
+                            "{} (part {pid})",
+                            p.error.as_deref().unwrap_or("failed")
+                        )));
+                    }
+                    JobStatus::Cancelled => {
+                        return Ok(Join::Failed(format!("part {pid} was cancelled")));
+                    }
+                    s @ (JobStatus::Queued | JobStatus::Running) => {
+                        return Err(EvalError::Internal(format!(
+                            "part {pid} is still {} at the join",
+                            s.as_str()
+                        )));
+                    }
+                }
+            }
+            plan.absorb(results)?;
+        }
+    }
+
+    /// The part jobs of one round: id, name and body each.
+    fn new_parts(&self, id: &str, parts: &[PartSpec]) -> Vec<NewPart> {
+        let options = self.grid().points();
+        parts
+            .iter()
+            .map(|p| {
+                let at = options[p.option];
+                NewPart {
+                    id: part_id(id, p),
+                    name: format!(
+                        "{} · {} kn, {}° · runs {}–{}",
+                        self.scenario.name,
+                        at.speed_kn,
+                        at.heading_deg,
+                        p.from,
+                        p.to - 1
+                    ),
+                    body: serde_json::to_string(&PartJob {
+                        sweep_part: PartRef {
+                            question: id.to_string(),
+                            part: *p,
+                        },
+                    })
+                    .unwrap_or_default(),
+                }
+            })
+            .collect()
+    }
+}
+
+/// What a join decided.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Join {
+    /// Queue these parts (the next round) and wait for them.
+    Parts(Vec<NewPart>),
+    /// The question's result (`crate::sweep::QuestionResult` as JSON).
+    Done(Value),
+    /// A part failed or was cancelled: the question fails with this message.
+    Failed(String),
+}
+
+/// The job id of a part: its question's, the round, the option and the first
+/// replication, so that it is the same in every replay of the plan and a second insert
+/// of the same part is refused by the primary key.
+pub fn part_id(question: &str, p: &PartSpec) -> String {
+    format!("{question}.{}.{}.{}", p.round, p.option, p.from)
+}
+
+/// Which part of which question a part job runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartRef {
+    /// The question's job id (its body holds the scenario and grid).
+    pub question: String,
+    pub part: PartSpec,
+}
+
+/// A job's stored body when it is a part of a sweep question.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartJob {
+    pub sweep_part: PartRef,
+}
+
+impl PartRef {
+    /// Run the part of `question` on `ship`: parse its option (errors name the grid
+    /// point) and run its replications (`crate::sweep::run_part`); its result as JSON
+    /// for the store. `progress` from 0 to 1 over the part's runs.
+    pub fn run(
+        &self,
+        question: &Question,
+        ship: &Ship,
+        progress: &(dyn Fn(f64) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Value, EvalError> {
+        let p = &self.part;
+        let at = *question.grid().points().get(p.option).ok_or_else(|| {
+            EvalError::Internal(format!("part {p:?}: the question has no option {}", p.option))
+        })?;
+        let option = parse_option(&question.scenario, ship, at)?;
+        let total = f64::from(p.to.saturating_sub(p.from).max(1));
+        let done = AtomicU64::new(0);
+        let r = run_part(
+            &option,
+            at,
+            p,
+            &|| progress((done.fetch_add(1, Ordering::Relaxed) + 1) as f64 / total),
             cancel,
         )?;
         serde_json::to_value(&r)
-            .map_err(|e| EvalError::Internal(format!("sweep result does not serialise: {e}")))
+            .map_err(|e| EvalError::Internal(format!("part result does not serialise: {e}")))
     }
 }
 
@@ -184,6 +341,8 @@ pub struct PointResult {
     /// The job of this point's sea state.
     pub job_id: String,
     pub status: JobStatus,
+    /// The sea state's parts done over parts queued so far (auto replications queue
+    /// more rounds, so it may step back), 1 when done.
     pub progress: f64,
     /// Runs of this option.
     pub replications: Option<u32>,
@@ -218,6 +377,10 @@ pub struct SweepView {
     pub status: &'static str,
     pub points_total: usize,
     pub points_done: usize,
+    /// Part jobs queued so far over every sea state (auto replications add rounds as
+    /// they go), and how many are done.
+    pub parts_known: i64,
+    pub parts_done: i64,
     pub tolerance_s: f64,
     pub points: Vec<PointResult>,
     pub advice: Vec<SweepAdvice>,
@@ -251,7 +414,13 @@ pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
                 at,
                 job_id: sp.job.id.clone(),
                 status: sp.job.status,
-                progress: sp.job.progress,
+                progress: if sp.job.status == JobStatus::Done {
+                    1.0
+                } else if sp.parts_known > 0 {
+                    sp.parts_done as f64 / sp.parts_known as f64
+                } else {
+                    sp.job.progress
+                },
                 replications: p.and_then(|p| p["replications"].as_u64()).map(|n| n as u32),
                 p95_s: t.and_then(|t| t["p95"].as_f64()),
                 p95_ci95: t.and_then(|t| serde_json::from_value(t["p95_ci95"].clone()).ok()),
@@ -287,6 +456,8 @@ pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
         },
         points_total: points.len(),
         points_done: done,
+        parts_known: stored.iter().map(|p| p.parts_known).sum(),
+        parts_done: stored.iter().map(|p| p.parts_done).sum(),
         tolerance_s: req.advice.tolerance_s,
         points,
         advice,
