@@ -717,3 +717,174 @@ async fn the_history_pages_scenarios_and_sweeps_newest_first_with_filters() {
         assert_eq!(all(q(1)).await.len(), 1, "{l}");
     }
 }
+
+fn new_parts(parent: &str, n: usize) -> Vec<store::NewPart> {
+    (0..n)
+        .map(|i| store::NewPart {
+            id: format!("{parent}.{i}"),
+            name: format!("part {i}"),
+            body: format!("{{\"part\":{i}}}"),
+        })
+        .collect()
+}
+
+/// A question with parts queued: the question parked and untouchable by its old
+/// attempt, parts claimable in order and outside the queue limit, the question queued
+/// again (exactly once, a new attempt) when the last part ends, its parts listed with
+/// their results, and its sweep counting parts.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_questions_parts_run_as_jobs_and_the_last_to_end_queues_its_join() {
+    for (db, s) in stores().await {
+        let l = db.label;
+        let points = vec![("q".to_string(), "question".to_string(), "{}".to_string())];
+        s.submit_sweep("s", "{}", &points, 2, None).await.unwrap();
+        let q = s.claim("planner", HOUR).await.unwrap().unwrap();
+        assert_eq!((q.id.as_str(), q.attempt), ("q", 1), "{l}");
+        assert!(s.enqueue_parts("q", 1, &new_parts("q", 3)).await.unwrap(), "{l}");
+        // Parked: still running, but its attempt may write nothing more.
+        let job = s.job("q").await.unwrap().unwrap();
+        assert_eq!(job.status, JobStatus::Running, "{l}");
+        assert!(!s.heartbeat("q", 1, 0.5, HOUR).await.unwrap(), "{l}");
+        assert!(!s.finish_done("q", 1, &report("early")).await.unwrap(), "{l}");
+        assert!(!s.enqueue_parts("q", 1, &new_parts("x", 1)).await.unwrap(), "{l}");
+        s.requeue("q", 1).await.unwrap();
+        assert_eq!(s.recover().await.unwrap(), 0, "{l}: a parked job has no lease to lose");
+        // Three parts queued, yet the queue counts none of them against its limit.
+        let other = NewScenario {
+            id: "other",
+            name: "n",
+            body: "{}",
+            idempotency_key: None,
+        };
+        s.submit(other, 1).await.unwrap();
+        let att = s.attempts("q").await.unwrap();
+        assert_eq!(att[0].outcome.as_deref(), Some("parts"), "{l}");
+        let mut claimed = Vec::new();
+        for _ in 0..3 {
+            claimed.push(s.claim("w", HOUR).await.unwrap().unwrap());
+        }
+        let ids: Vec<_> = claimed.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["q.0", "q.1", "q.2"], "{l}");
+        assert_eq!(claimed[1].body, "{\"part\":1}");
+        // Two end; the question waits for the third.
+        assert!(s.finish_done("q.0", 1, &report("r0")).await.unwrap());
+        assert!(s.finish_done("q.2", 1, &report("r2")).await.unwrap());
+        let (_, pts) = s.sweep("s").await.unwrap().unwrap();
+        assert_eq!((pts[0].parts_known, pts[0].parts_done), (3, 2), "{l}");
+        assert_eq!(pts[0].job.status, JobStatus::Running, "{l}");
+        assert!((pts[0].job.progress - 2.0 / 3.0).abs() < 1e-9, "{l}");
+        assert!(s.finish_done("q.1", 1, &report("r1")).await.unwrap());
+        // The last one queued the join: the oldest job in the queue, a new attempt.
+        let j = s.claim("joiner", HOUR).await.unwrap().unwrap();
+        assert_eq!((j.id.as_str(), j.attempt), ("q", 2), "{l}");
+        let parts = s.parts("q").await.unwrap();
+        let got: Vec<_> = parts
+            .iter()
+            .map(|p| (p.id.as_str(), p.status, p.report.as_deref()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("q.0", JobStatus::Done, Some("r0")),
+                ("q.1", JobStatus::Done, Some("r1")),
+                ("q.2", JobStatus::Done, Some("r2"))
+            ],
+            "{l}"
+        );
+        assert!(s.finish_done("q", 2, &report("answer")).await.unwrap(), "{l}");
+        let who: Vec<_> = s
+            .attempts("q")
+            .await
+            .unwrap()
+            .into_iter()
+            .map(|a| (a.worker, a.outcome))
+            .collect();
+        assert_eq!(
+            who,
+            [
+                ("planner".into(), Some("parts".into())),
+                ("joiner".into(), Some("done".into()))
+            ],
+            "{l}"
+        );
+        // Parts are not scenarios of the history.
+        let page = s
+            .history(&store::HistoryQuery {
+                limit: 10,
+                ..Default::default()
+            })
+            .await
+            .unwrap();
+        let listed: Vec<_> = page.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(listed, ["other", "s"], "{l}");
+    }
+}
+
+/// Two parts ending at the same moment from two workers: exactly one join is queued
+/// (neither may miss being the last, nor may both count as it).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn parts_ending_together_queue_one_join() {
+    for (db, s) in stores().await {
+        let l = db.label;
+        for round in 0..20 {
+            let q = format!("q{round}");
+            let points = vec![(q.clone(), "question".to_string(), "{}".to_string())];
+            s.submit_sweep(&format!("s{round}"), "{}", &points, 100, None)
+                .await
+                .unwrap();
+            let c = s.claim("planner", HOUR).await.unwrap().unwrap();
+            assert_eq!(c.id, q);
+            assert!(s.enqueue_parts(&q, 1, &new_parts(&q, 2)).await.unwrap());
+            let a = s.claim("a", HOUR).await.unwrap().unwrap();
+            let b = s.claim("b", HOUR).await.unwrap().unwrap();
+            let (s1, s2) = (s.clone(), s.clone());
+            let t1 = tokio::spawn(async move { s1.finish_done(&a.id, 1, &report("a")).await });
+            let t2 = tokio::spawn(async move { s2.finish_done(&b.id, 1, &report("b")).await });
+            assert!(t1.await.unwrap().unwrap() && t2.await.unwrap().unwrap(), "{l}");
+            let j = s.claim("joiner", HOUR).await.unwrap();
+            assert_eq!(j.map(|j| (j.id, j.attempt)), Some((q.clone(), 2)), "{l} {round}");
+            assert!(s.claim("joiner", HOUR).await.unwrap().is_none(), "{l} {round}");
+            assert!(s.finish_done(&q, 2, &report("done")).await.unwrap());
+        }
+    }
+}
+
+/// Cancelling a question cancels its parts, queued and running; a part that fails
+/// still queues the join (which then fails the question with the part's reason).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancel_reaches_a_questions_parts_and_a_failed_part_still_queues_the_join() {
+    for (db, s) in stores().await {
+        let l = db.label;
+        let points = vec![
+            ("q".to_string(), "question".to_string(), "{}".to_string()),
+            ("r".to_string(), "question".to_string(), "{}".to_string()),
+        ];
+        s.submit_sweep("s", "{}", &points, 100, None).await.unwrap();
+        s.claim("w", HOUR).await.unwrap().unwrap();
+        assert!(s.enqueue_parts("q", 1, &new_parts("q", 2)).await.unwrap());
+        let r = s.claim("w", HOUR).await.unwrap().unwrap();
+        assert_eq!(r.id, "r", "{l}");
+        assert!(s.enqueue_parts("r", 1, &new_parts("r", 2)).await.unwrap());
+        let running = s.claim("w", HOUR).await.unwrap().unwrap();
+        assert_eq!(running.id, "q.0", "{l}");
+        s.cancel("q").await.unwrap().unwrap();
+        for id in ["q", "q.0", "q.1"] {
+            let job = s.job(id).await.unwrap().unwrap();
+            assert_eq!(job.status, JobStatus::Cancelled, "{l} {id}");
+        }
+        assert!(!s.heartbeat("q.0", 1, 0.5, HOUR).await.unwrap(), "{l}");
+        assert!(!s.finish_done("q.0", 1, &report("x")).await.unwrap(), "{l}");
+        // The other question's parts: one fails, one is done; then its join is queued.
+        let a = s.claim("w", HOUR).await.unwrap().unwrap();
+        let b = s.claim("w", HOUR).await.unwrap().unwrap();
+        assert_eq!((a.id.as_str(), b.id.as_str()), ("r.0", "r.1"), "{l}");
+        assert!(s.finish_failed("r.0", 1, "bad option").await.unwrap());
+        assert!(s.claim("w", HOUR).await.unwrap().is_none(), "{l}");
+        assert!(s.finish_done("r.1", 1, &report("ok")).await.unwrap());
+        let j = s.claim("w", HOUR).await.unwrap().unwrap();
+        assert_eq!((j.id.as_str(), j.attempt), ("r", 2), "{l}");
+        let parts = s.parts("r").await.unwrap();
+        assert_eq!(parts[0].status, JobStatus::Failed, "{l}");
+        assert_eq!(parts[0].error.as_deref(), Some("bad option"), "{l}");
+    }
+}
