@@ -1887,7 +1887,9 @@ async fn history_lists_scenarios_and_sweeps_newest_first_a_page_at_a_time() {
         .await;
     assert_eq!(s, 202, "{sw}");
     let sweep = sw["id"].as_str().unwrap().to_string();
-    assert_eq!(app.drain().await, 5);
+    // Three scenarios; each sea state's job twice (plan, then join) and its four
+    // options' parts (two runs each: one part apiece).
+    assert_eq!(app.drain().await, 3 + 2 * 2 + 2 * 4);
     tick().await;
     let d = app.submit(&tiny(1)).await;
     assert_eq!(app.delete(&format!("/api/v1/jobs/{d}")).await.0, 200);

@@ -51,6 +51,8 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/api/v1/jobs/{id}/events"),
     ("POST", "/api/v1/sweeps"),
     ("GET", "/api/v1/sweeps/{id}"),
+    ("DELETE", "/api/v1/sweeps/{id}"),
+    ("GET", "/api/v1/sweeps/{id}/events"),
     ("GET", "/api/v1/ships"),
     ("POST", "/api/v1/ships"),
     ("GET", "/api/v1/ships/{id}"),
@@ -76,7 +78,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/v1/scenarios/{id}/trajectories", get(get_trajectories))
         .route("/api/v1/jobs/{id}", get(get_job).delete(cancel_job))
         .route("/api/v1/sweeps", axum::routing::post(submit_sweep))
-        .route("/api/v1/sweeps/{id}", get(get_sweep))
+        .route("/api/v1/sweeps/{id}", get(get_sweep).delete(cancel_sweep))
         .route("/api/v1/ships", get(list_ships).post(upload_ship))
         .route("/api/v1/ships/{id}", get(get_ship))
         .route("/api/v1/health", get(health))
@@ -87,7 +89,9 @@ pub fn app(state: AppState) -> Router {
             REQUEST_TIMEOUT,
         ));
     // Event streams live long: no timeout on them.
-    let streams = Router::new().route("/api/v1/jobs/{id}/events", get(job_events));
+    let streams = Router::new()
+        .route("/api/v1/jobs/{id}/events", get(job_events))
+        .route("/api/v1/sweeps/{id}/events", get(sweep_events));
     // No CORS headers by default: the dashboard is served from the same origin and needs
     // none, and a page elsewhere in a crew member's browser gets nothing it could read.
     // Mutating requests need `application/json`, which a page on another origin cannot
@@ -366,11 +370,21 @@ async fn cancel_job(
             message: format!("job {id} is already {}", before.status.as_str()),
         });
     }
-    if let Some((_, flag)) = state.running.lock().expect("running map").get(&id) {
-        flag.store(true, std::sync::atomic::Ordering::Relaxed);
-    }
+    stop_here(&state, &id);
     jobs::publish_job(&state, &id).await;
     Ok(Json(job_view(find_job(&state, &id).await?)))
+}
+
+/// Raise the cancel flag of a cancelled job and of its parts (`{id}.…`, a sweep
+/// question's) where they run in this process; workers elsewhere learn it from their
+/// next heartbeat, which the store refuses.
+fn stop_here(state: &AppState, id: &str) {
+    let prefix = format!("{id}.");
+    for (job, (_, flag)) in state.running.lock().expect("running map").iter() {
+        if job == id || job.starts_with(&prefix) {
+            flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
 }
 
 /// Server-sent events: the job's state now, then every change, until it is final.
@@ -589,18 +603,109 @@ async fn submit_sweep(
     Ok(resp)
 }
 
-async fn get_sweep(
-    State(state): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Json<sweeps::SweepView>, ApiError> {
+async fn sweep_view(state: &AppState, id: &str) -> Result<sweeps::SweepView, ApiError> {
     let (body, points) = state
         .store
-        .sweep(&id)
+        .sweep(id)
         .await?
         .ok_or_else(|| ApiError::NotFound(format!("no sweep {id:?}")))?;
     let req: SweepRequest =
         serde_json::from_str(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
-    Ok(Json(sweeps::view(&id, &req, &points)))
+    Ok(sweeps::view(id, &req, &points))
+}
+
+async fn get_sweep(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<sweeps::SweepView>, ApiError> {
+    Ok(Json(sweep_view(&state, &id).await?))
+}
+
+/// Cancel every sea state of a sweep that is not final yet, and with each its parts
+/// (queued ones are never claimed, running ones stop at their next heartbeat).
+async fn cancel_sweep(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<sweeps::SweepView>, ApiError> {
+    let (_, points) = state
+        .store
+        .sweep(&id)
+        .await?
+        .ok_or_else(|| ApiError::NotFound(format!("no sweep {id:?}")))?;
+    let open: Vec<String> = points
+        .iter()
+        .filter(|p| !p.job.status.is_final())
+        .map(|p| p.job.id.clone())
+        .collect();
+    if open.is_empty() {
+        return Err(ApiError::Conflict {
+            code: "already_finished",
+            message: format!("every sea state of sweep {id} is already final"),
+        });
+    }
+    for job in &open {
+        state.store.cancel(job).await?;
+        stop_here(&state, job);
+        jobs::publish_job(&state, job).await;
+    }
+    tracing::info!(sweep = %id, questions = open.len(), "sweep cancelled");
+    Ok(Json(sweep_view(&state, &id).await?))
+}
+
+/// How often a sweep's event stream reads the sweep's counts from the store. Its parts
+/// run in any worker process, whose progress only the database sees, so the stream
+/// polls it rather than listening to this process's own workers; twice a second is
+/// quicker than a part (seconds to minutes) and costs one small query.
+const SWEEP_EVENTS_POLL: Duration = Duration::from_millis(500);
+
+/// Server-sent events of a sweep: its counts now (`points_done` of `points_total` sea
+/// states, `parts_done` of `parts_known` parts), then every change, `end` when every
+/// sea state is final.
+async fn sweep_events(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    let first = sweeps::SweepEvent::from(&sweep_view(&state, &id).await?);
+    struct S {
+        state: AppState,
+        id: String,
+        last: Option<sweeps::SweepEvent>,
+        pending: Option<sweeps::SweepEvent>,
+    }
+    let start = S {
+        state,
+        id,
+        last: None,
+        pending: Some(first),
+    };
+    let stream = futures_util::stream::unfold(Some(start), |s| async move {
+        let mut s = s?;
+        let ev = match s.pending.take() {
+            Some(ev) => ev,
+            None => loop {
+                tokio::time::sleep(SWEEP_EVENTS_POLL).await;
+                match sweep_view(&s.state, &s.id).await {
+                    Ok(v) => {
+                        let ev = sweeps::SweepEvent::from(&v);
+                        if s.last.as_ref() != Some(&ev) {
+                            break ev;
+                        }
+                    }
+                    // A store hiccup: try again at the next poll.
+                    Err(ApiError::Internal(_)) => continue,
+                    Err(_) => return None,
+                }
+            },
+        };
+        let done = ev.status == "done";
+        let event = Event::default()
+            .event(if done { "end" } else { "progress" })
+            .json_data(&ev)
+            .unwrap_or_default();
+        s.last = Some(ev);
+        Some((Ok(event), (!done).then_some(s)))
+    });
+    Ok(Sse::new(stream).keep_alive(KeepAlive::new().interval(Duration::from_secs(15))))
 }
 
 #[derive(Serialize)]

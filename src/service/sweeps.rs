@@ -386,6 +386,32 @@ pub struct SweepView {
     pub advice: Vec<SweepAdvice>,
 }
 
+/// What `GET /api/v1/sweeps/{id}/events` sends: the sweep's state and its counts.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepEvent {
+    pub id: String,
+    /// `done` when every sea state is final, else `running`.
+    pub status: &'static str,
+    pub points_total: usize,
+    pub points_done: usize,
+    /// Part jobs queued so far (auto replications add rounds) and those done.
+    pub parts_known: i64,
+    pub parts_done: i64,
+}
+
+impl From<&SweepView> for SweepEvent {
+    fn from(v: &SweepView) -> SweepEvent {
+        SweepEvent {
+            id: v.id.clone(),
+            status: v.status,
+            points_total: v.points_total,
+            points_done: v.points_done,
+            parts_known: v.parts_known,
+            parts_done: v.parts_done,
+        }
+    }
+}
+
 /// Assemble the view of a stored sweep: point `j` of question `i`'s stored result is
 /// the `j`-th speed × heading of sea state `i`.
 pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
