@@ -234,3 +234,275 @@ async fn on_postgres_a_worker_is_woken_by_notify_not_by_polling() {
     }
     w.kill().await.unwrap();
 }
+
+/// The API alone (`serve --workers 0`), its base URL once it listens.
+async fn start_api(url: &str) -> (Child, String) {
+    let mut api = Command::new(env!("CARGO_BIN_EXE_shipevac"))
+        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "0", "--db", url])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .kill_on_drop(true)
+        .spawn()
+        .unwrap();
+    let mut lines = tokio::io::BufReader::new(api.stdout.take().unwrap()).lines();
+    let line = lines.next_line().await.unwrap().unwrap_or_default();
+    let base = line
+        .strip_prefix("shipevac: listening on ")
+        .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
+        .to_string();
+    (api, base)
+}
+
+/// A sweep of 8 grid points (one sea state × 2 speeds × 4 headings) around the IMO
+/// test-4 room with 30 people and 3 runs per option: 8 parts of 3 runs, each a second
+/// or so on one thread, so a worker can be caught in the middle of one.
+fn eight_point_sweep() -> Value {
+    let mut sc: Value = serde_json::from_str(&room(3)).unwrap();
+    sc["population"]["groups"][0]["count"] = json!(30);
+    sc["time_limit_s"] = json!(120);
+    sc["seed"] = json!(5);
+    json!({
+        "name": "e2e", "scenario": sc, "sea_points": [6],
+        "speeds_kn": [0, 12], "headings_deg": [0, 60, 90, 150],
+    })
+}
+
+/// Who finished each part: exactly one `done` attempt per part, the workers of those.
+async fn parts_done_once(s: &dyn Store, question: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for p in s.parts(question).await.unwrap() {
+        assert_eq!(p.status, JobStatus::Done, "{p:?}");
+        let done: Vec<_> = s
+            .attempts(&p.id)
+            .await
+            .unwrap()
+            .into_iter()
+            .filter(|a| a.outcome.as_deref() == Some("done"))
+            .collect();
+        assert_eq!(done.len(), 1, "{}: {done:?}", p.id);
+        out.push((p.id, done[0].worker.clone()));
+    }
+    out
+}
+
+/// The API and two worker processes on one database: a sweep's parts are shared by
+/// both workers, one of them is SIGKILLed in the middle of a part, the other takes that
+/// part when its lease runs out, every part is done exactly once, the sweep's event
+/// stream counts parts to the end, and the result is exactly the CLI's for the same
+/// request (`shipevac::sweep::run`, the `shipevac sweep` path).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part() {
+    let db = common::shared_database().await;
+    let s = store::open(&db.url).await.unwrap();
+    let (mut api, base) = start_api(&db.url).await;
+    let client = reqwest::Client::new();
+    let req = eight_point_sweep();
+    let r = client
+        .post(format!("{base}/api/v1/sweeps"))
+        .json(&req)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let b: Value = r.json().await.unwrap();
+    let id = b["id"].as_str().unwrap().to_string();
+    let question = b["jobs"][0].as_str().unwrap().to_string();
+    // The event stream, read alongside until its `end`.
+    let events = {
+        let url = format!("{base}/api/v1/sweeps/{id}/events");
+        let client = client.clone();
+        tokio::spawn(async move {
+            let mut r = client.get(url).send().await.unwrap();
+            let mut text = String::new();
+            while let Some(chunk) = r.chunk().await.unwrap() {
+                text.push_str(&String::from_utf8_lossy(&chunk));
+            }
+            text
+        })
+    };
+    let mut doomed = start_worker(&db.url, "doomed", "2").await;
+    let mut other = start_worker(&db.url, "other", "2").await;
+    // Kill the doomed worker once it has done a part and is in the middle of another.
+    let victim = common::eventually("the doomed worker to be inside its second part", || {
+        let (s, q) = (s.clone(), question.clone());
+        async move {
+            let mut done = false;
+            let mut running = None;
+            for p in s.parts(&q).await.unwrap() {
+                let a = s.attempts(&p.id).await.unwrap();
+                let Some(last) = a.last().filter(|a| a.worker == "doomed") else {
+                    continue;
+                };
+                match (p.status, last.outcome.as_deref()) {
+                    (JobStatus::Done, Some("done")) => done = true,
+                    (JobStatus::Running, None) => running = Some(p.id.clone()),
+                    _ => {}
+                }
+            }
+            if done { running } else { None }
+        }
+    })
+    .await;
+    doomed.kill().await.unwrap(); // SIGKILL: no requeue, no last heartbeat
+    let job = common::eventually("the sweep's question to finish", || {
+        let s = s.clone();
+        let q = question.clone();
+        async move {
+            let j = s.job(&q).await.unwrap().unwrap();
+            j.status.is_final().then_some(j)
+        }
+    })
+    .await;
+    assert_eq!(job.status, JobStatus::Done, "{}: {job:?}", db.label);
+    let doers = parts_done_once(s.as_ref(), &question).await;
+    assert_eq!(doers.len(), 8, "{}: one part per grid point: {doers:?}", db.label);
+    for w in ["doomed", "other"] {
+        assert!(
+            doers.iter().any(|(_, d)| d == w),
+            "{}: {w} finished no part: {doers:?}",
+            db.label
+        );
+    }
+    // The killed part: lost with the doomed worker, then done once by the other.
+    let who: Vec<_> = s
+        .attempts(&victim)
+        .await
+        .unwrap()
+        .into_iter()
+        .map(|a| (a.worker, a.outcome))
+        .collect();
+    assert_eq!(
+        who,
+        [
+            ("doomed".into(), None),
+            ("other".into(), Some("done".into()))
+        ],
+        "{}: {victim}",
+        db.label
+    );
+    // The question's own attempts: its plan queued the parts, its join stored the result.
+    let outcomes: Vec<_> = s
+        .attempts(&question)
+        .await
+        .unwrap()
+        .into_iter()
+        .filter_map(|a| a.outcome)
+        .collect();
+    assert_eq!(outcomes, ["parts", "done"], "{}", db.label);
+
+    // The result is the CLI's, number for number.
+    let stored: Value = client
+        .get(format!("{base}/api/v1/scenarios/{question}/result"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let (cli_req, ship) = {
+        let req: shipevac::service::sweeps::SweepRequest =
+            serde_json::from_value(req.clone()).unwrap();
+        let shipevac::scenario::ShipRef::Inline(ship) = &req.scenario.ship else {
+            panic!("the room's ship is inline");
+        };
+        let ship = (**ship).clone();
+        (req, ship)
+    };
+    let cli = tokio::task::spawn_blocking(move || {
+        shipevac::sweep::run(
+            &cli_req.scenario,
+            &ship,
+            &cli_req.grid(),
+            &cli_req.advice,
+            &|_, _| {},
+        )
+        .unwrap()
+    })
+    .await
+    .unwrap();
+    assert_eq!(stored["points"], serde_json::to_value(&cli.grid).unwrap(), "{}", db.label);
+    assert_eq!(stored["advice"], serde_json::to_value(&cli.advice[0]).unwrap());
+    assert_eq!(stored["runs"], 24);
+
+    // The stream counted parts up to all 8 done and ended.
+    let text = events.await.unwrap();
+    let last = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("data:"))
+        .last()
+        .unwrap_or_else(|| panic!("no event: {text:?}"));
+    let last: Value = serde_json::from_str(last.trim()).unwrap();
+    assert_eq!(
+        (&last["status"], &last["parts_done"], &last["parts_known"]),
+        (&json!("done"), &json!(8), &json!(8)),
+        "{text}"
+    );
+    assert!(text.contains("event: end"), "{text}");
+    other.kill().await.unwrap();
+    api.kill().await.unwrap();
+}
+
+/// Cancelling a sweep through the API cancels its parts, queued and running, in every
+/// worker process: none is done afterwards and the worker goes idle.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancelling_a_sweep_cancels_its_parts_in_the_worker_processes() {
+    let db = common::shared_database().await;
+    let s = store::open(&db.url).await.unwrap();
+    let (mut api, base) = start_api(&db.url).await;
+    let client = reqwest::Client::new();
+    let b: Value = client
+        .post(format!("{base}/api/v1/sweeps"))
+        .json(&eight_point_sweep())
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = b["id"].as_str().unwrap().to_string();
+    let question = b["jobs"][0].as_str().unwrap().to_string();
+    let mut w = start_worker(&db.url, "solo", "30").await;
+    common::eventually("a part to run", || {
+        let (s, q) = (s.clone(), question.clone());
+        async move {
+            let parts = s.parts(&q).await.unwrap();
+            parts
+                .iter()
+                .any(|p| p.status == JobStatus::Running)
+                .then_some(())
+        }
+    })
+    .await;
+    let r = client
+        .delete(format!("{base}/api/v1/sweeps/{id}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["points"][0]["status"], "cancelled", "{v}");
+    // The worker stops its part at its next heartbeat, writes nothing, and is free for
+    // the next job.
+    submit(s.as_ref(), "after", &{
+        let mut sc: Value = serde_json::from_str(&room(1)).unwrap();
+        sc["population"]["groups"][0]["count"] = json!(10);
+        sc.to_string()
+    })
+    .await;
+    all_done_once(&s, &["after".to_string()]).await;
+    let parts = s.parts(&question).await.unwrap();
+    assert_eq!(parts.len(), 8, "{}", db.label);
+    assert!(
+        parts.iter().all(|p| p.status == JobStatus::Cancelled && p.report.is_none()),
+        "{}: {parts:?}",
+        db.label
+    );
+    let again = client
+        .delete(format!("{base}/api/v1/sweeps/{id}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(again.status().as_u16(), 409);
+    w.kill().await.unwrap();
+    api.kill().await.unwrap();
+}
