@@ -31,11 +31,11 @@ use crate::analysis::adaptive::{AutoReplications, Convergence, Replications, nex
 use crate::analysis::advice::{Advice, AdviceSettings, GridPoint, OptionRuns, Verdict, advise_sea};
 use crate::analysis::ci::half_width;
 use crate::analysis::imo::Assessment;
+use crate::analysis::imo::AssessmentInput;
 use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::{ShareStats, Summary, share_stats, summarize};
 use crate::error::FieldError;
 use crate::handling::{check_heading_deg, check_speed_kn};
-use crate::analysis::imo::AssessmentInput;
 use crate::scenario::{EvalError, Scenario, SeaInput, ValidScenario, replication_seed};
 use crate::ship::Ship;
 
@@ -350,7 +350,9 @@ impl QuestionPlan {
         base.assessment.validate()?;
         base.replications.check()?;
         if part_runs == 0 {
-            return Err(EvalError::Internal("a part must hold at least one run".into()));
+            return Err(EvalError::Internal(
+                "a part must hold at least one run".into(),
+            ));
         }
         let options: Vec<GridPoint> = grid
             .points()
@@ -465,7 +467,11 @@ impl QuestionPlan {
             }
         }
         if let Some(adv) = advise_sea(self.sea_points, &runs, &self.settings, self.seed) {
-            let b = self.options.iter().position(|p| *p == adv.best).unwrap_or(0);
+            let b = self
+                .options
+                .iter()
+                .position(|p| *p == adv.best)
+                .unwrap_or(0);
             for c in adv
                 .comparisons
                 .iter()
@@ -509,8 +515,7 @@ impl QuestionPlan {
             .map(|(i, &at)| {
                 let refs: Vec<&RunRow> = self.rows[i].iter().collect();
                 let convergence = auto.map(|a| {
-                    let times: Vec<f64> =
-                        refs.iter().filter_map(|r| r.evacuation_time_s).collect();
+                    let times: Vec<f64> = refs.iter().filter_map(|r| r.evacuation_time_s).collect();
                     let (v, ci) = summarize(&times).map_or((None, [None, None]), |s| {
                         let (v, ci) = s.get(a.statistic);
                         (Some(v), ci)
@@ -540,7 +545,11 @@ impl QuestionPlan {
 }
 
 /// Parse option `at` of a sweep: the base scenario there, its errors naming the point.
-pub fn parse_option(base: &Scenario, ship: &Ship, at: GridPoint) -> Result<ValidScenario, FieldError> {
+pub fn parse_option(
+    base: &Scenario,
+    ship: &Ship,
+    at: GridPoint,
+) -> Result<ValidScenario, FieldError> {
     point_scenario(base, at)
         .parse(ship.clone())
         .map_err(|e| FieldError {

@@ -740,15 +740,28 @@ async fn a_questions_parts_run_as_jobs_and_the_last_to_end_queues_its_join() {
         s.submit_sweep("s", "{}", &points, 2, None).await.unwrap();
         let q = s.claim("planner", HOUR).await.unwrap().unwrap();
         assert_eq!((q.id.as_str(), q.attempt), ("q", 1), "{l}");
-        assert!(s.enqueue_parts("q", 1, &new_parts("q", 3)).await.unwrap(), "{l}");
+        assert!(
+            s.enqueue_parts("q", 1, &new_parts("q", 3)).await.unwrap(),
+            "{l}"
+        );
         // Parked: still running, but its attempt may write nothing more.
         let job = s.job("q").await.unwrap().unwrap();
         assert_eq!(job.status, JobStatus::Running, "{l}");
         assert!(!s.heartbeat("q", 1, 0.5, HOUR).await.unwrap(), "{l}");
-        assert!(!s.finish_done("q", 1, &report("early")).await.unwrap(), "{l}");
-        assert!(!s.enqueue_parts("q", 1, &new_parts("x", 1)).await.unwrap(), "{l}");
+        assert!(
+            !s.finish_done("q", 1, &report("early")).await.unwrap(),
+            "{l}"
+        );
+        assert!(
+            !s.enqueue_parts("q", 1, &new_parts("x", 1)).await.unwrap(),
+            "{l}"
+        );
         s.requeue("q", 1).await.unwrap();
-        assert_eq!(s.recover().await.unwrap(), 0, "{l}: a parked job has no lease to lose");
+        assert_eq!(
+            s.recover().await.unwrap(),
+            0,
+            "{l}: a parked job has no lease to lose"
+        );
         // Three parts queued, yet the queue counts none of them against its limit.
         let other = NewScenario {
             id: "other",
@@ -791,7 +804,10 @@ async fn a_questions_parts_run_as_jobs_and_the_last_to_end_queues_its_join() {
             ],
             "{l}"
         );
-        assert!(s.finish_done("q", 2, &report("answer")).await.unwrap(), "{l}");
+        assert!(
+            s.finish_done("q", 2, &report("answer")).await.unwrap(),
+            "{l}"
+        );
         let who: Vec<_> = s
             .attempts("q")
             .await
@@ -840,10 +856,20 @@ async fn parts_ending_together_queue_one_join() {
             let (s1, s2) = (s.clone(), s.clone());
             let t1 = tokio::spawn(async move { s1.finish_done(&a.id, 1, &report("a")).await });
             let t2 = tokio::spawn(async move { s2.finish_done(&b.id, 1, &report("b")).await });
-            assert!(t1.await.unwrap().unwrap() && t2.await.unwrap().unwrap(), "{l}");
+            assert!(
+                t1.await.unwrap().unwrap() && t2.await.unwrap().unwrap(),
+                "{l}"
+            );
             let j = s.claim("joiner", HOUR).await.unwrap();
-            assert_eq!(j.map(|j| (j.id, j.attempt)), Some((q.clone(), 2)), "{l} {round}");
-            assert!(s.claim("joiner", HOUR).await.unwrap().is_none(), "{l} {round}");
+            assert_eq!(
+                j.map(|j| (j.id, j.attempt)),
+                Some((q.clone(), 2)),
+                "{l} {round}"
+            );
+            assert!(
+                s.claim("joiner", HOUR).await.unwrap().is_none(),
+                "{l} {round}"
+            );
             assert!(s.finish_done(&q, 2, &report("done")).await.unwrap());
         }
     }

@@ -238,7 +238,15 @@ async fn on_postgres_a_worker_is_woken_by_notify_not_by_polling() {
 /// The API alone (`serve --workers 0`), its base URL once it listens.
 async fn start_api(url: &str) -> (Child, String) {
     let mut api = Command::new(env!("CARGO_BIN_EXE_shipevac"))
-        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "0", "--db", url])
+        .args([
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--workers",
+            "0",
+            "--db",
+            url,
+        ])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
         .kill_on_drop(true)
@@ -355,7 +363,12 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
     .await;
     assert_eq!(job.status, JobStatus::Done, "{}: {job:?}", db.label);
     let doers = parts_done_once(s.as_ref(), &question).await;
-    assert_eq!(doers.len(), 8, "{}: one part per grid point: {doers:?}", db.label);
+    assert_eq!(
+        doers.len(),
+        8,
+        "{}: one part per grid point: {doers:?}",
+        db.label
+    );
     for w in ["doomed", "other"] {
         assert!(
             doers.iter().any(|(_, d)| d == w),
@@ -420,8 +433,16 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
     })
     .await
     .unwrap();
-    assert_eq!(stored["points"], serde_json::to_value(&cli.grid).unwrap(), "{}", db.label);
-    assert_eq!(stored["advice"], serde_json::to_value(&cli.advice[0]).unwrap());
+    assert_eq!(
+        stored["points"],
+        serde_json::to_value(&cli.grid).unwrap(),
+        "{}",
+        db.label
+    );
+    assert_eq!(
+        stored["advice"],
+        serde_json::to_value(&cli.advice[0]).unwrap()
+    );
     assert_eq!(stored["runs"], 24);
 
     // The stream counted parts up to all 8 done and ended.
@@ -493,7 +514,9 @@ async fn cancelling_a_sweep_cancels_its_parts_in_the_worker_processes() {
     let parts = s.parts(&question).await.unwrap();
     assert_eq!(parts.len(), 8, "{}", db.label);
     assert!(
-        parts.iter().all(|p| p.status == JobStatus::Cancelled && p.report.is_none()),
+        parts
+            .iter()
+            .all(|p| p.status == JobStatus::Cancelled && p.report.is_none()),
         "{}: {parts:?}",
         db.label
     );

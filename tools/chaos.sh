@@ -27,8 +27,10 @@ WORKER_KILLS="${WORKER_KILLS:-20}"
 TMP="$(mktemp -d)"
 DB="$TMP/chaos.db"
 PID=""
+WORKER_PIDS=()
 cleanup() {
   [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null || true
+  for p in "${WORKER_PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   rm -rf "$TMP"
 }
 trap cleanup EXIT
@@ -173,6 +175,7 @@ else
     "$BIN" worker --db "$PG" --threads 1 --name "$1" --lease-secs 1 --poll-secs 0.2 \
       --max-attempts 1000 >"$TMP/$1.out" 2>>"$TMP/$1.log" &
     WPID[$1]=$!
+    WORKER_PIDS+=($!)
     for _ in $(seq 1 200); do grep -q 'ready' "$TMP/$1.out" && return 0; sleep 0.05; done
     echo "chaos: worker $1 did not start" >&2; exit 1
   }

@@ -209,7 +209,10 @@ async fn run_claimed(
     // or a part of one (`sweeps::PartJob`).
     let parsed: Result<JobBody, String> = if body.starts_with("{\"sweep_question\":") {
         match serde_json::from_str::<QuestionJob>(body) {
-            Ok(q) => Ok(JobBody::Question(q.sweep_question, state.store.parts(id).await?)),
+            Ok(q) => Ok(JobBody::Question(
+                q.sweep_question,
+                state.store.parts(id).await?,
+            )),
             Err(e) => Err(format!("stored scenario: {e}")),
         }
     } else if body.starts_with("{\"sweep_part\":") {

@@ -16,8 +16,8 @@ use super::store::{
     Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
     Store, StoreError, StoredShip, SweepPoint, now_ms,
 };
-use super::store::{NewPart, StoredPart};
 use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
+use super::store::{NewPart, StoredPart};
 
 /// The channel submissions `NOTIFY` and workers `LISTEN` on.
 const CHANNEL: &str = "shipevac_jobs";
@@ -171,11 +171,13 @@ impl PgStore {
 /// The question a part job belongs to (never changes once queued, so it may be read
 /// outside the transaction that uses it).
 async fn parent_of(pool: &PgPool, id: &str) -> Result<Option<String>, sqlx::Error> {
-    Ok(sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = $1")
-        .bind(id)
-        .fetch_optional(pool)
-        .await?
-        .flatten())
+    Ok(
+        sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = $1")
+            .bind(id)
+            .fetch_optional(pool)
+            .await?
+            .flatten(),
+    )
 }
 
 /// Lock a part's question row before the part's own row is written. Two parts ending

@@ -15,8 +15,8 @@ use super::store::{
     Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
     Store, StoreError, StoredShip, SweepPoint, now_ms,
 };
-use super::store::{NewPart, StoredPart};
 use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
+use super::store::{NewPart, StoredPart};
 
 /// The embedded SQLite store (WAL, foreign keys on).
 #[derive(Clone)]
@@ -112,11 +112,13 @@ async fn end_attempt(
 /// The question a part job belongs to (never changes once queued, so it may be read
 /// outside the transaction that uses it).
 async fn parent_of(pool: &Pool, id: &str) -> Result<Option<String>, sqlx::Error> {
-    Ok(sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = ?")
-        .bind(id)
-        .fetch_optional(pool)
-        .await?
-        .flatten())
+    Ok(
+        sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = ?")
+            .bind(id)
+            .fetch_optional(pool)
+            .await?
+            .flatten(),
+    )
 }
 
 /// After a part of `parent` ended (in the same transaction): record the parent's
@@ -510,15 +512,13 @@ impl Store for SqliteStore {
             return Ok(false);
         }
         for part in parts {
-            sqlx::query(
-                "INSERT INTO scenarios (id, name, body, created_ms) VALUES (?, ?, ?, ?)",
-            )
-            .bind(&part.id)
-            .bind(&part.name)
-            .bind(&part.body)
-            .bind(now)
-            .execute(&mut *tx)
-            .await?;
+            sqlx::query("INSERT INTO scenarios (id, name, body, created_ms) VALUES (?, ?, ?, ?)")
+                .bind(&part.id)
+                .bind(&part.name)
+                .bind(&part.body)
+                .bind(now)
+                .execute(&mut *tx)
+                .await?;
             sqlx::query(
                 "INSERT INTO jobs (id, status, created_ms, parent_id) VALUES (?, 'queued', ?, ?)",
             )

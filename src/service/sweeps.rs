@@ -316,7 +316,10 @@ impl PartRef {
     ) -> Result<Value, EvalError> {
         let p = &self.part;
         let at = *question.grid().points().get(p.option).ok_or_else(|| {
-            EvalError::Internal(format!("part {p:?}: the question has no option {}", p.option))
+            EvalError::Internal(format!(
+                "part {p:?}: the question has no option {}",
+                p.option
+            ))
         })?;
         let option = parse_option(&question.scenario, ship, at)?;
         let total = f64::from(p.to.saturating_sub(p.from).max(1));
