@@ -366,7 +366,7 @@ impl QuestionPlan {
             settings: *settings,
             replications: base.replications,
             seed: base.seed,
-            assessment: base.assessment.clone(),
+            assessment: base.assessment,
             part_runs,
             round: 0,
             rows: vec![Vec::new(); n],

@@ -450,7 +450,7 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
     let last = text
         .lines()
         .filter_map(|l| l.strip_prefix("data:"))
-        .last()
+        .next_back()
         .unwrap_or_else(|| panic!("no event: {text:?}"));
     let last: Value = serde_json::from_str(last.trim()).unwrap();
     assert_eq!(
