@@ -34,6 +34,7 @@ use crate::analysis::imo::Assessment;
 use crate::analysis::imo::AssessmentInput;
 use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::{ShareStats, Summary, share_stats, summarize};
+use crate::budget::Budgets;
 use crate::error::FieldError;
 use crate::handling::{check_heading_deg, check_speed_kn};
 use crate::scenario::{EvalError, Scenario, SeaInput, ValidScenario, replication_seed};
@@ -550,15 +551,28 @@ pub fn parse_option(
     ship: &Ship,
     at: GridPoint,
 ) -> Result<ValidScenario, FieldError> {
-    point_scenario(base, at)
-        .parse(ship.clone())
-        .map_err(|e| FieldError {
-            message: format!(
-                "{} (at the grid point {} points, {} kn, {}°)",
-                e.message, at.sea_points, at.speed_kn, at.heading_deg
-            ),
-            ..e
-        })
+    parse_option_like(base, ship, at, None)
+}
+
+/// `parse_option`, sharing the ship and route graph of another option's world when given.
+fn parse_option_like(
+    base: &Scenario,
+    ship: &Ship,
+    at: GridPoint,
+    like: Option<&ValidScenario>,
+) -> Result<ValidScenario, FieldError> {
+    let sc = point_scenario(base, at);
+    match like {
+        Some(v) => v.for_point(&sc, &Budgets::default()),
+        None => sc.parse(ship.clone()),
+    }
+    .map_err(|e| FieldError {
+        message: format!(
+            "{} (at the grid point {} points, {} kn, {}°)",
+            e.message, at.sea_points, at.speed_kn, at.heading_deg
+        ),
+        ..e
+    })
 }
 
 /// Run one sea state's question on this machine: every speed × heading of `grid` at
@@ -574,11 +588,11 @@ pub fn run_question(
     cancel: &AtomicBool,
 ) -> Result<QuestionResult, EvalError> {
     let mut plan = QuestionPlan::new(base, sea_points, grid, settings, PART_RUNS)?;
-    let parsed = plan
-        .options()
-        .iter()
-        .map(|&at| parse_option(base, ship, at))
-        .collect::<Result<Vec<_>, _>>()?;
+    // The options differ only in how the deck moves: one route graph for all of them.
+    let mut parsed: Vec<ValidScenario> = Vec::new();
+    for &at in plan.options() {
+        parsed.push(parse_option_like(base, ship, at, parsed.first())?);
+    }
     let most = plan.most_runs();
     let done = AtomicU64::new(0);
     let on_run = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, most);
