@@ -545,17 +545,9 @@ impl QuestionPlan {
     }
 }
 
-/// Parse option `at` of a sweep: the base scenario there, its errors naming the point.
-pub fn parse_option(
-    base: &Scenario,
-    ship: &Ship,
-    at: GridPoint,
-) -> Result<ValidScenario, FieldError> {
-    parse_option_like(base, ship, at, None)
-}
-
-/// `parse_option`, sharing the ship and route graph of another option's world when given.
-fn parse_option_like(
+/// Parse option `at` of a sweep: the base scenario there, its errors naming the point,
+/// sharing the ship and route graph of another option's world `like` when given.
+pub fn parse_option_like(
     base: &Scenario,
     ship: &Ship,
     at: GridPoint,

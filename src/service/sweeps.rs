@@ -17,15 +17,18 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use crate::analysis::advice::{AdviceSettings, GridPoint};
 use crate::analysis::ci::Ci;
-use crate::scenario::{EvalError, Scenario};
+use crate::scenario::{EvalError, Scenario, ValidScenario};
 use crate::ship::Ship;
-use crate::sweep::{Grid, PART_RUNS, PartResult, PartSpec, QuestionPlan, parse_option, run_part};
+use crate::sweep::{
+    Grid, PART_RUNS, PartResult, PartSpec, QuestionPlan, parse_option_like, run_part,
+};
 
 use super::errors::ApiError;
 use super::store::{JobStatus, NewPart, StoredPart, SweepPoint};
@@ -303,6 +306,14 @@ pub struct PartJob {
     pub sweep_part: PartRef,
 }
 
+/// The last option this process parsed, with its question's id. The parts of a question
+/// differ only in sea, speed and heading, so a worker builds the ship's route graph once
+/// per question instead of once per part (0.6 s on the built-in ship, as long as a
+/// part's runs of 100 people); the world is the same as a full parse
+/// (`ValidScenario::for_point`).
+type ParsedOption = (String, Arc<ValidScenario>);
+static LAST_OPTION: Mutex<Option<ParsedOption>> = Mutex::new(None);
+
 impl PartRef {
     /// Run the part of `question` on `ship`: parse its option (errors name the grid
     /// point) and run its replications (`crate::sweep::run_part`); its result as JSON
@@ -321,7 +332,19 @@ impl PartRef {
                 p.option
             ))
         })?;
-        let option = parse_option(&question.scenario, ship, at)?;
+        let like = LAST_OPTION
+            .lock()
+            .ok()
+            .and_then(|g| g.as_ref().filter(|(q, _)| *q == self.question).cloned());
+        let option = Arc::new(parse_option_like(
+            &question.scenario,
+            ship,
+            at,
+            like.as_ref().map(|(_, v)| v.as_ref()),
+        )?);
+        if let Ok(mut g) = LAST_OPTION.lock() {
+            *g = Some((self.question.clone(), option.clone()));
+        }
         let total = f64::from(p.to.saturating_sub(p.from).max(1));
         let done = AtomicU64::new(0);
         let r = run_part(
