@@ -5,6 +5,7 @@
 mod common;
 
 use std::sync::Arc;
+use std::time::Duration;
 
 use serde_json::{Value, json};
 use shipevac::service::store::{self, JobStatus, NewScenario, Store};
@@ -192,6 +193,19 @@ async fn the_api_alone_queues_and_a_worker_process_runs() {
         .await
         .unwrap();
     assert_eq!(job["status"], "queued", "no worker in the API process");
+    // The job's event stream, read alongside until its `end`: the API runs no worker, so
+    // it can only see the other process's work in the store.
+    let events = {
+        let (client, url) = (client.clone(), format!("{job_url}/events"));
+        tokio::spawn(async move {
+            let mut r = client.get(url).send().await.unwrap();
+            let mut text = String::new();
+            while let Some(chunk) = r.chunk().await.unwrap() {
+                text.push_str(&String::from_utf8_lossy(&chunk));
+            }
+            text
+        })
+    };
     let mut worker = start_worker(&db.url, "solo", "30").await;
     let job = common::eventually("the worker process to finish the job", || {
         let (client, job_url) = (client.clone(), job_url.clone());
@@ -211,6 +225,19 @@ async fn the_api_alone_queues_and_a_worker_process_runs() {
         .await
         .unwrap();
     assert_eq!(r["summary"]["replications"], 2, "{r}");
+    // The stream ends within a poll of the job being done (generous for a loaded machine).
+    let text = tokio::time::timeout(Duration::from_secs(120), events)
+        .await
+        .expect("the job's event stream ends once the job is done")
+        .unwrap();
+    let last = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("data:"))
+        .next_back()
+        .unwrap_or_else(|| panic!("no event: {text:?}"));
+    let last: Value = serde_json::from_str(last.trim()).unwrap();
+    assert_eq!(last["status"], "done", "{text}");
+    assert!(text.contains("event: end"), "{text}");
     worker.kill().await.unwrap();
     api.kill().await.unwrap();
 }

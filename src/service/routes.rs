@@ -401,6 +401,9 @@ async fn job_events(
         pending: Option<JobEvent>,
         state: AppState,
         id: String,
+        /// Status and progress last sent.
+        last: Option<(JobStatus, f64)>,
+        poll: tokio::time::Interval,
     }
     fn event(ev: &JobEvent) -> Event {
         Event::default()
@@ -417,23 +420,37 @@ async fn job_events(
         pending: Some(JobEvent::from(&job)),
         state,
         id,
+        last: None,
+        poll: tokio::time::interval(JOB_EVENTS_POLL),
     };
     let stream = futures_util::stream::unfold(Some(start), |s| async move {
         let mut s = s?;
         let ev = match s.pending.take() {
             Some(ev) => ev,
+            // This process's workers announce their changes; a worker in another process
+            // (`serve --workers 0`) is seen by reading the store now and then.
             None => loop {
-                match s.rx.recv().await {
-                    Ok(ev) if ev.id == s.id => break ev,
-                    Ok(_) => continue,
-                    Err(RecvError::Lagged(_)) => match s.state.store.job(&s.id).await {
-                        Ok(Some(j)) => break JobEvent::from(&j),
-                        _ => return None,
+                tokio::select! {
+                    r = s.rx.recv() => match r {
+                        Ok(ev) if ev.id == s.id => break ev,
+                        Ok(_) => continue,
+                        Err(RecvError::Lagged(_)) => {}
+                        Err(RecvError::Closed) => return None,
                     },
-                    Err(RecvError::Closed) => return None,
+                    _ = s.poll.tick() => {}
+                }
+                match s.state.store.job(&s.id).await {
+                    Ok(Some(j)) if s.last != Some((j.status, j.progress)) => {
+                        break JobEvent::from(&j);
+                    }
+                    Ok(Some(_)) => {}
+                    // A store hiccup: try again at the next poll.
+                    Err(_) => {}
+                    Ok(None) => return None,
                 }
             },
         };
+        s.last = Some((ev.status, ev.progress));
         let done = ev.status.is_final();
         Some((Ok(event(&ev)), (!done).then_some(s)))
     });
@@ -657,6 +674,8 @@ async fn cancel_sweep(
 /// polls it rather than listening to this process's own workers; twice a second is
 /// quicker than a part (seconds to minutes) and costs one small query.
 const SWEEP_EVENTS_POLL: Duration = Duration::from_millis(500);
+/// How often a job's event stream reads the store for work done by other processes.
+const JOB_EVENTS_POLL: Duration = Duration::from_secs(1);
 
 /// Server-sent events of a sweep: its counts now (`points_done` of `points_total` sea
 /// states, `parts_done` of `parts_known` parts), then every change, `end` when every
