@@ -125,13 +125,7 @@ async fn a_sigkilled_workers_job_is_taken_by_another_and_done_once() {
     let mut heir = start_worker(&db.url, "heir", "1").await;
     let doers = all_done_once(&s, &["long".to_string()]).await;
     assert_eq!(doers, ["heir"], "{}", db.label);
-    let who: Vec<_> = s
-        .attempts("long")
-        .await
-        .unwrap()
-        .into_iter()
-        .map(|a| (a.worker, a.outcome))
-        .collect();
+    let who = attempt_log(s.as_ref(), "long").await;
     assert_eq!(
         who,
         [
@@ -148,27 +142,7 @@ async fn a_sigkilled_workers_job_is_taken_by_another_and_done_once() {
 async fn the_api_alone_queues_and_a_worker_process_runs() {
     let db = common::shared_database().await;
     drop(store::open(&db.url).await.unwrap());
-    let mut api = Command::new(env!("CARGO_BIN_EXE_shipevac"))
-        .args([
-            "serve",
-            "--addr",
-            "127.0.0.1:0",
-            "--workers",
-            "0",
-            "--db",
-            &db.url,
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .kill_on_drop(true)
-        .spawn()
-        .unwrap();
-    let mut lines = tokio::io::BufReader::new(api.stdout.take().unwrap()).lines();
-    let line = lines.next_line().await.unwrap().unwrap_or_default();
-    let base = line
-        .strip_prefix("shipevac: listening on ")
-        .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
-        .to_string();
+    let (mut api, base) = start_api(&db.url).await;
     let client = reqwest::Client::new();
     let mut sc: Value = serde_json::from_str(&room(2)).unwrap();
     sc["population"]["groups"][0]["count"] = json!(10);
@@ -195,17 +169,7 @@ async fn the_api_alone_queues_and_a_worker_process_runs() {
     assert_eq!(job["status"], "queued", "no worker in the API process");
     // The job's event stream, read alongside until its `end`: the API runs no worker, so
     // it can only see the other process's work in the store.
-    let events = {
-        let (client, url) = (client.clone(), format!("{job_url}/events"));
-        tokio::spawn(async move {
-            let mut r = client.get(url).send().await.unwrap();
-            let mut text = String::new();
-            while let Some(chunk) = r.chunk().await.unwrap() {
-                text.push_str(&String::from_utf8_lossy(&chunk));
-            }
-            text
-        })
-    };
+    let events = read_events(&client, format!("{job_url}/events"));
     let mut worker = start_worker(&db.url, "solo", "30").await;
     let job = common::eventually("the worker process to finish the job", || {
         let (client, job_url) = (client.clone(), job_url.clone());
@@ -230,12 +194,7 @@ async fn the_api_alone_queues_and_a_worker_process_runs() {
         .await
         .expect("the job's event stream ends once the job is done")
         .unwrap();
-    let last = text
-        .lines()
-        .filter_map(|l| l.strip_prefix("data:"))
-        .next_back()
-        .unwrap_or_else(|| panic!("no event: {text:?}"));
-    let last: Value = serde_json::from_str(last.trim()).unwrap();
+    let last = last_event(&text);
     assert_eq!(last["status"], "done", "{text}");
     assert!(text.contains("event: end"), "{text}");
     worker.kill().await.unwrap();
@@ -286,6 +245,39 @@ async fn start_api(url: &str) -> (Child, String) {
         .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
         .to_string();
     (api, base)
+}
+
+/// Read a server-sent event stream alongside, to its end, as text.
+fn read_events(client: &reqwest::Client, url: String) -> tokio::task::JoinHandle<String> {
+    let client = client.clone();
+    tokio::spawn(async move {
+        let mut r = client.get(url).send().await.unwrap();
+        let mut text = String::new();
+        while let Some(chunk) = r.chunk().await.unwrap() {
+            text.push_str(&String::from_utf8_lossy(&chunk));
+        }
+        text
+    })
+}
+
+/// The data of the last event of a stream's text.
+fn last_event(text: &str) -> Value {
+    let last = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("data:"))
+        .next_back()
+        .unwrap_or_else(|| panic!("no event: {text:?}"));
+    serde_json::from_str(last.trim()).unwrap()
+}
+
+/// Who ran each attempt of a job, and how it ended.
+async fn attempt_log(s: &dyn Store, id: &str) -> Vec<(String, Option<String>)> {
+    s.attempts(id)
+        .await
+        .unwrap()
+        .into_iter()
+        .map(|a| (a.worker, a.outcome))
+        .collect()
 }
 
 /// A sweep of 8 grid points (one sea state × 2 speeds × 4 headings) around the IMO
@@ -343,18 +335,7 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
     let id = b["id"].as_str().unwrap().to_string();
     let question = b["jobs"][0].as_str().unwrap().to_string();
     // The event stream, read alongside until its `end`.
-    let events = {
-        let url = format!("{base}/api/v1/sweeps/{id}/events");
-        let client = client.clone();
-        tokio::spawn(async move {
-            let mut r = client.get(url).send().await.unwrap();
-            let mut text = String::new();
-            while let Some(chunk) = r.chunk().await.unwrap() {
-                text.push_str(&String::from_utf8_lossy(&chunk));
-            }
-            text
-        })
-    };
+    let events = read_events(&client, format!("{base}/api/v1/sweeps/{id}/events"));
     let mut doomed = start_worker(&db.url, "doomed", "2").await;
     let mut other = start_worker(&db.url, "other", "2").await;
     // Kill the doomed worker once it has done a part and is in the middle of another.
@@ -404,13 +385,7 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
         );
     }
     // The killed part: lost with the doomed worker, then done once by the other.
-    let who: Vec<_> = s
-        .attempts(&victim)
-        .await
-        .unwrap()
-        .into_iter()
-        .map(|a| (a.worker, a.outcome))
-        .collect();
+    let who = attempt_log(s.as_ref(), &victim).await;
     assert_eq!(
         who,
         [
@@ -474,12 +449,7 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
 
     // The stream counted parts up to all 8 done and ended.
     let text = events.await.unwrap();
-    let last = text
-        .lines()
-        .filter_map(|l| l.strip_prefix("data:"))
-        .next_back()
-        .unwrap_or_else(|| panic!("no event: {text:?}"));
-    let last: Value = serde_json::from_str(last.trim()).unwrap();
+    let last = last_event(&text);
     assert_eq!(
         (&last["status"], &last["parts_done"], &last["parts_known"]),
         (&json!("done"), &json!(8), &json!(8)),
