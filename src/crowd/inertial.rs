@@ -114,6 +114,18 @@ pub struct DeckState {
     pub heave_acc: f64,
     /// Surge and sway accelerations of the origin, ship axes (x, y, 0) [m/s²].
     pub surge_sway_acc: Vector3<f64>,
+    /// Earth's vertical (up) in the ship frame, from `roll` and `pitch` (the constructors
+    /// set both; every person on deck reads it each step).
+    up: Vector3<f64>,
+}
+
+/// Earth's vertical (up) expressed in the ship frame, for the attitude R = R_y(ψ) R_x(θ).
+fn up(roll: f64, pitch: f64) -> Vector3<f64> {
+    let (st, ct) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    // Rᵀ ẑ: roll > 0 tips +y (port) up, so "up" leans to port; pitch > 0 (bow down)
+    // leans it aft.
+    Vector3::new(-sp, st * cp, ct * cp)
 }
 
 impl DeckState {
@@ -122,6 +134,7 @@ impl DeckState {
         DeckState {
             roll: heel,
             pitch: trim,
+            up: up(heel, trim),
             omega: Vector3::zeros(),
             alpha: Vector3::zeros(),
             heave_acc: 0.0,
@@ -131,9 +144,11 @@ impl DeckState {
 
     /// Static heel and trim plus a motion sample.
     pub fn from_sample(heel: f64, trim: f64, s: &MotionSample) -> Self {
+        let (roll, pitch) = (heel + s.roll, trim + s.pitch);
         DeckState {
-            roll: heel + s.roll,
-            pitch: trim + s.pitch,
+            roll,
+            pitch,
+            up: up(roll, pitch),
             omega: Vector3::new(s.roll_rate, s.pitch_rate, 0.0),
             alpha: Vector3::new(s.roll_acc, s.pitch_acc, 0.0),
             heave_acc: s.heave_acc,
@@ -141,21 +156,12 @@ impl DeckState {
         }
     }
 
-    /// Earth's vertical (up) expressed in the ship frame, for the attitude R = R_y(ψ) R_x(θ).
-    fn up(&self) -> Vector3<f64> {
-        let (st, ct) = self.roll.sin_cos();
-        let (sp, cp) = self.pitch.sin_cos();
-        // Rᵀ ẑ: roll > 0 tips +y (port) up, so "up" leans to port; pitch > 0 (bow down)
-        // leans it aft.
-        Vector3::new(-sp, st * cp, ct * cp)
-    }
-
     /// Apparent acceleration felt by a person at `r` moving at `v` (ship frame) [m/s²]:
     /// a = g − ζ'' ẑ − a_xy − ω × (ω × r) − 2 ω × v − ω̇ × r (Newton in the rotating ship
     /// frame; seed eq. 5–6, with the fictitious forces' physical signs; a_xy the measured
     /// surge and sway of the origin, zero in simulated seas).
     pub fn apparent(&self, r: Vector3<f64>, v: Vector3<f64>) -> Vector3<f64> {
-        let up = self.up();
+        let up = self.up;
         let gravity = -up * G;
         let heave = -up * self.heave_acc;
         let w = self.omega;

@@ -33,6 +33,8 @@ pub(super) struct NeighbourGrid {
     /// (cell, !agent) of every agent on a deck, sorted: by cell, then by descending
     /// agent index within a cell (the order the forces have always been summed in).
     keys: Vec<(u32, u32)>,
+    /// Per agent: among `keys`.
+    listed: Vec<bool>,
     near: Vec<Neighbour>,
 }
 
@@ -53,6 +55,7 @@ impl NeighbourGrid {
             ranges: vec![(0, 0); total],
             touched: Vec::new(),
             keys: Vec::new(),
+            listed: Vec::new(),
             near: Vec::new(),
         }
     }
@@ -86,15 +89,28 @@ impl NeighbourGrid {
             self.ranges[c as usize] = (0, 0);
         }
         self.touched.clear();
-        self.keys.clear();
+        // Last step's order, with everyone's cell looked up again: people move little in a
+        // step, so the keys come nearly sorted and the (run-detecting) sort is short.
+        self.listed.resize(pos.len(), false);
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.retain_mut(|(c, not_i)| {
+            let i = !*not_i as usize;
+            let keep = on_deck(i);
+            if keep {
+                *c = self.index(deck[i] as usize, pos[i]) as u32;
+            }
+            self.listed[i] = keep;
+            keep
+        });
         for i in 0..pos.len() {
-            if on_deck(i) {
-                self.keys
-                    .push((self.index(deck[i] as usize, pos[i]) as u32, !(i as u32)));
+            if on_deck(i) && !self.listed[i] {
+                keys.push((self.index(deck[i] as usize, pos[i]) as u32, !(i as u32)));
+                self.listed[i] = true;
             }
         }
-        // Agents move little in a step, so the keys come nearly sorted.
-        self.keys.sort_unstable();
+        // Keys are distinct, so the stable sort gives the one order there is.
+        keys.sort();
+        self.keys = keys;
         self.near.clear();
         for (k, &(c, not_i)) in self.keys.iter().enumerate() {
             let k = k as u32;

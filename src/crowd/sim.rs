@@ -111,6 +111,10 @@ pub(super) struct Sim<'w> {
     pub(super) grid: NeighbourGrid,
     /// Scratch: the neighbours within the cut-off of the agent being moved.
     pub(super) within: Vec<(u32, f64)>,
+    /// Per agent: no wall near it comes closer than this, this step [m] (`wall_forces`).
+    wall_clearance: Vec<f64>,
+    /// cos of half the field of view.
+    cos_half_fov: f64,
 }
 
 /// An agent passes an opening when its centre crosses the opening's line or comes within
@@ -133,6 +137,11 @@ const GIVE_WAY_SPEED: f64 = 0.3;
 const WALL_MERGE: f64 = 0.05;
 /// Most wall contacts one agent feels at once.
 const MAX_WALL_CONTACTS: usize = 16;
+/// The sight line to a wall contact ends this short of it, so that the wall itself is not
+/// in the way [m].
+const SIGHT_SHORT: f64 = 0.01;
+/// Taken off a computed wall clearance, far above its rounding [m].
+const CLEARANCE_MARGIN: f64 = 1e-6;
 /// A rail leads along the route when it points within ≈ 78° of the next waypoint [-].
 pub(super) const RAIL_MIN_ALIGNMENT: f64 = 0.2;
 /// Time constant of the smoothed progress that measures frustration [s].
@@ -284,6 +293,8 @@ impl<'w> Sim<'w> {
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),
             within: Vec::new(),
+            wall_clearance: vec![0.0; n],
+            cos_half_fov: (w.params.field_of_view_deg.to_radians() * 0.5).cos(),
             specs,
         }
     }
@@ -534,7 +545,7 @@ impl<'w> Sim<'w> {
         // seconds. Stuck people shuffle more (larger fluctuation, which breaks arches at
         // doors) and, facing someone coming the other way, step aside to their right.
         let frustration = self.frustration[i];
-        let cos_half_fov = (p.field_of_view_deg.to_radians() * 0.5).cos();
+        let cos_half_fov = self.cos_half_fov;
         let cutoff2 = p.agent_cutoff * p.agent_cutoff;
         let scale = forces::social_scale(v0);
         let range = forces::agent_range(p, vi.norm(), v0);
@@ -542,6 +553,8 @@ impl<'w> Sim<'w> {
         let mut give_way: Option<Vec2> = None;
         let map = &self.w.routes.decks[d].map;
         let walls_near = map.walls_near(pi);
+        let (walls, clearance) = self.wall_forces(i, d, v0);
+        self.wall_clearance[i] = clearance;
         let mut f = Vec2::ZERO;
         let mut oncoming = false;
         let mut blocked = false;
@@ -563,7 +576,7 @@ impl<'w> Sim<'w> {
             // (the first release looked only within 0.5 m, where HFV's B = 0.08 m had
             // left 4 N).
             let close = dist < r_sum + FACING_GAP;
-            if map.hits_any(walls_near, pi, nb.pos) {
+            if dist >= clearance && map.hits_any(walls_near, pi, nb.pos) {
                 continue;
             }
             // Coincident centres: push apart along a fixed, deterministic direction.
@@ -632,7 +645,7 @@ impl<'w> Sim<'w> {
         } else {
             forces::driving(p, MASS, v0, drive_dir, vi)
         };
-        f += self.wall_forces(i, d, v0);
+        f += walls;
         if p.noise > 0.0 {
             let s = p.noise * fluctuation_gain(frustration) / dt.sqrt() * MASS;
             let nx: f64 = StandardNormal.sample(&mut self.noise_rng);
@@ -648,7 +661,10 @@ impl<'w> Sim<'w> {
     /// the post of a door) or that is hidden behind another wall (the far face of a thin
     /// cabin wall) adds nothing. Summed per segment, a door post would push two or three
     /// times and hold slow walkers in cabin doorways.
-    fn wall_forces(&self, i: usize, d: usize, v0: f64) -> Vec2 {
+    ///
+    /// Also returns a lower bound on the distance from the agent to every wall near it
+    /// (at most `WALL_REACH`): a segment from the agent shorter than that crosses none.
+    fn wall_forces(&self, i: usize, d: usize, v0: f64) -> (Vec2, f64) {
         let p = &self.w.params;
         let dt = self.w.settings.dt;
         let map = &self.w.routes.decks[d].map;
@@ -659,12 +675,32 @@ impl<'w> Sim<'w> {
         let mut found: [(f64, Vec2, u32); MAX_WALL_CONTACTS] =
             [(0.0, Vec2::ZERO, 0); MAX_WALL_CONTACTS];
         let mut n = 0;
+        // A centre on a wall (closer than 1e-9 m) gets no push from it, but it hides.
+        let mut on_wall = false;
+        let mut overflow = false;
+        let mut clearance = WALL_REACH;
         for &wi in near {
-            let c = map.walls[wi as usize].closest_point(pi);
+            let w = &map.walls[wi as usize];
+            // A wall whose bounding box lies beyond reach cannot come within it.
+            if pi.x < w.a.x.min(w.b.x) - WALL_REACH
+                || pi.x > w.a.x.max(w.b.x) + WALL_REACH
+                || pi.y < w.a.y.min(w.b.y) - WALL_REACH
+                || pi.y > w.a.y.max(w.b.y) + WALL_REACH
+            {
+                continue;
+            }
+            let c = w.closest_point(pi);
             let dist = (pi - c).norm();
-            if (1e-9..=WALL_REACH).contains(&dist) && n < MAX_WALL_CONTACTS {
-                found[n] = (dist, c, wi);
-                n += 1;
+            clearance = clearance.min(dist);
+            if dist < 1e-9 {
+                on_wall = true;
+            } else if dist <= WALL_REACH {
+                if n < MAX_WALL_CONTACTS {
+                    found[n] = (dist, c, wi);
+                    n += 1;
+                } else {
+                    overflow = true;
+                }
             }
         }
         let found = &mut found[..n];
@@ -672,17 +708,24 @@ impl<'w> Sim<'w> {
         let mut taken: [Vec2; MAX_WALL_CONTACTS] = [Vec2::ZERO; MAX_WALL_CONTACTS];
         let mut n_taken = 0;
         let mut f = Vec2::ZERO;
-        for &(dist, c, wi) in found.iter() {
+        for (m, &(dist, c, wi)) in found.iter().enumerate() {
             if taken[..n_taken]
                 .iter()
                 .any(|&q| (q - c).norm2() < WALL_MERGE * WALL_MERGE)
             {
                 continue;
             }
-            let sight = Segment::new(pi, c + (pi - c) * (0.01 / dist));
-            let hidden = near
-                .iter()
-                .any(|&wj| wj != wi && map.walls[wj as usize].intersects(&sight));
+            let sight = Segment::new(pi, c + (pi - c) * (SIGHT_SHORT / dist));
+            // The sight line ends 1 cm short of the wall, so a wall crossing it comes
+            // closer than `dist` − 1 cm: one of the contacts found before this one. Every
+            // wall near is looked at only when that need not hold (a centre on a wall, a
+            // contact within 1 cm, contacts beyond `MAX_WALL_CONTACTS`).
+            let hides = |wj: u32| wj != wi && map.walls[wj as usize].intersects(&sight);
+            let hidden = if on_wall || overflow || dist <= SIGHT_SHORT {
+                near.iter().any(|&wj| hides(wj))
+            } else {
+                found[..m].iter().any(|&(_, _, wj)| hides(wj))
+            };
             if hidden {
                 continue;
             }
@@ -691,7 +734,8 @@ impl<'w> Sim<'w> {
             let n = (pi - c) * (1.0 / dist);
             f += forces::wall(p, MASS, dt, ri, dist, n, vi, wall_scale);
         }
-        f
+        // Rounding in the distance must not let a crossing through.
+        (f, (clearance - CLEARANCE_MARGIN).max(0.0))
     }
 
     /// Integrate agent i over one step (semi-implicit Euler), keep its centre in free
@@ -721,7 +765,16 @@ impl<'w> Sim<'w> {
         // Hard constraint: the centre never crosses a wall. A move into a wall slides along
         // it; if the slide is blocked too (a corner), the agent stays where it was, which
         // is free by induction.
-        let (mut q, mut v) = slide(p, v, dt, |a, b| map.wall_hit(a, b));
+        // A move shorter than the clearance found this step crosses no wall.
+        let clear2 = self.wall_clearance[i] * self.wall_clearance[i];
+        let wall_hit = |a: Vec2, b: Vec2| {
+            if (b - a).norm2() < clear2 {
+                None
+            } else {
+                map.wall_hit(a, b)
+            }
+        };
+        let (mut q, mut v) = slide(p, v, dt, wall_hit);
         // Openings: the goal opening admits when the centre crosses its line and it has
         // room; every other opening (and a full goal) is a wall to this agent. Admitting
         // on mere touch would let people vanish half a body before the door, its posts
@@ -739,8 +792,7 @@ impl<'w> Sim<'w> {
             }
             if seg.intersects(&Segment::new(p, q)) {
                 (q, v) = slide(p, v, dt, |a, b| {
-                    map.wall_hit(a, b)
-                        .or_else(|| seg.intersects(&Segment::new(a, b)).then_some(seg))
+                    wall_hit(a, b).or_else(|| seg.intersects(&Segment::new(a, b)).then_some(seg))
                 });
             }
         }
