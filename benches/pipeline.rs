@@ -5,46 +5,16 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use shipevac::benchmarks;
 use shipevac::files::parse_json;
 use shipevac::scenario::Scenario;
 use shipevac::ship::builtin;
-
-/// The built-in ship with `n` people who all start at once, for `seconds` simulated.
-fn builtin_scenario(n: usize, seconds: f64) -> Scenario {
-    parse_json(&format!(
-        r#"{{ "ship": "builtin:costa-allegra",
-              "population": {{ "count": {n}, "response": "all_at_once" }},
-              "sim": {{ "max_time_s": {seconds} }} }}"#
-    ))
-    .expect("benchmark scenario parses")
-}
-
-/// A square room at IMO test 9's density (1000 people in 600 m²: 1.67 p/m²) with a 2 m
-/// exit in the middle of each wall, so that the cost per agent-step is compared at the
-/// same crowding whatever the number of people.
-fn room_scenario(n: usize, seconds: f64) -> Scenario {
-    let side = (n as f64 * 0.6).sqrt();
-    let (a, b) = (0.5 * side - 1.0, 0.5 * side + 1.0);
-    parse_json(&format!(
-        r#"{{ "ship": {{ "name": "room", "decks": [{{ "id": "d0", "name": "d0", "z": 0,
-              "walkable": [{{ "outer": [[0, 0], [{side}, 0], [{side}, {side}], [0, {side}]] }}],
-              "exits": [{{ "id": "s", "segment": [[{a}, 0], [{b}, 0]] }},
-                        {{ "id": "n", "segment": [[{a}, {side}], [{b}, {side}]] }},
-                        {{ "id": "w", "segment": [[0, {a}], [0, {b}]] }},
-                        {{ "id": "e", "segment": [[{side}, {a}], [{side}, {b}]] }}] }}] }},
-              "population": {{ "groups": [{{ "count": {n}, "demographic": {{ "group": "male_30_to_50" }},
-                "placement": {{ "region": {{ "deck": "d0",
-                  "polygon": [[0, 0], [{side}, 0], [{side}, {side}], [0, {side}]] }} }} }}] }},
-              "sim": {{ "max_time_s": {seconds} }} }}"#
-    ))
-    .expect("benchmark scenario parses")
-}
 
 fn crowd_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("crowd_step");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for n in [250usize, 1000, 4000] {
-        let sc = room_scenario(n, 5.0);
+        let sc = benchmarks::room(n, 5.0);
         let ship = match &sc.ship {
             shipevac::scenario::ShipRef::Inline(s) => (**s).clone(),
             _ => unreachable!("inline ship"),
@@ -58,7 +28,7 @@ fn crowd_step(c: &mut Criterion) {
         });
     }
     let ship = builtin::get("costa-allegra").expect("built-in ship");
-    let world = builtin_scenario(1000, 5.0)
+    let world = benchmarks::builtin_ship(1000, 5.0)
         .world(ship)
         .expect("valid scenario");
     g.throughput(Throughput::Elements(world.run_with(1, false).agent_steps));
@@ -92,7 +62,7 @@ fn motion_hour(c: &mut Criterion) {
 
 fn route_graph(c: &mut Criterion) {
     let ship = builtin::get("costa-allegra").expect("built-in ship");
-    let sc = builtin_scenario(1, 1.0);
+    let sc = benchmarks::builtin_ship(1, 1.0);
     let mut g = c.benchmark_group("route_graph");
     g.sample_size(10);
     // Building the world is the deck maps, the quadtree, the route graph and its fields.

@@ -6,6 +6,7 @@
 //! does no I/O.
 
 pub mod analysis;
+pub mod benchmarks;
 pub mod budget;
 pub mod crowd;
 pub mod error;

@@ -12,9 +12,16 @@ pub struct Args {
     /// Simulated seconds of the crowd benchmark.
     #[arg(long, default_value_t = 30.0)]
     seconds: f64,
+    /// Instead: how the cost grows with the number of people (rooms at IMO test 9's
+    /// density, 250 to 10,000 people) and with the size of the ship (2 to 16 decks).
+    #[arg(long)]
+    scaling: bool,
 }
 
 pub fn run(a: &Args) -> ExitCode {
+    if a.scaling {
+        return scaling();
+    }
     // Crowd: the IMO-9 room, 1000 people, one thread.
     let (mut sc, ship) = shipevac::verification::scenario(9);
     sc.sim.max_time_s = a.seconds;
@@ -86,6 +93,62 @@ pub fn run(a: &Args) -> ExitCode {
             s.samples.len()
         ),
         Err(e) => return bad_input(e.to_string()),
+    }
+    ExitCode::SUCCESS
+}
+
+/// Cost per agent-step against the number of people and against the size of the ship.
+fn scaling() -> ExitCode {
+    println!(
+        "people   agent-steps/s   ns per agent-step   vs 250 people (room at 1.67 p/m², 5 simulated s, one thread)"
+    );
+    let mut first = None;
+    for n in [250, 1000, 4000, 10_000] {
+        let sc = shipevac::benchmarks::room(n, 5.0);
+        let ship = shipevac::files::resolve_ship(&sc.ship, std::path::Path::new("."));
+        let world = match ship.and_then(|ship| sc.world(ship).map_err(|e| e.to_string())) {
+            Ok(w) => w,
+            Err(e) => return bad_input(e),
+        };
+        let start = Instant::now();
+        let o = world.run_with(1, false);
+        let ns = start.elapsed().as_secs_f64() * 1e9 / o.agent_steps as f64;
+        let base = *first.get_or_insert(ns);
+        println!(
+            "{n:>6}   {:>13.3e}   {ns:>17.0}   {:>+12.0} %",
+            1e9 / ns,
+            (ns / base - 1.0) * 100.0
+        );
+    }
+    println!(
+        "decks   deck area m²   world build s   agent-steps/s   (generated cruise ship, 500 people in cabins starting at once, 5 simulated s, one thread)"
+    );
+    let base = shipevac::ship::generator::ShipParams::default();
+    for decks in [2, 4, 8, 16] {
+        let params = shipevac::ship::generator::ShipParams {
+            decks: base.decks.iter().cycle().take(decks).cloned().collect(),
+            embarkation_deck: base.embarkation_deck.min(decks - 1),
+            ..base.clone()
+        };
+        let ship = match shipevac::ship::generator::generate(&params) {
+            Ok(s) => s,
+            Err(e) => return bad_input(e),
+        };
+        let area: f64 = (ship.decks.iter())
+            .flat_map(|d| &d.walkable)
+            .map(|a| shipevac::geometry::ring_area(&a.outer).abs())
+            .sum();
+        let sc = shipevac::benchmarks::builtin_ship(500, 5.0);
+        let start = Instant::now();
+        let world = match sc.world(ship) {
+            Ok(w) => w,
+            Err(e) => return bad_input(e),
+        };
+        let build = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let o = world.run_with(1, false);
+        let rate = o.agent_steps as f64 / start.elapsed().as_secs_f64();
+        println!("{decks:>5}   {area:>12.0}   {build:>13.2}   {rate:>13.3e}");
     }
     ExitCode::SUCCESS
 }
