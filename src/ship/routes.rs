@@ -10,6 +10,7 @@ use crate::geometry::{Segment, Vec2};
 use crate::ship::deck_map::{DeckMap, Opening};
 use crate::ship::layout::Ship;
 use crate::ship::quadtree::QuadTree;
+use rayon::prelude::*;
 
 /// Reference speeds that turn stair length into equivalent flat distance (IMO
 /// MSC.1/Circ.1533 Annex 2: 1.2 m/s flat, 1.0 m/s stairs down, 0.8 m/s stairs up).
@@ -106,11 +107,19 @@ impl Routes {
     /// Build the graph for a validated ship, and a field for each route group in `groups`
     /// (`None` is the field for agents with no group, who may use unrestricted exits only).
     pub fn build(ship: &Ship, grid: GridParams, groups: &[Option<String>]) -> Self {
+        // Each deck's map and quadtree depend on that deck alone: built on all cores,
+        // collected in deck order.
+        let built: Vec<(DeckMap, QuadTree)> = (0..ship.decks.len())
+            .into_par_iter()
+            .map(|d| {
+                let map = DeckMap::new(ship, d);
+                let tree = QuadTree::build(&ship.decks[d], &map, grid.min_cell, grid.max_cell);
+                (map, tree)
+            })
+            .collect();
         let mut decks = Vec::new();
         let mut nodes = Vec::new();
-        for d in 0..ship.decks.len() {
-            let map = DeckMap::new(ship, d);
-            let tree = QuadTree::build(&ship.decks[d], &map, grid.min_cell, grid.max_cell);
+        for (d, (map, tree)) in built.into_iter().enumerate() {
             let first_node = nodes.len();
             nodes.extend((0..tree.cells.len() as u32).map(|leaf| Node::Cell {
                 deck: d as u32,
