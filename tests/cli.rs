@@ -139,3 +139,28 @@ fn run_json_has_the_documented_fields() {
     }
     assert!(v["runs"][0].get("seed").is_some());
 }
+
+#[test]
+fn bench_scaling_measures_every_crowd_size_and_every_ship_size() {
+    let (code, out, err) = shipevac(&["bench", "--scaling"]);
+    assert_eq!(code, 0, "{err}");
+    // Four room sizes and four ship sizes, each with a measured, positive rate.
+    let rows: Vec<Vec<f64>> = out
+        .lines()
+        .map(|l| {
+            l.split_whitespace()
+                .map_while(|w| w.trim_end_matches('%').parse().ok())
+                .collect()
+        })
+        .filter(|r: &Vec<f64>| r.len() >= 4)
+        .collect();
+    assert_eq!(rows.len(), 8, "{out}");
+    let people: Vec<f64> = rows[..4].iter().map(|r| r[0]).collect();
+    assert_eq!(people, [250.0, 1000.0, 4000.0, 10_000.0]);
+    assert!(rows[..4].iter().all(|r| r[1] > 0.0), "{out}");
+    let decks: Vec<f64> = rows[4..].iter().map(|r| r[0]).collect();
+    assert_eq!(decks, [2.0, 4.0, 8.0, 16.0]);
+    // Deck area grows with the decks; every build and run took time.
+    assert!(rows[4..].windows(2).all(|w| w[1][1] > w[0][1]), "{out}");
+    assert!(rows[4..].iter().all(|r| r[2] > 0.0 && r[3] > 0.0), "{out}");
+}

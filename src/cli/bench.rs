@@ -74,6 +74,29 @@ pub fn run(a: &Args) -> ExitCode {
         sc.sim.dt / 2.0,
         (t1 - t2) / t2 * 100.0
     );
+    // The world of the built-in ship, and one replication of the seed scenario on it.
+    let mut seed: shipevac::scenario::Scenario =
+        shipevac::files::parse_json(include_str!("../../examples/costa-allegra-500.json"))
+            .expect("example parses");
+    seed.sea = shipevac::scenario::SeaInput::Points { points: 7 };
+    seed.speed_kn = 15.0;
+    let ship = match shipevac::ship::builtin::get("costa-allegra") {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    let start = Instant::now();
+    let world = match seed.world(ship) {
+        Ok(w) => w,
+        Err(e) => return bad_input(e),
+    };
+    let build = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let o = world.run_with(1, false);
+    let run = start.elapsed().as_secs_f64();
+    println!(
+        "world of the built-in ship (deck maps, quadtree, route graph, fields): {build:.3} s; one replication of the seed scenario (500 people, 7 points, 15 kn, 30°): {run:.3} s, {:.3e} agent-steps/s",
+        o.agent_steps as f64 / run
+    );
     // Motion: one hour at dt 0.05 s with the default field.
     let sea = shipevac::sea::SeaSpec::from_points(7).expect("table row");
     let start = Instant::now();
