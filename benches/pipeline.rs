@@ -6,8 +6,6 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use shipevac::benchmarks;
-use shipevac::files::parse_json;
-use shipevac::scenario::Scenario;
 use shipevac::ship::builtin;
 
 fn crowd_step(c: &mut Criterion) {
@@ -74,10 +72,7 @@ fn route_graph(c: &mut Criterion) {
 
 fn seed_replication(c: &mut Criterion) {
     let ship = builtin::get("costa-allegra").expect("built-in ship");
-    let mut sc: Scenario =
-        parse_json(include_str!("../examples/costa-allegra-500.json")).expect("example parses");
-    sc.sea = shipevac::scenario::SeaInput::Points { points: 7 };
-    sc.speed_kn = 15.0;
+    let sc = benchmarks::seed_scenario();
     let world = sc.world(ship).expect("valid");
     let mut g = c.benchmark_group("replication");
     g.sample_size(10).measurement_time(Duration::from_secs(60));

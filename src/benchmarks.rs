@@ -2,7 +2,7 @@
 //! `shipevac bench`, so that both print figures of the same thing.
 
 use crate::files::parse_json;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, SeaInput};
 
 /// A square room at IMO test 9's density (1000 people in 600 m²: 1.67 p/m²) with a 2 m
 /// exit in the middle of each wall, so that the cost per agent-step is compared at the
@@ -33,4 +33,13 @@ pub fn builtin_ship(n: usize, seconds: f64) -> Scenario {
               "sim": {{ "max_time_s": {seconds} }} }}"#
     ))
     .expect("benchmark scenario parses")
+}
+
+/// The seed scenario (`examples/costa-allegra-500.json`) at sea state 7, 15 kn, 30°.
+pub fn seed_scenario() -> Scenario {
+    let mut sc: Scenario =
+        parse_json(include_str!("../examples/costa-allegra-500.json")).expect("example parses");
+    sc.sea = SeaInput::Points { points: 7 };
+    sc.speed_kn = 15.0;
+    sc
 }

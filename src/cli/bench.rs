@@ -3,7 +3,9 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use shipevac::scenario::run_replications;
+use shipevac::crowd::Outcome;
+use shipevac::scenario::{Scenario, run_replications};
+use shipevac::ship::layout::Ship;
 
 use super::bad_input;
 
@@ -75,24 +77,14 @@ pub fn run(a: &Args) -> ExitCode {
         (t1 - t2) / t2 * 100.0
     );
     // The world of the built-in ship, and one replication of the seed scenario on it.
-    let mut seed: shipevac::scenario::Scenario =
-        shipevac::files::parse_json(include_str!("../../examples/costa-allegra-500.json"))
-            .expect("example parses");
-    seed.sea = shipevac::scenario::SeaInput::Points { points: 7 };
-    seed.speed_kn = 15.0;
     let ship = match shipevac::ship::builtin::get("costa-allegra") {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    let start = Instant::now();
-    let world = match seed.world(ship) {
-        Ok(w) => w,
+    let (build, run, o) = match build_and_run(&shipevac::benchmarks::seed_scenario(), ship) {
+        Ok(r) => r,
         Err(e) => return bad_input(e),
     };
-    let build = start.elapsed().as_secs_f64();
-    let start = Instant::now();
-    let o = world.run_with(1, false);
-    let run = start.elapsed().as_secs_f64();
     println!(
         "world of the built-in ship (deck maps, quadtree, route graph, fields): {build:.3} s; one replication of the seed scenario (500 people, 7 points, 15 kn, 30°): {run:.3} s, {:.3e} agent-steps/s",
         o.agent_steps as f64 / run
@@ -129,13 +121,11 @@ fn scaling() -> ExitCode {
     for n in [250, 1000, 4000, 10_000] {
         let sc = shipevac::benchmarks::room(n, 5.0);
         let ship = shipevac::files::resolve_ship(&sc.ship, std::path::Path::new("."));
-        let world = match ship.and_then(|ship| sc.world(ship).map_err(|e| e.to_string())) {
-            Ok(w) => w,
+        let (_, run, o) = match ship.and_then(|ship| build_and_run(&sc, ship)) {
+            Ok(r) => r,
             Err(e) => return bad_input(e),
         };
-        let start = Instant::now();
-        let o = world.run_with(1, false);
-        let ns = start.elapsed().as_secs_f64() * 1e9 / o.agent_steps as f64;
+        let ns = run * 1e9 / o.agent_steps as f64;
         let base = *first.get_or_insert(ns);
         println!(
             "{n:>6}   {:>13.3e}   {ns:>17.0}   {:>+12.0} %",
@@ -162,16 +152,23 @@ fn scaling() -> ExitCode {
             .map(|a| shipevac::geometry::ring_area(&a.outer).abs())
             .sum();
         let sc = shipevac::benchmarks::builtin_ship(500, 5.0);
-        let start = Instant::now();
-        let world = match sc.world(ship) {
-            Ok(w) => w,
+        let (build, run, o) = match build_and_run(&sc, ship) {
+            Ok(r) => r,
             Err(e) => return bad_input(e),
         };
-        let build = start.elapsed().as_secs_f64();
-        let start = Instant::now();
-        let o = world.run_with(1, false);
-        let rate = o.agent_steps as f64 / start.elapsed().as_secs_f64();
+        let rate = o.agent_steps as f64 / run;
         println!("{decks:>5}   {area:>12.0}   {build:>13.2}   {rate:>13.3e}");
     }
     ExitCode::SUCCESS
+}
+
+/// Build the world of `sc` on `ship` and run one replication of it without frames:
+/// (build s, run s, outcome).
+fn build_and_run(sc: &Scenario, ship: Ship) -> Result<(f64, f64, Outcome), String> {
+    let start = Instant::now();
+    let world = sc.world(ship).map_err(|e| e.to_string())?;
+    let build = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let o = world.run_with(1, false);
+    Ok((build, start.elapsed().as_secs_f64(), o))
 }

@@ -25,7 +25,7 @@ use crate::crowd::outcome::{
 use crate::crowd::population::{AgentSpec, MASS};
 use crate::geometry::{Segment, Vec2};
 use crate::sea::{MotionSeries, Stat};
-use crate::ship::deck_map::{Opening, WALL_REACH};
+use crate::ship::deck_map::{DeckMap, Opening, WALL_REACH};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum State {
@@ -553,7 +553,7 @@ impl<'w> Sim<'w> {
         let mut give_way: Option<Vec2> = None;
         let map = &self.w.routes.decks[d].map;
         let walls_near = map.walls_near(pi);
-        let (walls, clearance) = self.wall_forces(i, d, v0);
+        let (walls, clearance) = self.wall_forces(i, map, walls_near, v0);
         self.wall_clearance[i] = clearance;
         let mut f = Vec2::ZERO;
         let mut oncoming = false;
@@ -655,23 +655,21 @@ impl<'w> Sim<'w> {
         f * (1.0 / MASS)
     }
 
-    /// The walls' push on agent i walking at v0 on deck d. Each obstacle pushes once: the
-    /// nearest points of walls are taken nearest first, and one that lies within
-    /// `WALL_MERGE` of a point already taken (the end of one wall where another meets it,
-    /// the post of a door) or that is hidden behind another wall (the far face of a thin
-    /// cabin wall) adds nothing. Summed per segment, a door post would push two or three
+    /// The walls' push on agent i walking at v0, from the walls `near` it on `map`. Each
+    /// obstacle pushes once: the nearest points of walls are taken nearest first, and one
+    /// that lies within `WALL_MERGE` of a point already taken (the end of one wall where
+    /// another meets it, the post of a door) or that is hidden behind another wall (the
+    /// far face of a thin cabin wall) adds nothing. Summed per segment, a door post would push two or three
     /// times and hold slow walkers in cabin doorways.
     ///
     /// Also returns a lower bound on the distance from the agent to every wall near it
     /// (at most `WALL_REACH`): a segment from the agent shorter than that crosses none.
-    fn wall_forces(&self, i: usize, d: usize, v0: f64) -> (Vec2, f64) {
+    fn wall_forces(&self, i: usize, map: &DeckMap, near: &[u32], v0: f64) -> (Vec2, f64) {
         let p = &self.w.params;
         let dt = self.w.settings.dt;
-        let map = &self.w.routes.decks[d].map;
         let (pi, vi, ri) = (self.pos[i], self.vel[i], self.specs[i].radius);
         // Walls keep their proportion to the walker's own drive at the speed they walk now.
         let wall_scale = v0 / forces::WALL_REFERENCE_SPEED;
-        let near = map.walls_near(pi);
         let mut found: [(f64, Vec2, u32); MAX_WALL_CONTACTS] =
             [(0.0, Vec2::ZERO, 0); MAX_WALL_CONTACTS];
         let mut n = 0;
