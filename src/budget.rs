@@ -29,7 +29,7 @@ use crate::ship::routes::GridParams;
 pub struct Budgets {
     pub ship: ShipBudget,
     /// Agents × time steps (time limit / dt) × replications. 20 replications of 2,000
-    /// people for an hour at dt 0.01 s are 1.44·10¹⁰.
+    /// people for an hour at the default dt 0.02 s are 7.2·10⁹.
     pub agent_steps: f64,
     /// Memory the replications' outcomes hold until the report is made [bytes]:
     /// per replication ≈ 256 B per person + 10 B per 1 m² density cell + the curve, plus

@@ -148,7 +148,9 @@ fn test_5() -> Check {
 }
 
 fn test_6() -> Check {
-    let (sc, ship) = scenario(6);
+    let (mut sc, ship) = scenario(6);
+    // A frame at every step.
+    sc.sim.trajectory_dt = Some(sc.sim.dt);
     let o = &run(&sc, ship.clone(), 1)[0];
     let deck = &ship.decks[0];
     let samples: usize = o.frames.iter().map(|f| f.agents.len()).sum();

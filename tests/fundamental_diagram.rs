@@ -6,8 +6,8 @@
 use shipevac::analysis::fundamental::{
     FdBin, FdSample, bin_speeds, fundamental_svg, measure_corridor, weidmann_speed,
 };
-use shipevac::crowd::SocialForceParams;
 use shipevac::crowd::corridor::{CorridorSpec, run_corridor};
+use shipevac::crowd::{SimSettings, SocialForceParams};
 
 const LENGTH: f64 = 16.0;
 const WIDTH: f64 = 3.0;
@@ -19,7 +19,8 @@ fn samples(density: f64, seed: u64) -> Vec<FdSample> {
         people: (density * LENGTH * WIDTH).round() as usize,
         // Weidmann's free speed 1.34 m/s as the mean desired speed.
         v0: [1.14, 1.54],
-        dt: 0.01,
+        // The time step every scenario runs at.
+        dt: SimSettings::default().dt,
         seed,
     };
     let frames = run_corridor(&SocialForceParams::default(), &spec, 40.0, 40.0, 0.1);

@@ -34,11 +34,14 @@ pub fn run(a: &Args) -> ExitCode {
     let start = Instant::now();
     let o = world.run(1);
     let wall = start.elapsed().as_secs_f64();
+    // Person-seconds simulated per second do not depend on the step: the figure to
+    // compare across time steps.
     println!(
-        "crowd (IMO-9 room, 1000 people, dt {} s, {} simulated s): {:.3e} agent-steps/s on one thread, {:.3} wall s per simulated s",
+        "crowd (IMO-9 room, 1000 people, dt {} s, {} simulated s): {:.3e} agent-steps/s on one thread, {:.3e} person-seconds simulated per second, {:.3} wall s per simulated s",
         sc.sim.dt,
         o.sim_time_s,
         o.agent_steps as f64 / wall,
+        o.agent_steps as f64 * sc.sim.dt / wall,
         wall / o.sim_time_s
     );
     // The same room on a moving deck (sea state 7, 15 kn, beam seas): the cost of F_ship.

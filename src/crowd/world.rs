@@ -22,11 +22,15 @@ use crate::ship::validate::is_free;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimSettings {
-    /// Time step [s] (HFV: ≤ 0.01 s for the stiff contact terms).
+    /// Time step [s]. HFV 2000 ask ≤ 0.01 s for their stiff contact terms; with the
+    /// calibrated soft bodies (2000 N/m, docs/model.md) 0.02 s gives the same evacuation
+    /// times as 0.01 and 0.005 s over 100 paired runs (docs/performance.md, "The time
+    /// step"), at half the cost.
     pub dt: f64,
     /// Time limit [s]; whoever is still on board then has failed.
     pub max_time_s: f64,
-    /// An agent with no route for this many consecutive steps has failed (the seed's rule).
+    /// An agent with no route for this many consecutive steps has failed (the seed's rule;
+    /// 2 s at the default dt).
     pub no_route_steps: u32,
     /// How often each agent re-plans its next waypoint [s].
     pub route_interval_s: f64,
@@ -40,9 +44,9 @@ pub struct SimSettings {
 impl Default for SimSettings {
     fn default() -> Self {
         SimSettings {
-            dt: 0.01,
+            dt: 0.02,
             max_time_s: 3600.0,
-            no_route_steps: 200,
+            no_route_steps: 100,
             route_interval_s: 0.2,
             curve_dt: 1.0,
             trajectory_dt: None,
