@@ -14,8 +14,9 @@ use crate::sea::sea_state::G;
 
 /// Time step of the ship-motion integration [s] (RK4; sampled by linear interpolation).
 const MOTION_DT: f64 = 0.05;
-/// First span of motion computed for a replication [s]; doubled as the evacuation goes on.
-pub(super) const MOTION_FIRST_S: f64 = 600.0;
+/// First span of motion computed for a replication [s] (most evacuations of the built-in
+/// ship end within it); doubled as the evacuation goes on.
+pub(super) const MOTION_FIRST_S: f64 = 200.0;
 /// Mixed into the replication seed for its sea, so sea and crowd streams differ.
 const MOTION_SEED_SALT: u64 = 0x5EA5_7A7E_0000_0001;
 /// Slowest gait the deck's motion alone brings people to [-].

@@ -10,6 +10,12 @@ const WALL_CELL: f64 = 1.0;
 /// Every wall within this distance of a point is listed for it [m]. Wall forces beyond
 /// it are below 1 N (A e^{-(d-r)/B} with A = 2000 N, B = 0.08 m).
 pub const WALL_REACH: f64 = 1.0;
+/// Largest clearance the sight lines of the close lists serve [m]: a body's radius and
+/// margin (the widest IMO walker is 0.25 m + 0.02 m).
+const SIGHT_CLEARANCE: f64 = 0.4;
+/// A cell's close list holds the walls within this distance of its centre [m]: half its
+/// diagonal, the clearance, and 1 cm for rounding in the cell walk.
+const CLOSE_REACH: f64 = WALL_CELL * std::f64::consts::FRAC_1_SQRT_2 + SIGHT_CLEARANCE + 0.01;
 /// An opening lies on a wall edge when both its ends are this close to the edge's line [m].
 const COLLINEAR_TOLERANCE: f64 = 0.02;
 
@@ -32,6 +38,9 @@ pub struct DeckMap {
     ny: usize,
     /// For each grid cell, the walls within `WALL_REACH` of any point of the cell.
     cell_walls: Vec<Vec<u32>>,
+    /// For each grid cell, the walls within `SIGHT_CLEARANCE` of any point of the cell
+    /// (`CLOSE_REACH` of its centre): what a sight line through the cell can touch.
+    cell_walls_close: Vec<Vec<u32>>,
     /// For each grid cell, the openings within `WALL_REACH` of any point of the cell.
     cell_openings: Vec<Vec<u32>>,
 }
@@ -75,11 +84,24 @@ impl DeckMap {
             nx,
             ny,
             cell_walls: vec![Vec::new(); nx * ny],
+            cell_walls_close: vec![Vec::new(); nx * ny],
             cell_openings: vec![Vec::new(); nx * ny],
         };
         let walls = map.walls.clone();
         for (w, seg) in walls.iter().enumerate() {
             map.register(seg, |m, c| m.cell_walls[c].push(w as u32));
+            let centre = |m: &Self, c: usize| {
+                m.bounds.min
+                    + Vec2::new(
+                        ((c % m.nx) as f64 + 0.5) * WALL_CELL,
+                        ((c / m.nx) as f64 + 0.5) * WALL_CELL,
+                    )
+            };
+            map.register(seg, |m, c| {
+                if seg.distance_to(centre(m, c)) <= CLOSE_REACH {
+                    m.cell_walls_close[c].push(w as u32);
+                }
+            });
         }
         let opening_segments: Vec<Segment> = map.openings.iter().map(|o| o.0).collect();
         for (o, seg) in opening_segments.iter().enumerate() {
@@ -157,13 +179,60 @@ impl DeckMap {
 
     /// Whether a disc of radius `clearance` can slide from p to q without touching a wall.
     pub fn line_of_sight(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
-        let seg = Segment::new(p, q);
-        let len = seg.length();
-        let steps = ((len / (WALL_REACH * 0.5)).ceil() as usize).max(1);
+        if clearance <= SIGHT_CLEARANCE && self.bounds.contains(p) && self.bounds.contains(q) {
+            self.sight_through_close_lists(p, q, clearance)
+        } else {
+            self.sight_through_wide_lists(p, q, clearance)
+        }
+    }
+
+    /// Whether `wall` comes within `clearance` of `seg` (for 0: touches it); `lo`, `hi`
+    /// bound the segment grown by the clearance.
+    #[inline]
+    fn blocks(wall: &Segment, seg: &Segment, clearance: f64, lo: Vec2, hi: Vec2) -> bool {
+        // Bounding boxes further apart than the clearance cannot come closer.
+        if wall.a.x.min(wall.b.x) > hi.x
+            || wall.a.x.max(wall.b.x) < lo.x
+            || wall.a.y.min(wall.b.y) > hi.y
+            || wall.a.y.max(wall.b.y) < lo.y
+        {
+            return false;
+        }
+        wall.distance_to_segment(seg) < clearance || (clearance <= 0.0 && wall.intersects(seg))
+    }
+
+    /// The sight line's bounding box grown by the clearance.
+    fn sight_box(p: Vec2, q: Vec2, clearance: f64) -> (Vec2, Vec2) {
         let margin = clearance.max(0.0) + 1e-9;
-        // The sight line's bounding box grown by the clearance.
-        let hi = Vec2::new(p.x.max(q.x) + margin, p.y.max(q.y) + margin);
-        let lo = Vec2::new(p.x.min(q.x) - margin, p.y.min(q.y) - margin);
+        (
+            Vec2::new(p.x.min(q.x) - margin, p.y.min(q.y) - margin),
+            Vec2::new(p.x.max(q.x) + margin, p.y.max(q.y) + margin),
+        )
+    }
+
+    /// `line_of_sight` over every cell the line crosses, with the walls close to it (both
+    /// ends in the grid, clearance ≤ `SIGHT_CLEARANCE`): a wall within the clearance of
+    /// the line is within `CLOSE_REACH` of the centre of a cell the line crosses, so the
+    /// answer is the wide lists' with a third of the tests.
+    fn sight_through_close_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
+        let seg = Segment::new(p, q);
+        let (lo, hi) = Self::sight_box(p, q, clearance);
+        let mut clear = true;
+        self.walk_cells(p, q, |c| {
+            clear = !self.cell_walls_close[c]
+                .iter()
+                .any(|&w| Self::blocks(&self.walls[w as usize], &seg, clearance, lo, hi));
+            clear
+        });
+        clear
+    }
+
+    /// `line_of_sight` sampling the line every half `WALL_REACH`, with the walls within
+    /// `WALL_REACH` of each sample's cell: any clearance, any ends.
+    fn sight_through_wide_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
+        let seg = Segment::new(p, q);
+        let (lo, hi) = Self::sight_box(p, q, clearance);
+        let steps = ((seg.length() / (WALL_REACH * 0.5)).ceil() as usize).max(1);
         let mut last_cell = usize::MAX;
         for i in 0..=steps {
             let c = self.cell(seg.point_at(i as f64 / steps as f64));
@@ -171,24 +240,62 @@ impl DeckMap {
                 continue;
             }
             last_cell = c;
-            for &w in &self.cell_walls[c] {
-                let wall = &self.walls[w as usize];
-                // Bounding boxes further apart than the clearance cannot come closer.
-                if wall.a.x.min(wall.b.x) > hi.x
-                    || wall.a.x.max(wall.b.x) < lo.x
-                    || wall.a.y.min(wall.b.y) > hi.y
-                    || wall.a.y.max(wall.b.y) < lo.y
-                {
-                    continue;
-                }
-                if wall.distance_to_segment(&seg) < clearance
-                    || (clearance <= 0.0 && wall.intersects(&seg))
-                {
-                    return false;
-                }
+            if self.cell_walls[c]
+                .iter()
+                .any(|&w| Self::blocks(&self.walls[w as usize], &seg, clearance, lo, hi))
+            {
+                return false;
             }
         }
         true
+    }
+
+    /// Visit the cells the segment p → q crosses, from p's to q's, while `visit` returns
+    /// true (Amanatides & Woo 1987, "A fast voxel traversal algorithm"). Both ends lie in
+    /// the grid. Rounding can only swap the order of two cells met at a corner or stray by
+    /// a hair into a neighbour at a cell boundary, which `CLOSE_REACH`'s 1 cm covers.
+    fn walk_cells(&self, p: Vec2, q: Vec2, mut visit: impl FnMut(usize) -> bool) {
+        let g = |v: Vec2| {
+            (
+                (v.x - self.bounds.min.x) / WALL_CELL,
+                (v.y - self.bounds.min.y) / WALL_CELL,
+            )
+        };
+        let ((gx, gy), (hx, hy)) = (g(p), g(q));
+        let (dx, dy) = (hx - gx, hy - gy);
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let clamp = |v: f64, n: i64| (v.floor() as i64).clamp(0, n - 1);
+        let (mut ix, mut iy) = (clamp(gx, nx), clamp(gy, ny));
+        let end = (clamp(hx, nx), clamp(hy, ny));
+        // Parameter t along p → q at the next x and y cell boundary, and per cell.
+        let axis = |d: f64, g: f64, i: i64| {
+            if d > 0.0 {
+                (1, ((i + 1) as f64 - g) / d, 1.0 / d)
+            } else if d < 0.0 {
+                (-1, (g - i as f64) / -d, -1.0 / d)
+            } else {
+                (0, f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (sx, mut tx, dtx) = axis(dx, gx, ix);
+        let (sy, mut ty, dty) = axis(dy, gy, iy);
+        loop {
+            if !visit((iy * nx + ix) as usize) || (ix, iy) == end {
+                return;
+            }
+            if tx.min(ty) > 1.0 {
+                // Rounding ended the walk a cell short of q's.
+                visit((end.1 * nx + end.0) as usize);
+                return;
+            }
+            if tx < ty {
+                ix = (ix + sx).clamp(0, nx - 1);
+                tx += dtx;
+            } else {
+                iy = (iy + sy).clamp(0, ny - 1);
+                ty += dty;
+            }
+        }
     }
 }
 
@@ -300,5 +407,46 @@ mod tests {
         assert_eq!(pieces.len(), 2);
         assert!((pieces[0].length() - 4.0).abs() < 1e-12);
         assert!((pieces[1].length() - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn close_lists_give_the_wide_lists_sight_lines() {
+        use rand::{Rng, SeedableRng};
+        let ship = crate::ship::builtin::get("costa-allegra").unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut blocked, mut clear) = (0, 0);
+        for d in 0..ship.decks.len() {
+            let map = DeckMap::new(&ship, d);
+            let b = map.bounds;
+            let mut point = || {
+                Vec2::new(
+                    rng.random_range(b.min.x..=b.max.x),
+                    rng.random_range(b.min.y..=b.max.y),
+                )
+            };
+            for k in 0..4000 {
+                let p = point();
+                // Short lines as people steer, and long ones across the deck.
+                let q = if k % 2 == 0 {
+                    p + (point() - p) * 0.05
+                } else {
+                    point()
+                };
+                for c in [0.0, 0.1, 0.27, SIGHT_CLEARANCE] {
+                    let close = map.sight_through_close_lists(p, q, c);
+                    assert_eq!(
+                        close,
+                        map.sight_through_wide_lists(p, q, c),
+                        "{p:?} {q:?} {c}"
+                    );
+                    if close { clear += 1 } else { blocked += 1 }
+                }
+            }
+        }
+        // Both answers occur often enough to mean something.
+        assert!(
+            blocked > 1000 && clear > 1000,
+            "{blocked} blocked, {clear} clear"
+        );
     }
 }
