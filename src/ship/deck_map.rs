@@ -10,8 +10,8 @@ const WALL_CELL: f64 = 1.0;
 /// Every wall within this distance of a point is listed for it [m]. Wall forces beyond
 /// it are below 1 N (A e^{-(d-r)/B} with A = 2000 N, B = 0.08 m).
 pub const WALL_REACH: f64 = 1.0;
-/// Largest clearance the sight lines of the close lists serve [m]: a body's radius and
-/// margin (the widest IMO walker is 0.25 m + 0.02 m).
+/// Largest clearance the sight lines of the close lists serve [m]: the largest body
+/// (r ≤ 0.35 m, `RADIUS_RANGE`) and its 0.02 m margin.
 const SIGHT_CLEARANCE: f64 = 0.4;
 /// A cell's close list holds the walls within this distance of its centre [m]: half its
 /// diagonal, the clearance, and 1 cm for rounding in the cell walk.
@@ -213,7 +213,7 @@ impl DeckMap {
     /// `line_of_sight` over every cell the line crosses, with the walls close to it (both
     /// ends in the grid, clearance ≤ `SIGHT_CLEARANCE`): a wall within the clearance of
     /// the line is within `CLOSE_REACH` of the centre of a cell the line crosses, so the
-    /// answer is the wide lists' with a third of the tests.
+    /// answer is the wide lists' with fewer walls a cell to test.
     fn sight_through_close_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
         let seg = Segment::new(p, q);
         let (lo, hi) = Self::sight_box(p, q, clearance);
