@@ -27,13 +27,10 @@ pub fn run(a: &Args) -> ExitCode {
     // Crowd: the IMO-9 room, 1000 people, one thread.
     let (mut sc, ship) = shipevac::verification::scenario(9);
     sc.sim.max_time_s = a.seconds;
-    let world = match sc.world(ship.clone()) {
-        Ok(w) => w,
+    let (_, wall, o) = match build_and_run(&sc, ship.clone()) {
+        Ok(r) => r,
         Err(e) => return bad_input(e),
     };
-    let start = Instant::now();
-    let o = world.run(1);
-    let wall = start.elapsed().as_secs_f64();
     // Person-seconds simulated per second do not depend on the step: the figure to
     // compare across time steps.
     println!(
@@ -49,13 +46,10 @@ pub fn run(a: &Args) -> ExitCode {
     moving.sea = shipevac::scenario::SeaInput::Points { points: 7 };
     moving.speed_kn = 15.0;
     moving.heading_deg = 90.0;
-    let mworld = match moving.world(ship.clone()) {
-        Ok(w) => w,
+    let (_, mwall, mo) = match build_and_run(&moving, ship.clone()) {
+        Ok(r) => r,
         Err(e) => return bad_input(e),
     };
-    let start = Instant::now();
-    let mo = mworld.run(1);
-    let mwall = start.elapsed().as_secs_f64();
     println!(
         "crowd on a moving deck (sea state 7, 15 kn, beam): {:.3e} agent-steps/s (motion series included), {:+.1} % per agent-step",
         mo.agent_steps as f64 / mwall,

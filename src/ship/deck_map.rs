@@ -89,29 +89,23 @@ impl DeckMap {
         };
         let walls = map.walls.clone();
         for (w, seg) in walls.iter().enumerate() {
-            map.register(seg, |m, c| m.cell_walls[c].push(w as u32));
-            let centre = |m: &Self, c: usize| {
-                m.bounds.min
-                    + Vec2::new(
-                        ((c % m.nx) as f64 + 0.5) * WALL_CELL,
-                        ((c / m.nx) as f64 + 0.5) * WALL_CELL,
-                    )
-            };
-            map.register(seg, |m, c| {
-                if seg.distance_to(centre(m, c)) <= CLOSE_REACH {
+            map.register(seg, |m, c, to_centre| {
+                m.cell_walls[c].push(w as u32);
+                if to_centre <= CLOSE_REACH {
                     m.cell_walls_close[c].push(w as u32);
                 }
             });
         }
         let opening_segments: Vec<Segment> = map.openings.iter().map(|o| o.0).collect();
         for (o, seg) in opening_segments.iter().enumerate() {
-            map.register(seg, |m, c| m.cell_openings[c].push(o as u32));
+            map.register(seg, |m, c, _| m.cell_openings[c].push(o as u32));
         }
         map
     }
 
-    /// Add `seg` to every cell it comes within `WALL_REACH` of.
-    fn register(&mut self, seg: &Segment, mut add: impl FnMut(&mut Self, usize)) {
+    /// Add `seg` to every cell it comes within `WALL_REACH` of: `add(map, cell, distance
+    /// from seg to the cell's centre)`.
+    fn register(&mut self, seg: &Segment, mut add: impl FnMut(&mut Self, usize, f64)) {
         let half_diag = WALL_CELL * std::f64::consts::FRAC_1_SQRT_2;
         let lo = Vec2::new(seg.a.x.min(seg.b.x), seg.a.y.min(seg.b.y))
             - Vec2::new(WALL_REACH, WALL_REACH);
@@ -123,8 +117,9 @@ impl DeckMap {
             for cx in x0..=x1 {
                 let centre = self.bounds.min
                     + Vec2::new((cx as f64 + 0.5) * WALL_CELL, (cy as f64 + 0.5) * WALL_CELL);
-                if seg.distance_to(centre) <= half_diag + WALL_REACH {
-                    add(self, cy * self.nx + cx);
+                let to_centre = seg.distance_to(centre);
+                if to_centre <= half_diag + WALL_REACH {
+                    add(self, cy * self.nx + cx, to_centre);
                 }
             }
         }
