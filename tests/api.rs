@@ -204,6 +204,18 @@ async fn count(db: &std::path::Path, sql: &'static str) -> i64 {
     n
 }
 
+/// Every job's status in `db` (for a failing assertion's message).
+async fn statuses(db: &std::path::Path) -> Vec<String> {
+    let opts = sqlx::sqlite::SqliteConnectOptions::new().filename(db);
+    let pool = sqlx::SqlitePool::connect_with(opts).await.unwrap();
+    let s: Vec<String> = sqlx::query_scalar("SELECT status FROM jobs")
+        .fetch_all(&pool)
+        .await
+        .unwrap();
+    pool.close().await;
+    s
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn submit_poll_and_read_the_result() {
     let app = spawn_app().await;
@@ -1274,9 +1286,9 @@ async fn delete_stops_a_running_replication_within_a_second() {
         ..Opts::default()
     })
     .await;
-    // One long replication: 1,000 people on the built-in ship who start at night
-    // (420–700 s after the alarm): tens of seconds of work on any machine.
-    let sc = json!({"name": "long", "population": {"count": 1000, "response": "night"}, "replications": 1});
+    // 1,000 people on the built-in ship who start at night (420–700 s after the alarm),
+    // 20 runs: ≈ 20 s of work on two idle cores (one run is ≈ 1.3 s at dt 0.02 s).
+    let sc = json!({"name": "long", "population": {"count": 1000, "response": "night"}, "replications": 20});
     let id = app.submit(&sc).await;
     let deadline = Instant::now() + Duration::from_secs(60);
     while app.get(&format!("/api/v1/jobs/{id}")).await.1["status"] != "running" {
@@ -1313,8 +1325,10 @@ async fn sigterm_exits_within_five_seconds_and_leaves_no_job_running() {
     let (mut child, base) = start_binary(&db).await;
     let r = client
         .post(format!("{base}/api/v1/scenarios"))
-        // People who start at night (420–700 s): a job that is still running 2 s in.
-        .json(&json!({"population": {"count": 1000, "response": "night"}, "replications": 2}))
+        // People who start at night (420–700 s), 20 runs: a job of ≈ 20 s on two idle
+        // cores, still running 2 s in (2 runs took 2.6 s once dt was 0.02 s, and finished
+        // before the SIGTERM on a quiet machine).
+        .json(&json!({"population": {"count": 1000, "response": "night"}, "replications": 20}))
         .send()
         .await
         .unwrap();
@@ -1365,7 +1379,8 @@ async fn sigterm_exits_within_five_seconds_and_leaves_no_job_running() {
     assert_eq!(
         count(&db, "SELECT COUNT(*) FROM jobs WHERE status = 'queued'").await,
         1,
-        "requeued, to run again at the next start"
+        "requeued, to run again at the next start (jobs by status: {:?})",
+        statuses(&db).await
     );
 }
 

@@ -283,8 +283,11 @@ async fn attempt_log(s: &dyn Store, id: &str) -> Vec<(String, Option<String>)> {
 /// A sweep of 8 grid points (one sea state × 2 speeds × 4 headings) around the IMO
 /// test-4 room with 30 people and 3 runs per option: 8 parts of 3 runs, each a second
 /// or so on one thread, so a worker can be caught in the middle of one.
+/// Eight parts of 24 runs of 30 people: ≈ 0.7 s each on an idle core, so a part seen
+/// running is still running when the test kills or cancels it a few ms later (at 3 runs,
+/// 0.1 s a part, it could end in between).
 fn eight_point_sweep() -> Value {
-    let mut sc: Value = serde_json::from_str(&room(3)).unwrap();
+    let mut sc: Value = serde_json::from_str(&room(24)).unwrap();
     sc["population"]["groups"][0]["count"] = json!(30);
     sc["time_limit_s"] = json!(120);
     sc["seed"] = json!(5);
@@ -445,7 +448,7 @@ async fn a_sweeps_parts_are_shared_by_two_workers_and_survive_a_sigkill_mid_part
         stored["advice"],
         serde_json::to_value(&cli.advice[0]).unwrap()
     );
-    assert_eq!(stored["runs"], 24);
+    assert_eq!(stored["runs"], 8 * 24);
 
     // The stream counted parts up to all 8 done and ended.
     let text = events.await.unwrap();
