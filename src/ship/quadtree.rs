@@ -67,11 +67,24 @@ impl QuadTree {
             .flat_map(|r| crate::geometry::ring_edges(r).collect::<Vec<_>>())
             .collect();
         let all: Vec<u32> = (0..edges.len() as u32).collect();
-        let mut cells = Vec::new();
-        let index = DeckIndex::new(deck);
+        let mut candidates = Vec::new();
         split(
-            &index, &edges, &all, bounds.min, root, min_cell, max_cell, &mut cells,
+            &edges,
+            &all,
+            bounds.min,
+            root,
+            min_cell,
+            max_cell,
+            &mut candidates,
         );
+        // A leaf is kept when its centre is free; all centres asked at once.
+        let centres: Vec<Vec2> = candidates.iter().map(|c| c.centre).collect();
+        let free = DeckIndex::new(deck).free_at(&centres);
+        let cells: Vec<Cell> = candidates
+            .into_iter()
+            .zip(free)
+            .filter_map(|(c, f)| f.then_some(c))
+            .collect();
 
         let nx = ((bounds.width() / min_cell).ceil() as usize).max(1);
         let ny = ((bounds.height() / min_cell).ceil() as usize).max(1);
@@ -95,8 +108,13 @@ impl QuadTree {
             ny,
             raster,
         };
+        let clearances: Vec<f64> = tree
+            .cells
+            .iter()
+            .map(|c| clearance(map, c.centre))
+            .collect();
         tree.neighbours = (0..tree.cells.len())
-            .map(|i| tree.find_neighbours(i, map))
+            .map(|i| tree.find_neighbours(i, map, &clearances))
             .collect();
         tree
     }
@@ -109,7 +127,9 @@ impl QuadTree {
         }
     }
 
-    fn find_neighbours(&self, i: usize, map: &DeckMap) -> Vec<(u32, f64)> {
+    /// Leaves next to leaf `i` in clear sight of it, with the step's cost; `clearances`
+    /// holds each leaf centre's `clearance`.
+    fn find_neighbours(&self, i: usize, map: &DeckMap, clearances: &[f64]) -> Vec<(u32, f64)> {
         let c = self.cells[i];
         let i0 = ((c.min.x - self.origin.x) / self.res).round() as isize;
         let j0 = ((c.min.y - self.origin.y) / self.res).round() as isize;
@@ -127,12 +147,12 @@ impl QuadTree {
             look(i0 - 1, j0 + k);
             look(i0 + n, j0 + k);
         }
-        let own = clearance(map, c.centre);
+        let own = clearances[i];
         found
             .into_iter()
             .filter_map(|l| {
                 let o = self.cells[l as usize].centre;
-                let tight = own.min(clearance(map, o));
+                let tight = own.min(clearances[l as usize]);
                 // Routes keep off walls: a step between cells closer than COMFORT to a
                 // wall costs up to 1 + WALL_PENALTY times its length, so paths run
                 // through the middle of doors instead of brushing their posts.
@@ -230,8 +250,10 @@ fn segment_meets_box(s: &Segment, min: Vec2, size: f64) -> bool {
 }
 
 #[allow(clippy::too_many_arguments)]
+/// Split the box at `min` of side `size` down to its leaves: uniform cells (no edge
+/// meets them) up to `max_cell`, mixed ones at `min_cell`. Every leaf goes to `out`,
+/// free or not (the caller keeps those whose centre is free).
 fn split(
-    deck: &DeckIndex,
     edges: &[Segment],
     candidates: &[u32],
     min: Vec2,
@@ -247,25 +269,15 @@ fn split(
         .collect();
     let centre = min + Vec2::new(size * 0.5, size * 0.5);
     let leaf_size = size <= min_cell * 1.000_001;
-    if inside.is_empty() && size <= max_cell * 1.000_001 {
-        // Uniform cell: entirely free or entirely blocked.
-        if deck.is_free(centre) {
-            out.push(Cell { min, size, centre });
-        }
-        return;
-    }
-    if leaf_size {
-        // Mixed cell at the finest level: keep it when its centre is free, so that
-        // narrow doors stay connected.
-        if deck.is_free(centre) {
-            out.push(Cell { min, size, centre });
-        }
+    // A uniform cell is entirely free or entirely blocked; a mixed cell at the finest
+    // level is kept when its centre is free, so that narrow doors stay connected.
+    if (inside.is_empty() && size <= max_cell * 1.000_001) || leaf_size {
+        out.push(Cell { min, size, centre });
         return;
     }
     let h = size * 0.5;
     for (dx, dy) in [(0.0, 0.0), (h, 0.0), (0.0, h), (h, h)] {
         split(
-            deck,
             edges,
             &inside,
             min + Vec2::new(dx, dy),
@@ -274,5 +286,57 @@ fn split(
             max_cell,
             out,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The leaves' centres asked all at once get the answers asked one at a time would
+    /// (every deck of the built-in ship, at the default grid and a finer one).
+    #[test]
+    fn batch_free_space_is_the_point_by_point_answer_on_the_built_in_ship() {
+        let ship = crate::ship::builtin::get("costa-allegra").unwrap();
+        for deck in &ship.decks {
+            let index = DeckIndex::new(deck);
+            let edges: Vec<Segment> = deck
+                .walkable
+                .iter()
+                .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
+                .chain(deck.obstacles.iter())
+                .flat_map(|r| crate::geometry::ring_edges(r).collect::<Vec<_>>())
+                .collect();
+            let all: Vec<u32> = (0..edges.len() as u32).collect();
+            let mut bounds = Aabb::empty();
+            for a in &deck.walkable {
+                for &p in &a.outer {
+                    bounds.include(p);
+                }
+            }
+            for (min_cell, max_cell) in [(0.25, 4.0), (0.125, 2.0)] {
+                let mut leaves = Vec::new();
+                let root = min_cell * 2f64.powi(12);
+                split(
+                    &edges,
+                    &all,
+                    bounds.min,
+                    root,
+                    min_cell,
+                    max_cell,
+                    &mut leaves,
+                );
+                let centres: Vec<Vec2> = leaves.iter().map(|c| c.centre).collect();
+                let batch = index.free_at(&centres);
+                let one_by_one: Vec<bool> = centres.iter().map(|&p| index.is_free(p)).collect();
+                assert_eq!(batch, one_by_one, "deck {}", deck.id);
+                let n_free = batch.iter().filter(|&&f| f).count();
+                assert!(
+                    n_free > 100 && n_free < centres.len(),
+                    "deck {}: {n_free}",
+                    deck.id
+                );
+            }
+        }
     }
 }

@@ -29,6 +29,8 @@ pub struct DeckIndex {
     edges: SegmentIndex,
     /// Number of walkable areas.
     areas: usize,
+    /// Ring of each walkable area's outer boundary.
+    outer_of: Vec<u32>,
     /// Edges of the walkable areas (outers and holes) only, for distances.
     walkable_edges: SegmentIndex,
 }
@@ -39,7 +41,7 @@ impl DeckIndex {
         let mut ring_of = Vec::new();
         let mut segments = Vec::new();
         let mut walkable = Vec::new();
-        let mut add = |ring: &[Vec2], kind: RingKind| {
+        let mut add = |ring: &[Vec2], kind: RingKind| -> u32 {
             let r = kinds.len() as u32;
             kinds.push(kind);
             for e in ring_edges(ring) {
@@ -49,9 +51,11 @@ impl DeckIndex {
                     walkable.push(e);
                 }
             }
+            r
         };
+        let mut outer_of = Vec::new();
         for (a, area) in deck.walkable.iter().enumerate() {
-            add(&area.outer, RingKind::Outer(a));
+            outer_of.push(add(&area.outer, RingKind::Outer(a)));
             for h in &area.holes {
                 add(h, RingKind::Hole(a));
             }
@@ -64,6 +68,7 @@ impl DeckIndex {
             ring_of,
             edges: SegmentIndex::new(segments),
             areas: deck.walkable.len(),
+            outer_of,
             walkable_edges: SegmentIndex::new(walkable),
         }
     }
@@ -107,6 +112,112 @@ impl DeckIndex {
         }
         let walkable = (0..self.areas).any(|a| in_outer[a] && !in_hole[a]);
         (walkable, walkable && !in_obstacle)
+    }
+
+    /// `is_free` of every point, the same answers a point at a time would give, in
+    /// O((n + k) log(n + k)) per horizontal line for k points and n edges crossing it
+    /// instead of a ray query per point: the points are grouped by their y, the edges
+    /// crossing each line are found once, and a sweep from the right counts the
+    /// crossings of each ring beyond each point (the quadtree asks for tens of thousands
+    /// of cell centres on a few hundred lines).
+    pub fn free_at(&self, points: &[Vec2]) -> Vec<bool> {
+        // A point with a non-finite coordinate is in no ring (`crosses_right` is false).
+        let mut order: Vec<u32> = (0..points.len() as u32)
+            .filter(|&i| points[i as usize].is_finite())
+            .collect();
+        // By line, then right to left along it.
+        order.sort_by(|&i, &j| {
+            let (p, q) = (points[i as usize], points[j as usize]);
+            p.y.total_cmp(&q.y).then(q.x.total_cmp(&p.x))
+        });
+        let mut free = vec![false; points.len()];
+        let mut crossings: Vec<(f64, bool, u32)> = Vec::new();
+        let mut parity = vec![false; self.kinds.len()];
+        let mut holes_in = vec![0u32; self.areas];
+        let mut line = order.as_slice();
+        while let Some(&first) = line.first() {
+            let y = points[first as usize].y;
+            let n = line
+                .iter()
+                .position(|&i| points[i as usize].y.total_cmp(&y).is_ne())
+                .unwrap_or(line.len());
+            let (here, rest) = line.split_at(n);
+            line = rest;
+            let min_x = here
+                .iter()
+                .map(|&i| points[i as usize].x)
+                .fold(f64::MAX, f64::min);
+            // `containing` counts an edge for p when its box reaches p.x (the tree's
+            // query) and the ray crosses it right of p.x (`crosses_right`): both at once
+            // are "p.x < x" when x ≤ the box's right side (always, but for rounding),
+            // else "p.x ≤ right side".
+            crossings.clear();
+            let probe = Vec2::new(min_x, y);
+            for e in self.edges.in_box(probe, Vec2::new(f64::MAX, y)) {
+                let s = &self.edges.segments[e as usize];
+                if (s.a.y > y) != (s.b.y > y) {
+                    let x = s.a.x + (y - s.a.y) / (s.b.y - s.a.y) * (s.b.x - s.a.x);
+                    let right = s.a.x.max(s.b.x);
+                    let (at, strict) = if x <= right {
+                        (x, true)
+                    } else {
+                        (right, false)
+                    };
+                    crossings.push((at, strict, self.ring_of[e as usize]));
+                }
+            }
+            // Right to left; at one abscissa the non-strict (reached when p.x equals it)
+            // before the strict (not reached).
+            crossings.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+            parity.fill(false);
+            holes_in.fill(0);
+            let (mut walkable_areas, mut obstacles_in) = (0usize, 0usize);
+            let mut next = 0;
+            for &i in here {
+                let x = points[i as usize].x;
+                while let Some(&(at, strict, r)) = crossings.get(next) {
+                    if !(at > x || (at == x && !strict)) {
+                        break;
+                    }
+                    next += 1;
+                    let r = r as usize;
+                    parity[r] = !parity[r];
+                    match self.kinds[r] {
+                        RingKind::Obstacle => {
+                            if parity[r] {
+                                obstacles_in += 1;
+                            } else {
+                                obstacles_in -= 1;
+                            }
+                        }
+                        RingKind::Outer(a) => {
+                            // Toggling the outer flips the area when it has no hole around p.
+                            if holes_in[a] == 0 {
+                                if parity[r] {
+                                    walkable_areas += 1;
+                                } else {
+                                    walkable_areas -= 1;
+                                }
+                            }
+                        }
+                        RingKind::Hole(a) => {
+                            let outer = self.outer_of[a] as usize;
+                            let before = parity[outer] && holes_in[a] == 0;
+                            if parity[r] {
+                                holes_in[a] += 1;
+                            } else {
+                                holes_in[a] -= 1;
+                            }
+                            let after = parity[outer] && holes_in[a] == 0;
+                            walkable_areas =
+                                walkable_areas + usize::from(after) - usize::from(before);
+                        }
+                    }
+                }
+                free[i as usize] = walkable_areas > 0 && obstacles_in == 0;
+            }
+        }
+        free
     }
 
     /// Same as `validate::in_walkable(&deck.walkable, p)`.
@@ -238,6 +349,25 @@ mod tests {
                 assert_eq!(idx.is_free(p), is_free(&deck, p), "{p:?}");
             }
         }
+        // The batch answers are the point-by-point ones, on grid lines through the
+        // vertices too (x and y on the rings' corners and edges).
+        let mut pts = Vec::new();
+        for i in -5..80 {
+            for j in -5..60 {
+                pts.push(Vec2::new(
+                    f64::from(i) * 0.25 + 0.013,
+                    f64::from(j) * 0.25 + 0.007,
+                ));
+                pts.push(Vec2::new(f64::from(i) * 0.25, f64::from(j) * 0.25));
+            }
+        }
+        pts.push(Vec2::new(f64::NAN, 1.0));
+        pts.reverse();
+        let batch = idx.free_at(&pts);
+        for (p, b) in pts.iter().zip(batch) {
+            assert_eq!(b, idx.is_free(*p), "{p:?}");
+        }
+        assert!(pts.iter().any(|&p| idx.is_free(p)) && pts.iter().any(|&p| !idx.is_free(p)));
         assert!(ring_contains(&sq(0.0, 0.0, 1.0), Vec2::new(0.5, 0.5)));
         assert!(idx.near_walkable(Vec2::new(-0.04, 5.0), 0.05));
         assert!(!idx.near_walkable(Vec2::new(-0.06, 5.0), 0.05));
