@@ -136,13 +136,27 @@ impl Segment {
     pub fn distance_to(&self, p: Vec2) -> f64 {
         (p - self.closest_point(p)).norm()
     }
+    /// The segment's bounding box.
+    #[inline]
+    pub fn bounds(&self) -> Aabb {
+        Aabb {
+            min: Vec2::new(self.a.x.min(self.b.x), self.a.y.min(self.b.y)),
+            max: Vec2::new(self.a.x.max(self.b.x), self.a.y.max(self.b.y)),
+        }
+    }
     /// Whether the two closed segments share a point (touching counts).
     pub fn intersects(&self, o: &Segment) -> bool {
+        self.intersects_bounded(&self.bounds(), o, &o.bounds())
+    }
+    /// `intersects`, with both segments' `bounds` given: a wall's are computed once, not
+    /// at every test (a deck's walls are tested millions of times a run).
+    #[inline]
+    pub fn intersects_bounded(&self, own: &Aabb, o: &Segment, other: &Aabb) -> bool {
         // Disjoint bounding boxes share no point (most wall tests end here, exactly).
-        if self.a.x.max(self.b.x) < o.a.x.min(o.b.x)
-            || o.a.x.max(o.b.x) < self.a.x.min(self.b.x)
-            || self.a.y.max(self.b.y) < o.a.y.min(o.b.y)
-            || o.a.y.max(o.b.y) < self.a.y.min(self.b.y)
+        if own.max.x < other.min.x
+            || other.max.x < own.min.x
+            || own.max.y < other.min.y
+            || other.max.y < own.min.y
         {
             return false;
         }
@@ -170,7 +184,12 @@ impl Segment {
     }
     /// Smallest distance between two segments.
     pub fn distance_to_segment(&self, o: &Segment) -> f64 {
-        if self.intersects(o) {
+        self.distance_to_segment_bounded(&self.bounds(), o, &o.bounds())
+    }
+    /// `distance_to_segment`, with both segments' `bounds` given.
+    #[inline]
+    pub fn distance_to_segment_bounded(&self, own: &Aabb, o: &Segment, other: &Aabb) -> f64 {
+        if self.intersects_bounded(own, o, other) {
             return 0.0;
         }
         self.distance_to(o.a)

@@ -319,6 +319,7 @@ impl<'w> Sim<'w> {
         let mut step = 0u64;
         let mut agent_steps = 0u64;
         let mut acc = vec![Vec2::ZERO; self.specs.len()];
+        let mut on_deck: Vec<bool> = Vec::with_capacity(self.specs.len());
         if frame_every.is_some() {
             frames.push(self.frame(0.0));
         }
@@ -337,11 +338,13 @@ impl<'w> Sim<'w> {
             }
             // Queues at stairs are counted every QUEUE_EVERY steps.
             self.stair_arrivals(t, route_every as u32, step.is_multiple_of(QUEUE_EVERY));
-            let on_deck: Vec<bool> = self
-                .state
-                .iter()
-                .map(|&s| matches!(s, State::Waiting | State::Walking))
-                .collect();
+            // Reused each step: no allocation inside the step.
+            on_deck.clear();
+            on_deck.extend(
+                self.state
+                    .iter()
+                    .map(|&s| matches!(s, State::Waiting | State::Walking)),
+            );
             for i in 0..self.specs.len() {
                 if self.state[i] == State::Walking && (step + i as u64).is_multiple_of(route_every)
                 {
@@ -678,12 +681,12 @@ impl<'w> Sim<'w> {
         let mut overflow = false;
         let mut clearance = WALL_REACH;
         for &wi in near {
-            let w = &map.walls[wi as usize];
+            let (w, wb) = (&map.walls[wi as usize], &map.wall_bounds[wi as usize]);
             // A wall whose bounding box lies beyond reach cannot come within it.
-            if pi.x < w.a.x.min(w.b.x) - WALL_REACH
-                || pi.x > w.a.x.max(w.b.x) + WALL_REACH
-                || pi.y < w.a.y.min(w.b.y) - WALL_REACH
-                || pi.y > w.a.y.max(w.b.y) + WALL_REACH
+            if pi.x < wb.min.x - WALL_REACH
+                || pi.x > wb.max.x + WALL_REACH
+                || pi.y < wb.min.y - WALL_REACH
+                || pi.y > wb.max.y + WALL_REACH
             {
                 continue;
             }
@@ -718,7 +721,8 @@ impl<'w> Sim<'w> {
             // closer than `dist` − 1 cm: one of the contacts found before this one. Every
             // wall near is looked at only when that need not hold (a centre on a wall, a
             // contact within 1 cm, contacts beyond `MAX_WALL_CONTACTS`).
-            let hides = |wj: u32| wj != wi && map.walls[wj as usize].intersects(&sight);
+            let sight_bounds = sight.bounds();
+            let hides = |wj: u32| wj != wi && map.wall_meets(wj, &sight, &sight_bounds);
             let hidden = if on_wall || overflow || dist <= SIGHT_SHORT {
                 near.iter().any(|&wj| hides(wj))
             } else {

@@ -31,6 +31,8 @@ pub enum Opening {
 pub struct DeckMap {
     /// Boundary edges of walkable areas, holes and obstacles, minus openings.
     pub walls: Vec<Segment>,
+    /// Each wall's bounding box (`Segment::bounds`), for the segment tests.
+    pub wall_bounds: Vec<Aabb>,
     /// Segments one may leave the deck through, with what they are.
     pub openings: Vec<(Segment, Opening)>,
     pub bounds: Aabb,
@@ -77,8 +79,10 @@ impl DeckMap {
         bounds.max += Vec2::new(WALL_CELL, WALL_CELL);
         let nx = ((bounds.width() / WALL_CELL).ceil() as usize).max(1);
         let ny = ((bounds.height() / WALL_CELL).ceil() as usize).max(1);
+        let wall_bounds = walls.iter().map(Segment::bounds).collect();
         let mut map = DeckMap {
             walls,
+            wall_bounds,
             openings,
             bounds,
             nx,
@@ -160,16 +164,25 @@ impl DeckMap {
     #[inline]
     pub fn hits_any(&self, walls: &[u32], p: Vec2, q: Vec2) -> bool {
         let m = Segment::new(p, q);
-        walls.iter().any(|&w| self.walls[w as usize].intersects(&m))
+        let mb = m.bounds();
+        walls.iter().any(|&w| self.wall_meets(w, &m, &mb))
+    }
+
+    /// Whether wall `w` shares a point with `seg`, whose bounds are `seg_bounds`.
+    #[inline]
+    pub fn wall_meets(&self, w: u32, seg: &Segment, seg_bounds: &Aabb) -> bool {
+        let w = w as usize;
+        self.walls[w].intersects_bounded(&self.wall_bounds[w], seg, seg_bounds)
     }
 
     /// The first wall (in index order) that the short move p → q crosses or touches.
     pub fn wall_hit(&self, p: Vec2, q: Vec2) -> Option<Segment> {
         let m = Segment::new(p, q);
+        let mb = m.bounds();
         self.walls_near(p)
             .iter()
+            .find(|&&w| self.wall_meets(w, &m, &mb))
             .map(|&w| self.walls[w as usize])
-            .find(|w| w.intersects(&m))
     }
 
     /// Whether a disc of radius `clearance` can slide from p to q without touching a wall.
@@ -181,19 +194,30 @@ impl DeckMap {
         }
     }
 
-    /// Whether `wall` comes within `clearance` of `seg` (for 0: touches it); `lo`, `hi`
-    /// bound the segment grown by the clearance.
+    /// Whether wall `w` comes within `clearance` of `seg` (for 0: touches it); `lo`, `hi`
+    /// bound the segment grown by the clearance, `seg_bounds` the segment itself.
     #[inline]
-    fn blocks(wall: &Segment, seg: &Segment, clearance: f64, lo: Vec2, hi: Vec2) -> bool {
+    fn blocks(
+        &self,
+        w: u32,
+        seg: &Segment,
+        seg_bounds: &Aabb,
+        clearance: f64,
+        lo: Vec2,
+        hi: Vec2,
+    ) -> bool {
+        let wb = &self.wall_bounds[w as usize];
         // Bounding boxes further apart than the clearance cannot come closer.
-        if wall.a.x.min(wall.b.x) > hi.x
-            || wall.a.x.max(wall.b.x) < lo.x
-            || wall.a.y.min(wall.b.y) > hi.y
-            || wall.a.y.max(wall.b.y) < lo.y
-        {
+        if wb.min.x > hi.x || wb.max.x < lo.x || wb.min.y > hi.y || wb.max.y < lo.y {
             return false;
         }
-        wall.distance_to_segment(seg) < clearance || (clearance <= 0.0 && wall.intersects(seg))
+        let wall = &self.walls[w as usize];
+        if clearance <= 0.0 {
+            // A distance is never below a clearance ≤ 0: touching is what blocks.
+            wall.intersects_bounded(wb, seg, seg_bounds)
+        } else {
+            wall.distance_to_segment_bounded(wb, seg, seg_bounds) < clearance
+        }
     }
 
     /// The sight line's bounding box grown by the clearance.
@@ -211,12 +235,13 @@ impl DeckMap {
     /// answer is the wide lists' with fewer walls a cell to test.
     fn sight_through_close_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
         let seg = Segment::new(p, q);
+        let sb = seg.bounds();
         let (lo, hi) = Self::sight_box(p, q, clearance);
         let mut clear = true;
         self.walk_cells(p, q, |c| {
             clear = !self.cell_walls_close[c]
                 .iter()
-                .any(|&w| Self::blocks(&self.walls[w as usize], &seg, clearance, lo, hi));
+                .any(|&w| self.blocks(w, &seg, &sb, clearance, lo, hi));
             clear
         });
         clear
@@ -226,6 +251,7 @@ impl DeckMap {
     /// `WALL_REACH` of each sample's cell: any clearance, any ends.
     fn sight_through_wide_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
         let seg = Segment::new(p, q);
+        let sb = seg.bounds();
         let (lo, hi) = Self::sight_box(p, q, clearance);
         let steps = ((seg.length() / (WALL_REACH * 0.5)).ceil() as usize).max(1);
         let mut last_cell = usize::MAX;
@@ -237,7 +263,7 @@ impl DeckMap {
             last_cell = c;
             if self.cell_walls[c]
                 .iter()
-                .any(|&w| Self::blocks(&self.walls[w as usize], &seg, clearance, lo, hi))
+                .any(|&w| self.blocks(w, &seg, &sb, clearance, lo, hi))
             {
                 return false;
             }
