@@ -705,7 +705,15 @@ impl<'w> Sim<'w> {
             }
         }
         let found = &mut found[..n];
-        found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+        // Nearest first (ties by wall index: the keys are distinct, so this is the one
+        // order there is). An insertion sort: there are a handful.
+        for k in 1..found.len() {
+            let mut m = k;
+            while m > 0 && (found[m].0, found[m].2) < (found[m - 1].0, found[m - 1].2) {
+                found.swap(m, m - 1);
+                m -= 1;
+            }
+        }
         let mut taken: [Vec2; MAX_WALL_CONTACTS] = [Vec2::ZERO; MAX_WALL_CONTACTS];
         let mut n_taken = 0;
         let mut f = Vec2::ZERO;

@@ -130,12 +130,11 @@ impl DeckMap {
     }
 
     fn cell_xy(&self, p: Vec2) -> (usize, usize) {
-        let fx = ((p.x - self.bounds.min.x) / WALL_CELL).floor();
-        let fy = ((p.y - self.bounds.min.y) / WALL_CELL).floor();
-        (
-            (fx.max(0.0) as usize).min(self.nx - 1),
-            (fy.max(0.0) as usize).min(self.ny - 1),
-        )
+        // `as usize` truncates, which is the floor here: it takes negatives (and NaN) to
+        // 0, where the clamp would (and `floor` is a libm call at the x86-64 baseline).
+        let fx = (p.x - self.bounds.min.x) / WALL_CELL;
+        let fy = (p.y - self.bounds.min.y) / WALL_CELL;
+        ((fx as usize).min(self.nx - 1), (fy as usize).min(self.ny - 1))
     }
 
     fn cell(&self, p: Vec2) -> usize {
@@ -285,7 +284,8 @@ impl DeckMap {
         let ((gx, gy), (hx, hy)) = (g(p), g(q));
         let (dx, dy) = (hx - gx, hy - gy);
         let (nx, ny) = (self.nx as i64, self.ny as i64);
-        let clamp = |v: f64, n: i64| (v.floor() as i64).clamp(0, n - 1);
+        // Truncation is the floor once clamped to 0 (and a libm call less).
+        let clamp = |v: f64, n: i64| (v as i64).clamp(0, n - 1);
         let (mut ix, mut iy) = (clamp(gx, nx), clamp(gy, ny));
         let end = (clamp(hx, nx), clamp(hy, ny));
         // Parameter t along p → q at the next x and y cell boundary, and per cell.
