@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::density::ShipDensity;
+use crate::analysis::digest::RunDigest;
 use crate::analysis::imo::AssessmentInput;
 use crate::budget::{Budgets, Frames, Horizon, ScenarioCost};
 use crate::crowd::inertial::MotionParams;
@@ -558,6 +559,8 @@ pub enum EvalError {
 /// A run of a whole scenario: every replication's outcome (replication k at index k)
 /// and the report they add up to.
 pub struct Evaluation {
+    /// Every run's outcome, person by person, when asked for (else empty: the report
+    /// keeps a digest of each run, and memory stays flat in the replications).
     pub outcomes: Vec<Outcome>,
     pub report: ScenarioReport,
 }
@@ -566,9 +569,10 @@ pub struct Evaluation {
 /// parallel, reporting progress (0–1) after each and stopping early when `cancel` is
 /// set; `None` when cancelled. Auto replications run in batches until the statistic's
 /// interval is narrow enough (progress then counts towards `max`). Deterministic for
-/// any thread count.
+/// any thread count. `keep_outcomes` keeps every run's outcome for the caller.
 pub fn run(
     v: &ValidScenario,
+    keep_outcomes: bool,
     progress: &(dyn Fn(f64) + Sync),
     cancel: &AtomicBool,
 ) -> Option<Evaluation> {
@@ -579,7 +583,8 @@ pub fn run(
     // most of a run's memory (10 bytes per m² of deck), and the sums are exact, so the
     // order runs end in does not matter.
     let density = std::sync::Mutex::new(ShipDensity::default());
-    let batch = |from: u32, to: u32| -> Option<Vec<Outcome>> {
+    // So is the outcome, once its digest is taken (unless the caller keeps it).
+    let batch = |from: u32, to: u32| -> Option<Vec<(RunDigest, Option<Outcome>)>> {
         (from..to)
             .into_par_iter()
             .map(|k| {
@@ -598,32 +603,32 @@ pub fn run(
                     .add(&std::mem::take(&mut o.density));
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(f64::from(d) / f64::from(max));
-                Some(o)
+                Some((RunDigest::of(world, &o), keep_outcomes.then_some(o)))
             })
             .collect()
     };
-    let mut outcomes = batch(0, sc.replications.first_batch())?;
+    let (mut runs, mut outcomes): (Vec<RunDigest>, Vec<Option<Outcome>>) =
+        batch(0, sc.replications.first_batch())?.into_iter().unzip();
     let mut convergence = None;
     if let Some(auto) = sc.replications.auto() {
-        let mut batches = vec![outcomes.len() as u32];
+        let mut batches = vec![runs.len() as u32];
         loop {
-            let times: Vec<f64> = outcomes
-                .iter()
-                .filter_map(|o| o.evacuation_time_s)
-                .collect();
+            let times: Vec<f64> = runs.iter().filter_map(|o| o.evacuation_time_s).collect();
             let stats = crate::analysis::stats::summarize(&times);
             let (value, ci) = stats.map_or((None, [None, None]), |s| {
                 let (v, ci) = s.get(auto.statistic);
                 (Some(v), ci)
             });
             let c = Convergence::new(&auto, value, ci, batches.clone());
-            let n = outcomes.len() as u32;
+            let n = runs.len() as u32;
             if c.converged || n >= auto.max {
                 convergence = Some(c);
                 break;
             }
             let next = next_total(n, half_width(ci), auto.half_width_s, auto.max);
-            outcomes.extend(batch(n, next)?);
+            let (more_runs, more_outcomes): (Vec<_>, Vec<_>) = batch(n, next)?.into_iter().unzip();
+            runs.extend(more_runs);
+            outcomes.extend(more_outcomes);
             batches.push(next);
         }
     }
@@ -631,13 +636,16 @@ pub fn run(
     let mut report = crate::analysis::report::build(
         &sc.name,
         world,
-        &outcomes,
+        &runs,
         &density,
         &sc.assessment,
         sc.trajectories.map(|t| t.replication),
     );
     report.summary.convergence = convergence;
-    Some(Evaluation { outcomes, report })
+    Some(Evaluation {
+        outcomes: outcomes.into_iter().flatten().collect(),
+        report,
+    })
 }
 
 /// Parse and run a scenario within the default budgets.
@@ -659,7 +667,7 @@ pub fn evaluate_within(
     cancel: &AtomicBool,
 ) -> Result<ScenarioReport, EvalError> {
     let v = sc.parse_within(ship, budgets)?;
-    run(&v, progress, cancel)
+    run(&v, false, progress, cancel)
         .map(|e| e.report)
         .ok_or(EvalError::Cancelled)
 }

@@ -227,7 +227,7 @@ fn core_case(doc: &Value) -> Result<(), String> {
             Err(_) => return Ok(()),
             Ok(v) => {
                 let cost = sc.cost(&ship, &budgets).map_err(|e| e.to_string())?;
-                let eval = run(&v, &|_| {}, &AtomicBool::new(false))
+                let eval = run(&v, true, &|_| {}, &AtomicBool::new(false))
                     .ok_or("not cancelled, yet no result")?;
                 (cost, eval)
             }

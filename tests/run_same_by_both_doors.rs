@@ -130,3 +130,41 @@ fn a_bad_auto_setting_is_refused_by_both_naming_the_field() {
     sc.replications = shipevac::files::parse_json(r#"{"auto": {"max": 5000}}"#).unwrap();
     assert_eq!(sc.parse(ship).err().unwrap().path, "replications.auto.max");
 }
+
+/// Keeping every person's outcome (`run --outcomes`) or only each run's digest (every
+/// other caller, so that memory stays flat in the replications) gives the same report,
+/// and the digests were taken from those outcomes.
+#[test]
+fn the_report_is_the_same_whether_the_outcomes_are_kept_or_not() {
+    let p = scenario_file("kept.json", SCENARIO);
+    let (sc, ship) = load_scenario(&p).unwrap();
+    let v = sc.parse(ship).unwrap();
+    let never = AtomicBool::new(false);
+    let kept = shipevac::scenario::run(&v, true, &|_| {}, &never).unwrap();
+    let digested = shipevac::scenario::run(&v, false, &|_| {}, &never).unwrap();
+    assert_eq!(kept.outcomes.len(), 2);
+    assert!(digested.outcomes.is_empty());
+    assert_eq!(
+        serde_json::to_value(&kept.report).unwrap(),
+        serde_json::to_value(&digested.report).unwrap()
+    );
+    let slipped: usize = kept
+        .outcomes
+        .iter()
+        .flat_map(|o| &o.agents)
+        .filter(|a| a.slip_events > 0)
+        .count();
+    let share = kept.report.summary.holding.share;
+    assert!(
+        (share - slipped as f64 / 120.0).abs() < 1e-12,
+        "{share} vs {slipped}"
+    );
+    assert_eq!(
+        kept.report.summary.runs[0].max_stuck_s,
+        kept.outcomes[0]
+            .agents
+            .iter()
+            .map(|a| a.stuck_s)
+            .fold(0.0, f64::max)
+    );
+}

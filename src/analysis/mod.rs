@@ -5,6 +5,7 @@ pub mod adaptive;
 pub mod advice;
 pub mod ci;
 pub mod density;
+pub mod digest;
 pub mod figures;
 pub mod fundamental;
 pub mod imo;

@@ -3,12 +3,13 @@
 use serde::Serialize;
 
 use crate::analysis::density::{self, Bottleneck, DensityMap, ShipDensity};
+use crate::analysis::digest::RunDigest;
 use crate::analysis::imo::{Assessment, AssessmentInput};
 use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::percentile_sorted;
 use crate::analysis::summary::{RunSummary, place_name};
 use crate::crowd::World;
-use crate::crowd::outcome::{FailureReason, Frame, MotionStats, Outcome};
+use crate::crowd::outcome::{Frame, MotionStats};
 
 /// Grid points of the density estimates.
 const KDE_POINTS: usize = 200;
@@ -68,7 +69,7 @@ pub struct ScenarioReport {
     pub motion: Option<MotionStats>,
 }
 
-fn share_curve(outcomes: &[Outcome]) -> ShareCurve {
+fn share_curve(outcomes: &[RunDigest]) -> ShareCurve {
     let dt_s = outcomes.first().map_or(1.0, |o| o.curve_dt);
     let len = outcomes
         .iter()
@@ -87,7 +88,7 @@ fn share_curve(outcomes: &[Outcome]) -> ShareCurve {
                     .or(o.evacuated_curve.last())
                     .copied()
                     .unwrap_or(0);
-                f64::from(c) / o.agents.len().max(1) as f64
+                f64::from(c) / o.people.max(1) as f64
             })
             .collect();
         v.sort_by(f64::total_cmp);
@@ -103,21 +104,10 @@ fn share_curve(outcomes: &[Outcome]) -> ShareCurve {
     }
 }
 
-fn failures(outcomes: &[Outcome]) -> Failures {
+fn failures(outcomes: &[RunDigest]) -> Failures {
     let n = outcomes.len().max(1) as f64;
-    let count = |r: FailureReason| {
-        outcomes
-            .iter()
-            .flat_map(|o| &o.agents)
-            .filter(|a| a.failure == Some(r))
-            .count() as f64
-            / n
-    };
-    let (no_route, time_limit, no_footing) = (
-        count(FailureReason::NoRoute),
-        count(FailureReason::TimeLimit),
-        count(FailureReason::NoFooting),
-    );
+    let count = |k: usize| outcomes.iter().map(|o| o.failures[k]).sum::<usize>() as f64 / n;
+    let (no_route, time_limit, no_footing) = (count(0), count(1), count(2));
     Failures {
         no_route,
         time_limit,
@@ -149,12 +139,12 @@ fn bottleneck_maps(world: &World, sums: &ShipDensity, assembly_s: f64) -> Bottle
     Bottlenecks { maps, ranked }
 }
 
-/// Build the report of `outcomes` (replication k at index k), whose density records were
-/// summed into `density` (and may since have been dropped).
+/// Build the report of the runs `outcomes` (replication k at index k), whose density
+/// records were summed into `density`.
 pub fn build(
     name: &str,
     world: &World,
-    outcomes: &[Outcome],
+    outcomes: &[RunDigest],
     density: &ShipDensity,
     assessment: &AssessmentInput,
     trajectories_of: Option<u32>,
@@ -166,7 +156,7 @@ pub fn build(
         .collect();
     let shares: Vec<f64> = outcomes
         .iter()
-        .map(|o| 100.0 * o.evacuated as f64 / o.agents.len().max(1) as f64)
+        .map(|o| 100.0 * o.evacuated as f64 / o.people.max(1) as f64)
         .collect();
     let simulated_response = world.simulates_response();
     let imo = summary

@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use crate::analysis::adaptive::Convergence;
+use crate::analysis::digest::RunDigest;
 use crate::analysis::stats::{ShareStats, Summary, share_stats, summarize};
 use crate::crowd::World;
 use crate::crowd::outcome::{MotionStats, Outcome};
@@ -43,7 +44,7 @@ pub struct LastOut {
 }
 
 impl LastOut {
-    fn of(world: &World, o: &Outcome) -> Option<LastOut> {
+    pub(crate) fn of(world: &World, o: &Outcome) -> Option<LastOut> {
         let (exit_s, a) = o
             .agents
             .iter()
@@ -92,7 +93,7 @@ pub struct MiiSummary {
 }
 
 impl MiiSummary {
-    fn of(world: &World, outcomes: &[Outcome]) -> Option<MiiSummary> {
+    fn of(world: &World, outcomes: &[RunDigest]) -> Option<MiiSummary> {
         let decks = world.ship.decks.len();
         let mut events = vec![0u64; decks];
         let mut person_s = vec![0.0; decks];
@@ -110,7 +111,7 @@ impl MiiSummary {
         let (worst, worst_rate) = (0..decks)
             .map(|d| (d, rate(events[d], person_s[d])))
             .max_by(|a, b| a.1.total_cmp(&b.1))?;
-        let people: usize = outcomes.iter().map(|o| o.agents.len()).sum();
+        let people: usize = outcomes.iter().map(|o| o.people).sum();
         Some(MiiSummary {
             per_min: rate(events.iter().sum(), total_s),
             worst_deck: world.ship.decks[worst].id.clone(),
@@ -133,14 +134,9 @@ pub struct Holding {
 }
 
 impl Holding {
-    fn of(outcomes: &[Outcome]) -> Self {
-        let held: Vec<f64> = outcomes
-            .iter()
-            .flat_map(|o| &o.agents)
-            .filter(|a| a.slip_events > 0)
-            .map(|a| a.hold_time_s)
-            .collect();
-        let people: usize = outcomes.iter().map(|o| o.agents.len()).sum();
+    fn of(outcomes: &[RunDigest]) -> Self {
+        let held: Vec<f64> = outcomes.iter().flat_map(|o| &o.held_s).copied().collect();
+        let people: usize = outcomes.iter().map(|o| o.people).sum();
         Holding {
             share: held.len() as f64 / people.max(1) as f64,
             mean_s: if held.is_empty() {
@@ -153,7 +149,7 @@ impl Holding {
     }
 }
 
-fn mean_motion(outcomes: &[Outcome]) -> Option<MotionStats> {
+fn mean_motion(outcomes: &[RunDigest]) -> Option<MotionStats> {
     let all: Vec<&MotionStats> = outcomes.iter().filter_map(|o| o.motion.as_ref()).collect();
     if all.is_empty() {
         return None;
@@ -204,7 +200,7 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
-    pub fn new(name: &str, world: &World, outcomes: &[Outcome]) -> Self {
+    pub fn new(name: &str, world: &World, outcomes: &[RunDigest]) -> Self {
         let times: Vec<f64> = outcomes
             .iter()
             .filter_map(|o| o.evacuation_time_s)
@@ -212,13 +208,13 @@ impl RunSummary {
         let n = outcomes.len().max(1) as f64;
         RunSummary {
             scenario: name.to_string(),
-            agents: outcomes.first().map_or(0, |o| o.agents.len()),
+            agents: outcomes.first().map_or(0, |o| o.people),
             replications: outcomes.len(),
             evacuation_time_s: summarize(&times),
             evacuated_share: share_stats(
                 &outcomes
                     .iter()
-                    .map(|o| (o.evacuated, o.agents.len()))
+                    .map(|o| (o.evacuated, o.people))
                     .collect::<Vec<_>>(),
             ),
             convergence: None,
@@ -239,8 +235,8 @@ impl RunSummary {
                     evacuation_time_s: o.evacuation_time_s,
                     evacuated: o.evacuated,
                     failed: o.failed,
-                    last_out: LastOut::of(world, o),
-                    max_stuck_s: o.agents.iter().map(|a| a.stuck_s).fold(0.0, f64::max),
+                    last_out: o.last_out.clone(),
+                    max_stuck_s: o.max_stuck_s,
                 })
                 .collect(),
         }

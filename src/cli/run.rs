@@ -137,7 +137,8 @@ pub fn run(a: &Args) -> ExitCode {
         Err(e) => return bad_input(e),
     };
     let never = AtomicBool::new(false);
-    let Some(Evaluation { outcomes, report }) = scenario::run(&valid, &|_| {}, &never) else {
+    let keep = a.outcomes.is_some();
+    let Some(Evaluation { outcomes, report }) = scenario::run(&valid, keep, &|_| {}, &never) else {
         unreachable!("nothing cancels a CLI run")
     };
     if let Some(p) = &a.outcomes {
@@ -148,9 +149,12 @@ pub fn run(a: &Args) -> ExitCode {
         }
     }
     if let (Some(p), Some(t)) = (&a.trajectories, valid.scenario().trajectories) {
-        let o = &outcomes[t.replication as usize];
+        let frames = report
+            .trajectories
+            .as_ref()
+            .map_or(&[][..], |r| &r.frames[..]);
         let z: Vec<f64> = valid.world().ship.decks.iter().map(|d| d.z).collect();
-        let text = pedpy_text(&o.frames, t.dt_s, &z, &valid.scenario().name);
+        let text = pedpy_text(frames, t.dt_s, &z, &valid.scenario().name);
         if let Err(e) = std::fs::write(p, text) {
             eprintln!("error: {}: {e}", p.display());
             return ExitCode::FAILURE;

@@ -134,7 +134,10 @@ impl DeckMap {
         // 0, where the clamp would (and `floor` is a libm call at the x86-64 baseline).
         let fx = (p.x - self.bounds.min.x) / WALL_CELL;
         let fy = (p.y - self.bounds.min.y) / WALL_CELL;
-        ((fx as usize).min(self.nx - 1), (fy as usize).min(self.ny - 1))
+        (
+            (fx as usize).min(self.nx - 1),
+            (fy as usize).min(self.ny - 1),
+        )
     }
 
     fn cell(&self, p: Vec2) -> usize {

@@ -1,0 +1,64 @@
+//! What the report keeps of one replication: a few kilobytes, taken from its outcome
+//! as the run ends so that the outcome (≈ 0.3 kB a person) can be dropped and a
+//! scenario's memory stays flat in its replications.
+
+use crate::analysis::summary::LastOut;
+use crate::crowd::World;
+use crate::crowd::outcome::{DeckMii, FailureReason, Frame, MotionStats, Outcome};
+
+/// One replication as the report reads it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunDigest {
+    pub seed: u64,
+    pub evacuation_time_s: Option<f64>,
+    pub evacuated: usize,
+    pub failed: usize,
+    /// People in the run.
+    pub people: usize,
+    /// Number evacuated at t = 0, dt, 2 dt, … (`curve_dt`).
+    pub evacuated_curve: Vec<u32>,
+    pub curve_dt: f64,
+    pub last_out: Option<LastOut>,
+    /// Longest time anyone was stuck [s].
+    pub max_stuck_s: f64,
+    /// Time without footing of each person who lost it, in person order [s].
+    pub held_s: Vec<f64>,
+    /// People who failed: no route, time limit, no footing.
+    pub failures: [usize; 3],
+    pub motion: Option<MotionStats>,
+    pub mii: Vec<DeckMii>,
+    /// Frames for replay (only of the replication asked for).
+    pub frames: Vec<Frame>,
+}
+
+impl RunDigest {
+    /// The digest of `o`, a run of `world`.
+    pub fn of(world: &World, o: &Outcome) -> Self {
+        let failed_by = |r: FailureReason| o.agents.iter().filter(|a| a.failure == Some(r)).count();
+        RunDigest {
+            seed: o.seed,
+            evacuation_time_s: o.evacuation_time_s,
+            evacuated: o.evacuated,
+            failed: o.failed,
+            people: o.agents.len(),
+            evacuated_curve: o.evacuated_curve.clone(),
+            curve_dt: o.curve_dt,
+            last_out: LastOut::of(world, o),
+            max_stuck_s: o.agents.iter().map(|a| a.stuck_s).fold(0.0, f64::max),
+            held_s: o
+                .agents
+                .iter()
+                .filter(|a| a.slip_events > 0)
+                .map(|a| a.hold_time_s)
+                .collect(),
+            failures: [
+                failed_by(FailureReason::NoRoute),
+                failed_by(FailureReason::TimeLimit),
+                failed_by(FailureReason::NoFooting),
+            ],
+            motion: o.motion,
+            mii: o.mii.clone(),
+            frames: o.frames.clone(),
+        }
+    }
+}
