@@ -67,7 +67,11 @@ impl QuadTree {
             .flat_map(|r| crate::geometry::ring_edges(r).collect::<Vec<_>>())
             .collect();
         let all: Vec<u32> = (0..edges.len() as u32).collect();
-        let mut candidates = Vec::new();
+        let mut leaves = FreeLeaves {
+            index: DeckIndex::new(deck),
+            pending: Vec::new(),
+            free: Vec::new(),
+        };
         split(
             &edges,
             &all,
@@ -75,16 +79,9 @@ impl QuadTree {
             root,
             min_cell,
             max_cell,
-            &mut candidates,
+            &mut |c| leaves.push(c),
         );
-        // A leaf is kept when its centre is free; all centres asked at once.
-        let centres: Vec<Vec2> = candidates.iter().map(|c| c.centre).collect();
-        let free = DeckIndex::new(deck).free_at(&centres);
-        let cells: Vec<Cell> = candidates
-            .into_iter()
-            .zip(free)
-            .filter_map(|(c, f)| f.then_some(c))
-            .collect();
+        let cells = leaves.finish();
 
         let nx = ((bounds.width() / min_cell).ceil() as usize).max(1);
         let ny = ((bounds.height() / min_cell).ceil() as usize).max(1);
@@ -250,6 +247,44 @@ fn segment_meets_box(s: &Segment, min: Vec2, size: f64) -> bool {
 }
 
 #[allow(clippy::too_many_arguments)]
+/// The leaves of a split whose centre is free, in the order they come: their centres
+/// are asked in batches (`DeckIndex::free_at`: one sweep a line instead of a ray query
+/// a point), of `FREE_BATCH` so the blocked ones (most of the square around a long
+/// ship) are never all held at once.
+struct FreeLeaves {
+    index: DeckIndex,
+    pending: Vec<Cell>,
+    free: Vec<Cell>,
+}
+
+/// Leaves asked at once.
+const FREE_BATCH: usize = 8192;
+
+impl FreeLeaves {
+    fn push(&mut self, c: Cell) {
+        self.pending.push(c);
+        if self.pending.len() >= FREE_BATCH {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        let centres: Vec<Vec2> = self.pending.iter().map(|c| c.centre).collect();
+        let free = self.index.free_at(&centres);
+        self.free.extend(
+            self.pending
+                .drain(..)
+                .zip(free)
+                .filter_map(|(c, f)| f.then_some(c)),
+        );
+    }
+
+    fn finish(mut self) -> Vec<Cell> {
+        self.flush();
+        self.free
+    }
+}
+
 /// Split the box at `min` of side `size` down to its leaves: uniform cells (no edge
 /// meets them) up to `max_cell`, mixed ones at `min_cell`. Every leaf goes to `out`,
 /// free or not (the caller keeps those whose centre is free).
@@ -260,7 +295,7 @@ fn split(
     size: f64,
     min_cell: f64,
     max_cell: f64,
-    out: &mut Vec<Cell>,
+    out: &mut impl FnMut(Cell),
 ) {
     let inside: Vec<u32> = candidates
         .iter()
@@ -272,7 +307,7 @@ fn split(
     // A uniform cell is entirely free or entirely blocked; a mixed cell at the finest
     // level is kept when its centre is free, so that narrow doors stay connected.
     if (inside.is_empty() && size <= max_cell * 1.000_001) || leaf_size {
-        out.push(Cell { min, size, centre });
+        out(Cell { min, size, centre });
         return;
     }
     let h = size * 0.5;
@@ -324,7 +359,7 @@ mod tests {
                     root,
                     min_cell,
                     max_cell,
-                    &mut leaves,
+                    &mut |c| leaves.push(c),
                 );
                 let centres: Vec<Vec2> = leaves.iter().map(|c| c.centre).collect();
                 let batch = index.free_at(&centres);
