@@ -570,12 +570,16 @@ pub fn parse_option_like(
 /// Run one sea state's question on this machine: every speed × heading of `grid` at
 /// `sea_points`, round after round of `QuestionPlan`, each round's parts together on
 /// the rayon pool. `progress(done, most)` after every run; stops when `cancel` is set.
+/// The options share the ship and route graph of `like` when given (another question's
+/// world), else of the first option's.
+#[allow(clippy::too_many_arguments)]
 pub fn run_question(
     base: &Scenario,
     ship: &Ship,
     sea_points: u8,
     grid: &Grid,
     settings: &AdviceSettings,
+    like: Option<&ValidScenario>,
     progress: &(dyn Fn(u64, u64) + Sync),
     cancel: &AtomicBool,
 ) -> Result<QuestionResult, EvalError> {
@@ -583,7 +587,7 @@ pub fn run_question(
     // The options differ only in how the deck moves: one route graph for all of them.
     let mut parsed: Vec<ValidScenario> = Vec::new();
     for &at in plan.options() {
-        parsed.push(parse_option_like(base, ship, at, parsed.first())?);
+        parsed.push(parse_option_like(base, ship, at, like.or(parsed.first()))?);
     }
     let most = plan.most_runs();
     let done = AtomicU64::new(0);
@@ -638,6 +642,12 @@ pub fn run(
         rows: Vec::new(),
         agent_steps: 0,
     };
+    // Every question sails the same ship: one world build for the whole sweep.
+    let first = grid.points().first().copied();
+    let template = match first {
+        Some(at) => Some(parse_option_like(base, ship, at, None)?),
+        None => None,
+    };
     for &sea in &grid.sea_points {
         let before = result.runs;
         let q = run_question(
@@ -646,6 +656,7 @@ pub fn run(
             sea,
             grid,
             settings,
+            template.as_ref(),
             &|d, _| progress(before + d, most),
             &never,
         )
