@@ -556,8 +556,8 @@ pub enum EvalError {
     Cancelled,
 }
 
-/// A run of a whole scenario: every replication's outcome (replication k at index k)
-/// and the report they add up to.
+/// A run of a whole scenario: the report its replications add up to and, if asked for,
+/// every replication's outcome (replication k at index k).
 pub struct Evaluation {
     /// Every run's outcome, person by person, when asked for (else empty: the report
     /// keeps a digest of each run, and memory stays flat in the replications).
