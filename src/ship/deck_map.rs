@@ -69,12 +69,7 @@ impl DeckMap {
             .into_iter()
             .flat_map(|e| cut_openings(e, &cuts))
             .collect();
-        let mut bounds = Aabb::empty();
-        for a in &deck.walkable {
-            for &p in &a.outer {
-                bounds.include(p);
-            }
-        }
+        let mut bounds = deck.walkable_bounds();
         bounds.min = bounds.min - Vec2::new(WALL_CELL, WALL_CELL);
         bounds.max += Vec2::new(WALL_CELL, WALL_CELL);
         let nx = ((bounds.width() / WALL_CELL).ceil() as usize).max(1);

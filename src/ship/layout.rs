@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{Segment, Vec2};
+use crate::geometry::{Aabb, Segment, Vec2, ring_edges};
 
 /// A ship: a set of decks in the ship frame (x forward, y to port, z up; metres) and
 /// the stairs that link them.
@@ -51,6 +51,30 @@ pub struct Deck {
     /// Handrails as polylines (≥ 2 points); agents who lose their footing make for them.
     #[serde(default)]
     pub handrails: Vec<Vec<Vec2>>,
+}
+
+impl Deck {
+    /// Bounding box of the walkable areas' outer boundaries.
+    pub fn walkable_bounds(&self) -> Aabb {
+        let mut b = Aabb::empty();
+        for a in &self.walkable {
+            for &p in &a.outer {
+                b.include(p);
+            }
+        }
+        b
+    }
+
+    /// The edges of every ring: each walkable area's outer boundary and holes, then the
+    /// obstacles.
+    pub fn ring_edges(&self) -> Vec<Segment> {
+        self.walkable
+            .iter()
+            .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
+            .chain(self.obstacles.iter())
+            .flat_map(|r| ring_edges(r))
+            .collect()
+    }
 }
 
 /// A simple polygon (vertices in order, implicitly closed).

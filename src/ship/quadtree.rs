@@ -2,7 +2,7 @@
 //! the space by quadrants with minimal and maximal step"). Leaves become route-graph
 //! nodes; a raster at the minimum cell size locates points in leaves in O(1).
 
-use crate::geometry::{Aabb, Segment, Vec2};
+use crate::geometry::{Segment, Vec2};
 use crate::ship::deck_map::DeckMap;
 use crate::ship::layout::Deck;
 use crate::ship::spatial::DeckIndex;
@@ -50,22 +50,11 @@ fn clearance(map: &DeckMap, p: Vec2) -> f64 {
 impl QuadTree {
     /// Split the free space of `deck`. `min_cell` and `max_cell` are side lengths [m].
     pub fn build(deck: &Deck, map: &DeckMap, min_cell: f64, max_cell: f64) -> Self {
-        let mut bounds = Aabb::empty();
-        for a in &deck.walkable {
-            for &p in &a.outer {
-                bounds.include(p);
-            }
-        }
+        let bounds = deck.walkable_bounds();
         let side = bounds.width().max(bounds.height()).max(min_cell);
         let levels = (side / min_cell).log2().ceil().max(0.0) as u32;
         let root = min_cell * f64::from(1u32 << levels.min(24));
-        let edges: Vec<Segment> = deck
-            .walkable
-            .iter()
-            .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
-            .chain(deck.obstacles.iter())
-            .flat_map(|r| crate::geometry::ring_edges(r).collect::<Vec<_>>())
-            .collect();
+        let edges = deck.ring_edges();
         let all: Vec<u32> = (0..edges.len() as u32).collect();
         let mut leaves = FreeLeaves {
             index: DeckIndex::new(deck),
@@ -335,20 +324,9 @@ mod tests {
         let ship = crate::ship::builtin::get("costa-allegra").unwrap();
         for deck in &ship.decks {
             let index = DeckIndex::new(deck);
-            let edges: Vec<Segment> = deck
-                .walkable
-                .iter()
-                .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
-                .chain(deck.obstacles.iter())
-                .flat_map(|r| crate::geometry::ring_edges(r).collect::<Vec<_>>())
-                .collect();
+            let edges = deck.ring_edges();
             let all: Vec<u32> = (0..edges.len() as u32).collect();
-            let mut bounds = Aabb::empty();
-            for a in &deck.walkable {
-                for &p in &a.outer {
-                    bounds.include(p);
-                }
-            }
+            let bounds = deck.walkable_bounds();
             for (min_cell, max_cell) in [(0.25, 4.0), (0.125, 2.0)] {
                 let mut leaves = Vec::new();
                 let root = min_cell * 2f64.powi(12);

@@ -93,16 +93,6 @@ impl Frame {
     }
 }
 
-fn deck_bounds(deck: &Deck) -> Aabb {
-    let mut b = Aabb::empty();
-    for a in &deck.walkable {
-        for &p in &a.outer {
-            b.include(p);
-        }
-    }
-    b
-}
-
 /// Colour for a cost in [0, 1]: green, yellow, red.
 fn ramp(u: f64) -> String {
     let u = u.clamp(0.0, 1.0);
@@ -133,7 +123,7 @@ pub fn render(ship: &Ship, opts: &RenderOptions) -> String {
     let s = opts.px_per_m;
     let mut all = Aabb::empty();
     for &d in &which {
-        let b = deck_bounds(&ship.decks[d]);
+        let b = ship.decks[d].walkable_bounds();
         all.include(b.min);
         all.include(b.max);
     }
@@ -144,7 +134,7 @@ pub fn render(ship: &Ship, opts: &RenderOptions) -> String {
         };
     }
     let width = all.width() * s + 2.0 * MARGIN;
-    let panel_h = |d: &Deck| deck_bounds(d).height() * s + TITLE_H + AXIS_H;
+    let panel_h = |d: &Deck| d.walkable_bounds().height() * s + TITLE_H + AXIS_H;
     let height: f64 = LEGEND_H
         + which
             .iter()
@@ -164,7 +154,7 @@ pub fn render(ship: &Ship, opts: &RenderOptions) -> String {
     let mut top = LEGEND_H;
     for &d in &which {
         let deck = &ship.decks[d];
-        let b = deck_bounds(deck);
+        let b = deck.walkable_bounds();
         let f = Frame {
             x0: all.min.x,
             y_top: b.max.y,
