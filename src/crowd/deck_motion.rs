@@ -68,7 +68,15 @@ impl Sim<'_> {
         let (heel, trim) = m.list();
         let mp = m.params;
         let dt = self.w.settings.dt;
-        let level = DeckState::still(heel, trim);
+        // The still, listed deck pulls everyone alike: no rates, so no term depends on where
+        // a person stands or how they move.
+        let steady = Footing::at(
+            &DeckState::still(heel, trim),
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
+        let steady_pull = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
+        let slope = steady_pull * (1.0 / steady.normal.max(1e-9));
         let cg = Vector3::new(0.0, 0.0, mp.cg_height_m / 3.0);
         for i in 0..self.specs.len() {
             if self.state[i] != State::Walking {
@@ -82,9 +90,6 @@ impl Sim<'_> {
             let pull = Vec2::new(footing.in_plane[0], footing.in_plane[1]);
             // The static list: its slope slows the gait as measured (crowd::gait); what the
             // motion adds shortens steps and widens the stance (k_gait).
-            let steady = Footing::at(&level, r, Vector3::zeros());
-            let steady_pull = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
-            let slope = steady_pull * (1.0 / steady.normal.max(1e-9));
             let dir = (self.target[i] - p).normalized();
             self.gait_dyn[i] =
                 (1.0 - mp.gait_slowdown * (pull - steady_pull).norm() / G).max(MIN_GAIT);
