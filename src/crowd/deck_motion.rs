@@ -77,7 +77,8 @@ impl Sim<'_> {
         );
         let steady_pull = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
         let slope = steady_pull * (1.0 / steady.normal.max(1e-9));
-        let cg = Vector3::new(0.0, 0.0, mp.cg_height_m / 3.0);
+        // Roll and pitch accelerate the body's centre at h/3 more than the feet.
+        let at_body = state.shift(Vector3::new(0.0, 0.0, mp.cg_height_m / 3.0));
         for i in 0..self.specs.len() {
             if self.state[i] != State::Walking {
                 continue;
@@ -118,7 +119,7 @@ impl Sim<'_> {
                     self.rail_point[i] = self.nearest_rail(d, p);
                 } else {
                     // Tipping (Graham 1990): counted when the estimator crosses its limit.
-                    let body = Footing::at(&state, r + cg, v3);
+                    let body = footing.shifted(at_body);
                     let lfe = [
                         body.in_plane[0] - steady.in_plane[0],
                         body.in_plane[1] - steady.in_plane[1],

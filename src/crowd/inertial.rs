@@ -171,6 +171,13 @@ impl DeckState {
             - 2.0 * w.cross(&v)
             - self.alpha.cross(&r)
     }
+
+    /// What a point `dr` further from the centre of rotation feels more [m/s²]: the
+    /// position terms of `apparent` are linear in r, so a(r + dr, v) = a(r, v) + this.
+    pub fn shift(&self, dr: Vector3<f64>) -> Vector3<f64> {
+        let w = self.omega;
+        -w.cross(&w.cross(&dr)) - self.alpha.cross(&dr)
+    }
 }
 
 /// The deck-plane pull and the footing of a person at one instant.
@@ -191,10 +198,19 @@ impl Footing {
         }
     }
 
+    /// The footing where the apparent acceleration is `da` more (`DeckState::shift`).
+    pub fn shifted(&self, da: Vector3<f64>) -> Self {
+        Footing {
+            in_plane: [self.in_plane[0] + da.x, self.in_plane[1] + da.y],
+            normal: self.normal - da.z,
+        }
+    }
+
     /// |in-plane demand| / (μ N): above 1 friction cannot hold the person (the seed's
     /// trigger k m g cos θ cos ψ < m g √(1 − cos²θ cos²ψ), generalised to any motion).
     pub fn demand_ratio(&self, friction: f64) -> f64 {
-        let pull = self.in_plane[0].hypot(self.in_plane[1]);
+        let pull =
+            (self.in_plane[0] * self.in_plane[0] + self.in_plane[1] * self.in_plane[1]).sqrt();
         if self.normal <= 0.0 {
             f64::INFINITY
         } else {
@@ -326,5 +342,24 @@ mod tests {
         // Walking to port (+y) while rolling: −2 ω × v = −2 (0.1 x̂ × 1 ŷ) = −0.2 ẑ.
         let a = s.apparent(Vector3::zeros(), Vector3::new(0.0, 1.0, 0.0));
         assert!((a.z - (-G - 0.2)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_shifted_footing_is_the_footing_at_the_shifted_point() {
+        let s = DeckState {
+            omega: Vector3::new(0.08, -0.03, 0.0),
+            alpha: Vector3::new(0.2, 0.05, 0.0),
+            heave_acc: 0.7,
+            ..DeckState::still(0.1, -0.02)
+        };
+        let (r, v) = (Vector3::new(12.0, -4.0, 9.0), Vector3::new(0.8, 0.6, 0.0));
+        let dr = Vector3::new(0.0, 0.0, 1.0 / 3.0);
+        let direct = Footing::at(&s, r + dr, v);
+        let shifted = Footing::at(&s, r, v).shifted(s.shift(dr));
+        assert!((direct.in_plane[0] - shifted.in_plane[0]).abs() < 1e-12);
+        assert!((direct.in_plane[1] - shifted.in_plane[1]).abs() < 1e-12);
+        assert!((direct.normal - shifted.normal).abs() < 1e-12);
+        // The shift is not nothing: h/3 up in this roll is 0.07 m/s² across.
+        assert!((direct.in_plane[1] - Footing::at(&s, r, v).in_plane[1]).abs() > 0.05);
     }
 }

@@ -115,6 +115,8 @@ pub(super) struct Sim<'w> {
     wall_clearance: Vec<f64>,
     /// cos of half the field of view.
     cos_half_fov: f64,
+    /// How far beyond a body's radius a wall still pushes it [m] (`WALL_PUSH_CUT`).
+    wall_push_reach: f64,
 }
 
 /// An agent passes an opening when its centre crosses the opening's line or comes within
@@ -137,6 +139,11 @@ const GIVE_WAY_SPEED: f64 = 0.3;
 const WALL_MERGE: f64 = 0.05;
 /// Most wall contacts one agent feels at once.
 const MAX_WALL_CONTACTS: usize = 16;
+/// A wall further than this share of its push at touching (A_W e^{(r−d)/B_W} of HFV's
+/// wall term) is not felt [-]: at B_W 0.04 m it is 0.37 m beyond the body, where 250 N
+/// fall to 0.025 N, a ten-thousandth of the walking drive (the 1 m reach of the first
+/// release left 0.04 N at its B_W 0.08 m, A_W 500 N).
+const WALL_PUSH_CUT: f64 = 1e-4;
 /// The sight line to a wall contact ends this short of it, so that the wall itself is not
 /// in the way [m].
 const SIGHT_SHORT: f64 = 0.01;
@@ -295,6 +302,7 @@ impl<'w> Sim<'w> {
             within: Vec::new(),
             wall_clearance: vec![0.0; n],
             cos_half_fov: (w.params.field_of_view_deg.to_radians() * 0.5).cos(),
+            wall_push_reach: w.params.wall_range * (1.0 / WALL_PUSH_CUT).ln(),
             specs,
         }
     }
@@ -658,8 +666,9 @@ impl<'w> Sim<'w> {
         f * (1.0 / MASS)
     }
 
-    /// The walls' push on agent i walking at v0, from the walls `near` it on `map`. Each
-    /// obstacle pushes once: the nearest points of walls are taken nearest first, and one
+    /// The walls' push on agent i walking at v0, from the walls `near` it on `map` that
+    /// come within its reach (`WALL_PUSH_CUT`). Each obstacle pushes once: the nearest
+    /// points of walls are taken nearest first, and one
     /// that lies within `WALL_MERGE` of a point already taken (the end of one wall where
     /// another meets it, the post of a door) or that is hidden behind another wall (the
     /// far face of a thin cabin wall) adds nothing. Summed per segment, a door post would push two or three
@@ -680,6 +689,7 @@ impl<'w> Sim<'w> {
         let mut on_wall = false;
         let mut overflow = false;
         let mut clearance = WALL_REACH;
+        let reach = (ri + self.wall_push_reach).min(WALL_REACH);
         for &wi in near {
             let (w, wb) = (&map.walls[wi as usize], &map.wall_bounds[wi as usize]);
             // A wall whose bounding box lies beyond reach cannot come within it.
@@ -695,7 +705,7 @@ impl<'w> Sim<'w> {
             clearance = clearance.min(dist);
             if dist < 1e-9 {
                 on_wall = true;
-            } else if dist <= WALL_REACH {
+            } else if dist <= reach {
                 if n < MAX_WALL_CONTACTS {
                     found[n] = (dist, c, wi);
                     n += 1;
