@@ -675,7 +675,7 @@ impl<'w> Sim<'w> {
     /// times and hold slow walkers in cabin doorways.
     ///
     /// Also returns a lower bound on the distance from the agent to every wall near it
-    /// (at most `WALL_REACH`): a segment from the agent shorter than that crosses none.
+    /// (at most the reach): a segment from the agent shorter than that crosses none.
     fn wall_forces(&self, i: usize, map: &DeckMap, near: &[u32], v0: f64) -> (Vec2, f64) {
         let p = &self.w.params;
         let dt = self.w.settings.dt;
@@ -688,15 +688,15 @@ impl<'w> Sim<'w> {
         // A centre on a wall (closer than 1e-9 m) gets no push from it, but it hides.
         let mut on_wall = false;
         let mut overflow = false;
-        let mut clearance = WALL_REACH;
         let reach = (ri + self.wall_push_reach).min(WALL_REACH);
+        let mut clearance = reach;
         for &wi in near {
             let (w, wb) = (&map.walls[wi as usize], &map.wall_bounds[wi as usize]);
             // A wall whose bounding box lies beyond reach cannot come within it.
-            if pi.x < wb.min.x - WALL_REACH
-                || pi.x > wb.max.x + WALL_REACH
-                || pi.y < wb.min.y - WALL_REACH
-                || pi.y > wb.max.y + WALL_REACH
+            if pi.x < wb.min.x - reach
+                || pi.x > wb.max.x + reach
+                || pi.y < wb.min.y - reach
+                || pi.y > wb.max.y + reach
             {
                 continue;
             }
