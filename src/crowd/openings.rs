@@ -144,30 +144,36 @@ impl Sim<'_> {
                     self.replan(i, route_every);
                 }
             }
-            if count_waiting {
-                let waiting = self.waiting_at_stair(s);
-                self.stair_stats[s].max_waiting = self.stair_stats[s].max_waiting.max(waiting);
-            }
+        }
+        if count_waiting {
+            self.count_waiting_at_stairs();
         }
     }
 
-    /// Number of people within 2 m of a stair's entries whose goal is that stair.
-    pub(super) fn waiting_at_stair(&self, s: usize) -> usize {
-        let stair = &self.w.ship.stairs[s];
-        (0..self.specs.len())
-            .filter(|&i| {
-                self.state[i] == State::Walking
-                    && match self.goal[i] {
-                        Some(Opening::StairFrom(k)) if k == s => {
-                            stair.from.segment.distance_to(self.pos[i]) < 2.0
-                        }
-                        Some(Opening::StairTo(k)) if k == s => {
-                            stair.to.segment.distance_to(self.pos[i]) < 2.0
-                        }
-                        _ => false,
-                    }
-            })
-            .count()
+    /// Count the people within 2 m of a stair's entry whose goal is that stair, into each
+    /// stair's largest queue (one pass over the people for all stairs).
+    fn count_waiting_at_stairs(&mut self) {
+        let stairs = &self.w.ship.stairs;
+        let mut waiting = std::mem::take(&mut self.stair_waiting);
+        waiting.clear();
+        waiting.resize(stairs.len(), 0);
+        for i in 0..self.specs.len() {
+            if self.state[i] != State::Walking {
+                continue;
+            }
+            let (s, entry) = match self.goal[i] {
+                Some(Opening::StairFrom(s)) => (s, &stairs[s].from),
+                Some(Opening::StairTo(s)) => (s, &stairs[s].to),
+                _ => continue,
+            };
+            if entry.segment.distance_to(self.pos[i]) < 2.0 {
+                waiting[s] += 1;
+            }
+        }
+        for (stats, &n) in self.stair_stats.iter_mut().zip(&waiting) {
+            stats.max_waiting = stats.max_waiting.max(n);
+        }
+        self.stair_waiting = waiting;
     }
 
     /// A free spot just off the landing of stair `s` (at its upper end when `up`).

@@ -106,6 +106,8 @@ pub(super) struct Sim<'w> {
     pub(super) stair_queue: Vec<[VecDeque<OnStair>; 2]>,
     pub(super) stair_last_arrival: Vec<[f64; 2]>,
     pub(super) stair_stats: Vec<FlowStats>,
+    /// Scratch: people waiting at each stair, counted every `QUEUE_EVERY` steps.
+    pub(super) stair_waiting: Vec<usize>,
     pub(super) noise_rng: ChaCha8Rng,
     pub(super) seed: u64,
     pub(super) grid: NeighbourGrid,
@@ -296,6 +298,7 @@ impl<'w> Sim<'w> {
                 .collect(),
             stair_last_arrival: vec![[0.0; 2]; ns],
             stair_stats,
+            stair_waiting: Vec::new(),
             noise_rng,
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),

@@ -333,19 +333,26 @@ impl Routes {
             Node::StairEntry { stair, upper: true } => Some(Opening::StairTo(stair as usize)),
             _ => None,
         };
-        let mut chain: Vec<Vec2> = Vec::with_capacity(LOOKAHEAD);
+        // The route's next nodes (on the stack: this runs for every walker every re-plan).
+        let mut chain = [Vec2::ZERO; LOOKAHEAD];
+        let mut len = 0;
         let mut node = start;
         for _ in 0..LOOKAHEAD {
             match self.nodes[node as usize] {
-                Node::Cell { leaf, .. } => chain.push(dr.tree.cells[leaf as usize].centre),
+                Node::Cell { leaf, .. } => {
+                    chain[len] = dr.tree.cells[leaf as usize].centre;
+                    len += 1;
+                }
                 Node::Exit { exit, .. } => {
                     let seg = ship.decks[deck].exits[exit as usize].segment;
-                    chain.push(aim_point(&seg, p, clearance));
+                    chain[len] = aim_point(&seg, p, clearance);
+                    len += 1;
                     break;
                 }
                 Node::StairEntry { stair, upper } => {
                     let seg = ship.stairs[stair as usize].end(upper).segment;
-                    chain.push(aim_point(&seg, p, clearance));
+                    chain[len] = aim_point(&seg, p, clearance);
+                    len += 1;
                     break;
                 }
                 Node::StairLanding { .. } => break,
@@ -356,6 +363,7 @@ impl Routes {
             }
             node = nx;
         }
+        let chain = &chain[..len];
         // The furthest node the body can walk to in a straight line; else the next node if
         // it is in sight at all; else the centre of its own cell.
         let target = *clearances
