@@ -819,7 +819,8 @@ impl<'w> Sim<'w> {
                 });
             }
         }
-        let heading = (self.target[i] - p).normalized();
+        // The step's heading: target and start of the move are those `headings` saw.
+        let heading = self.heading[i];
         let k = dt / PROGRESS_TAU;
         self.progress[i] += k * (v.dot(heading) - self.progress[i]);
         if holding {

@@ -39,12 +39,39 @@ pub struct DeckMap {
     nx: usize,
     ny: usize,
     /// For each grid cell, the walls within `WALL_REACH` of any point of the cell.
-    cell_walls: Vec<Vec<u32>>,
+    cell_walls: CellLists,
     /// For each grid cell, the walls within `SIGHT_CLEARANCE` of any point of the cell
     /// (`CLOSE_REACH` of its centre): what a sight line through the cell can touch.
-    cell_walls_close: Vec<Vec<u32>>,
+    cell_walls_close: CellLists,
     /// For each grid cell, the openings within `WALL_REACH` of any point of the cell.
-    cell_openings: Vec<Vec<u32>>,
+    cell_openings: CellLists,
+}
+
+/// A list of indices per grid cell, all in one array (cell c's are
+/// `items[start[c]..start[c + 1]]`): every person looks their cell up every step, and
+/// one allocation a cell scattered the lists over the heap.
+#[derive(Clone, Debug, Default)]
+struct CellLists {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl CellLists {
+    fn new(lists: Vec<Vec<u32>>) -> Self {
+        let mut start = Vec::with_capacity(lists.len() + 1);
+        start.push(0);
+        let mut items = Vec::with_capacity(lists.iter().map(Vec::len).sum());
+        for list in lists {
+            items.extend(list);
+            start.push(u32::try_from(items.len()).expect("fewer than 2^32 cell entries"));
+        }
+        CellLists { start, items }
+    }
+
+    #[inline]
+    fn get(&self, cell: usize) -> &[u32] {
+        &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
 }
 
 impl DeckMap {
@@ -82,29 +109,35 @@ impl DeckMap {
             bounds,
             nx,
             ny,
-            cell_walls: vec![Vec::new(); nx * ny],
-            cell_walls_close: vec![Vec::new(); nx * ny],
-            cell_openings: vec![Vec::new(); nx * ny],
+            cell_walls: CellLists::default(),
+            cell_walls_close: CellLists::default(),
+            cell_openings: CellLists::default(),
         };
-        let walls = map.walls.clone();
-        for (w, seg) in walls.iter().enumerate() {
-            map.register(seg, |m, c, to_centre| {
-                m.cell_walls[c].push(w as u32);
+        let (mut wide, mut close, mut open) = (
+            vec![Vec::new(); nx * ny],
+            vec![Vec::new(); nx * ny],
+            vec![Vec::new(); nx * ny],
+        );
+        for (w, seg) in map.walls.iter().enumerate() {
+            map.register(seg, |c, to_centre| {
+                wide[c].push(w as u32);
                 if to_centre <= CLOSE_REACH {
-                    m.cell_walls_close[c].push(w as u32);
+                    close[c].push(w as u32);
                 }
             });
         }
-        let opening_segments: Vec<Segment> = map.openings.iter().map(|o| o.0).collect();
-        for (o, seg) in opening_segments.iter().enumerate() {
-            map.register(seg, |m, c, _| m.cell_openings[c].push(o as u32));
+        for (o, (seg, _)) in map.openings.iter().enumerate() {
+            map.register(seg, |c, _| open[c].push(o as u32));
         }
+        map.cell_walls = CellLists::new(wide);
+        map.cell_walls_close = CellLists::new(close);
+        map.cell_openings = CellLists::new(open);
         map
     }
 
-    /// Add `seg` to every cell it comes within `WALL_REACH` of: `add(map, cell, distance
-    /// from seg to the cell's centre)`.
-    fn register(&mut self, seg: &Segment, mut add: impl FnMut(&mut Self, usize, f64)) {
+    /// Add `seg` to every cell it comes within `WALL_REACH` of: `add(cell, distance from
+    /// seg to the cell's centre)`.
+    fn register(&self, seg: &Segment, mut add: impl FnMut(usize, f64)) {
         let half_diag = WALL_CELL * std::f64::consts::FRAC_1_SQRT_2;
         let lo = Vec2::new(seg.a.x.min(seg.b.x), seg.a.y.min(seg.b.y))
             - Vec2::new(WALL_REACH, WALL_REACH);
@@ -118,7 +151,7 @@ impl DeckMap {
                     + Vec2::new((cx as f64 + 0.5) * WALL_CELL, (cy as f64 + 0.5) * WALL_CELL);
                 let to_centre = seg.distance_to(centre);
                 if to_centre <= half_diag + WALL_REACH {
-                    add(self, cy * self.nx + cx, to_centre);
+                    add(cy * self.nx + cx, to_centre);
                 }
             }
         }
@@ -142,12 +175,12 @@ impl DeckMap {
 
     /// Indices of the walls that may lie within `WALL_REACH` of `p`.
     pub fn walls_near(&self, p: Vec2) -> &[u32] {
-        &self.cell_walls[self.cell(p)]
+        self.cell_walls.get(self.cell(p))
     }
 
     /// Indices of the openings that may lie within `WALL_REACH` of `p`.
     pub fn openings_near(&self, p: Vec2) -> &[u32] {
-        &self.cell_openings[self.cell(p)]
+        self.cell_openings.get(self.cell(p))
     }
 
     /// Whether the straight move p → q (short, ≤ `WALL_REACH`) crosses or touches a wall.
@@ -236,7 +269,9 @@ impl DeckMap {
         let (lo, hi) = Self::sight_box(p, q, clearance);
         let mut clear = true;
         self.walk_cells(p, q, |c| {
-            clear = !self.cell_walls_close[c]
+            clear = !self
+                .cell_walls_close
+                .get(c)
                 .iter()
                 .any(|&w| self.blocks(w, &seg, &sb, clearance, lo, hi));
             clear
@@ -258,7 +293,9 @@ impl DeckMap {
                 continue;
             }
             last_cell = c;
-            if self.cell_walls[c]
+            if self
+                .cell_walls
+                .get(c)
                 .iter()
                 .any(|&w| self.blocks(w, &seg, &sb, clearance, lo, hi))
             {
