@@ -133,26 +133,34 @@ impl NeighbourGrid {
     /// cells are beyond the cut-off, a branch the processor cannot predict).
     #[inline]
     pub(super) fn within(&self, deck: usize, p: Vec2, cutoff2: f64, out: &mut Vec<(u32, f64)>) {
-        out.clear();
         let (cx, cy) = self.coords(deck, p);
         let (_, nx, ny, off) = self.decks[deck];
         let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
-        for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+        // Each row's run of `near`: from its first occupied cell's start to its last's end.
+        let mut runs = [(0u32, 0u32); 3];
+        let mut total = 0;
+        for (run, y) in runs
+            .iter_mut()
+            .zip(cy.saturating_sub(1)..=(cy + 1).min(ny - 1))
+        {
             let row = &self.ranges[off + y * nx + x0..=off + y * nx + x1];
-            let Some(start) = row.iter().find(|r| r.1 > r.0).map(|r| r.0) else {
-                continue;
-            };
-            let end = row.iter().rev().find(|r| r.1 > r.0).map_or(start, |r| r.1);
-            let run = &self.near[start as usize..end as usize];
-            let mut n = out.len();
-            out.resize(n + run.len(), (0, 0.0));
-            for (k, nb) in run.iter().enumerate() {
+            if let Some(start) = row.iter().find(|r| r.1 > r.0).map(|r| r.0) {
+                let end = row.iter().rev().find(|r| r.1 > r.0).map_or(start, |r| r.1);
+                *run = (start, end);
+                total += (end - start) as usize;
+            }
+        }
+        out.clear();
+        out.resize(total, (0, 0.0));
+        let mut n = 0;
+        for &(start, end) in &runs {
+            for (k, nb) in self.near[start as usize..end as usize].iter().enumerate() {
                 let d2 = (p - nb.pos).norm2();
                 out[n] = (start + k as u32, d2);
                 n += usize::from(d2 <= cutoff2);
             }
-            out.truncate(n);
         }
+        out.truncate(n);
     }
 
     /// The neighbour at place `k` of the step's array (from `within`).
