@@ -331,6 +331,12 @@ impl<'w> Sim<'w> {
         let mut agent_steps = 0u64;
         let mut acc = vec![Vec2::ZERO; self.specs.len()];
         let mut on_deck: Vec<bool> = Vec::with_capacity(self.specs.len());
+        // When the next person still waiting for the alarm sets off [s].
+        let mut next_wake = self
+            .specs
+            .iter()
+            .map(|s| s.response)
+            .fold(f64::INFINITY, f64::min);
         if frame_every.is_some() {
             frames.push(self.frame(0.0));
         }
@@ -340,11 +346,19 @@ impl<'w> Sim<'w> {
             }
             step += 1;
             let t = step as f64 * dt;
-            for i in 0..self.specs.len() {
-                if self.state[i] == State::Waiting && t >= self.specs[i].response {
-                    self.state[i] = State::Walking;
-                    self.no_route[i] = 0;
-                    self.replan(i, route_every as u32);
+            if t >= next_wake {
+                next_wake = f64::INFINITY;
+                for i in 0..self.specs.len() {
+                    if self.state[i] != State::Waiting {
+                        continue;
+                    }
+                    if t >= self.specs[i].response {
+                        self.state[i] = State::Walking;
+                        self.no_route[i] = 0;
+                        self.replan(i, route_every as u32);
+                    } else {
+                        next_wake = next_wake.min(self.specs[i].response);
+                    }
                 }
             }
             // Queues at stairs are counted every QUEUE_EVERY steps.

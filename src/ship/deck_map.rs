@@ -157,6 +157,7 @@ impl DeckMap {
         }
     }
 
+    #[inline]
     fn cell_xy(&self, p: Vec2) -> (usize, usize) {
         // `as usize` truncates, which is the floor here: it takes negatives (and NaN) to
         // 0, where the clamp would (and `floor` is a libm call at the x86-64 baseline).
@@ -168,17 +169,20 @@ impl DeckMap {
         )
     }
 
+    #[inline]
     fn cell(&self, p: Vec2) -> usize {
         let (x, y) = self.cell_xy(p);
         y * self.nx + x
     }
 
     /// Indices of the walls that may lie within `WALL_REACH` of `p`.
+    #[inline]
     pub fn walls_near(&self, p: Vec2) -> &[u32] {
         self.cell_walls.get(self.cell(p))
     }
 
     /// Indices of the openings that may lie within `WALL_REACH` of `p`.
+    #[inline]
     pub fn openings_near(&self, p: Vec2) -> &[u32] {
         self.cell_openings.get(self.cell(p))
     }
