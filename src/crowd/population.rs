@@ -580,7 +580,7 @@ impl<'a> Placer<'a> {
         let mut gap = map
             .walls_near(p)
             .iter()
-            .map(|&w| map.walls[w as usize].distance_to(p) - r)
+            .map(|&w| map.walls[w as usize].seg.distance_to(p) - r)
             .fold(f64::INFINITY, f64::min);
         let (_, kx, ky) = Self::key(deck, p);
         for dx in -1..=1 {

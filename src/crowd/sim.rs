@@ -708,7 +708,8 @@ impl<'w> Sim<'w> {
         let reach = (ri + self.wall_push_reach).min(WALL_REACH);
         let mut clearance = reach;
         for &wi in near {
-            let (w, wb) = (&map.walls[wi as usize], &map.wall_bounds[wi as usize]);
+            let wall = &map.walls[wi as usize];
+            let (w, wb) = (&wall.seg, &wall.bounds);
             // A wall whose bounding box lies beyond reach cannot come within it.
             if pi.x < wb.min.x - reach
                 || pi.x > wb.max.x + reach

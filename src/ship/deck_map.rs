@@ -27,12 +27,19 @@ pub enum Opening {
     StairTo(usize),
 }
 
+/// A wall and its bounding box, side by side: a test reads the box first and the
+/// segment when the box lets it through.
+#[derive(Clone, Copy, Debug)]
+pub struct Wall {
+    pub seg: Segment,
+    /// `Segment::bounds` of `seg`.
+    pub bounds: Aabb,
+}
+
 #[derive(Clone, Debug)]
 pub struct DeckMap {
     /// Boundary edges of walkable areas, holes and obstacles, minus openings.
-    pub walls: Vec<Segment>,
-    /// Each wall's bounding box (`Segment::bounds`), for the segment tests.
-    pub wall_bounds: Vec<Aabb>,
+    pub walls: Vec<Wall>,
     /// Segments one may leave the deck through, with what they are.
     pub openings: Vec<(Segment, Opening)>,
     pub bounds: Aabb,
@@ -101,10 +108,15 @@ impl DeckMap {
         bounds.max += Vec2::new(WALL_CELL, WALL_CELL);
         let nx = ((bounds.width() / WALL_CELL).ceil() as usize).max(1);
         let ny = ((bounds.height() / WALL_CELL).ceil() as usize).max(1);
-        let wall_bounds = walls.iter().map(Segment::bounds).collect();
+        let walls = walls
+            .into_iter()
+            .map(|seg| Wall {
+                seg,
+                bounds: seg.bounds(),
+            })
+            .collect();
         let mut map = DeckMap {
             walls,
-            wall_bounds,
             openings,
             bounds,
             nx,
@@ -118,8 +130,8 @@ impl DeckMap {
             vec![Vec::new(); nx * ny],
             vec![Vec::new(); nx * ny],
         );
-        for (w, seg) in map.walls.iter().enumerate() {
-            map.register(seg, |c, to_centre| {
+        for (w, wall) in map.walls.iter().enumerate() {
+            map.register(&wall.seg, |c, to_centre| {
                 wide[c].push(w as u32);
                 if to_centre <= CLOSE_REACH {
                     close[c].push(w as u32);
@@ -206,7 +218,8 @@ impl DeckMap {
     #[inline]
     pub fn wall_meets(&self, w: u32, seg: &Segment, seg_bounds: &Aabb) -> bool {
         let w = w as usize;
-        self.walls[w].intersects_bounded(&self.wall_bounds[w], seg, seg_bounds)
+        let wall = &self.walls[w];
+        wall.seg.intersects_bounded(&wall.bounds, seg, seg_bounds)
     }
 
     /// The first wall (in index order) that the short move p → q crosses or touches.
@@ -216,7 +229,7 @@ impl DeckMap {
         self.walls_near(p)
             .iter()
             .find(|&&w| self.wall_meets(w, &m, &mb))
-            .map(|&w| self.walls[w as usize])
+            .map(|&w| self.walls[w as usize].seg)
     }
 
     /// Whether a disc of radius `clearance` can slide from p to q without touching a wall.
@@ -240,12 +253,14 @@ impl DeckMap {
         lo: Vec2,
         hi: Vec2,
     ) -> bool {
-        let wb = &self.wall_bounds[w as usize];
+        let Wall {
+            seg: wall,
+            bounds: wb,
+        } = &self.walls[w as usize];
         // Bounding boxes further apart than the clearance cannot come closer.
         if wb.min.x > hi.x || wb.max.x < lo.x || wb.min.y > hi.y || wb.max.y < lo.y {
             return false;
         }
-        let wall = &self.walls[w as usize];
         if clearance <= 0.0 {
             // A distance is never below a clearance ≤ 0: touching is what blocks.
             wall.intersects_bounded(wb, seg, seg_bounds)

@@ -43,7 +43,7 @@ const WALL_PENALTY: f64 = 3.0;
 fn clearance(map: &DeckMap, p: Vec2) -> f64 {
     map.walls_near(p)
         .iter()
-        .map(|&w| map.walls[w as usize].distance_to(p))
+        .map(|&w| map.walls[w as usize].seg.distance_to(p))
         .fold(crate::ship::deck_map::WALL_REACH, f64::min)
 }
 

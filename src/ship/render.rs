@@ -347,7 +347,7 @@ fn deck_panel(
     for w in &map.walls {
         f.line(
             out,
-            w,
+            &w.seg,
             &format!(r#"stroke="{C_WALL}" stroke-width="1.3" stroke-linecap="square""#),
         );
     }
