@@ -54,6 +54,35 @@ pub struct DeckMap {
     cell_openings: CellLists,
 }
 
+/// A sight line p → q of a body of `clearance`, with what every wall test along it reads.
+struct Sight {
+    seg: Segment,
+    bounds: Aabb,
+    /// The line's bounding box grown by the clearance (and 1 nm for rounding).
+    lo: Vec2,
+    hi: Vec2,
+    clearance: f64,
+    /// |q − p| × (clearance + 1 nm): a wall end whose twice-area with the line is beyond
+    /// this lies further than the clearance from the line's extension. The nanometre is
+    /// far above the rounding of the areas (≈ 1e-15 of the distances) at any length.
+    side: f64,
+}
+
+impl Sight {
+    fn new(p: Vec2, q: Vec2, clearance: f64) -> Self {
+        let seg = Segment::new(p, q);
+        let margin = clearance.max(0.0) + 1e-9;
+        Sight {
+            seg,
+            bounds: seg.bounds(),
+            lo: Vec2::new(p.x.min(q.x) - margin, p.y.min(q.y) - margin),
+            hi: Vec2::new(p.x.max(q.x) + margin, p.y.max(q.y) + margin),
+            clearance,
+            side: (q - p).norm() * margin,
+        }
+    }
+}
+
 /// A list of indices per grid cell, all in one array (cell c's are
 /// `items[start[c]..start[c + 1]]`): every person looks their cell up every step, and
 /// one allocation a cell scattered the lists over the heap.
@@ -241,41 +270,30 @@ impl DeckMap {
         }
     }
 
-    /// Whether wall `w` comes within `clearance` of `seg` (for 0: touches it); `lo`, `hi`
-    /// bound the segment grown by the clearance, `seg_bounds` the segment itself.
+    /// Whether wall `w` comes within the sight line's clearance of it (for 0: touches it).
     #[inline]
-    fn blocks(
-        &self,
-        w: u32,
-        seg: &Segment,
-        seg_bounds: &Aabb,
-        clearance: f64,
-        lo: Vec2,
-        hi: Vec2,
-    ) -> bool {
+    fn blocks(&self, w: u32, sight: &Sight) -> bool {
         let Wall {
             seg: wall,
             bounds: wb,
         } = &self.walls[w as usize];
+        let (lo, hi) = (sight.lo, sight.hi);
         // Bounding boxes further apart than the clearance cannot come closer.
         if wb.min.x > hi.x || wb.max.x < lo.x || wb.min.y > hi.y || wb.max.y < lo.y {
             return false;
         }
-        if clearance <= 0.0 {
+        if sight.clearance <= 0.0 {
             // A distance is never below a clearance ≤ 0: touching is what blocks.
-            wall.intersects_bounded(wb, seg, seg_bounds)
-        } else {
-            wall.distance_to_segment_bounded(wb, seg, seg_bounds) < clearance
+            return wall.intersects_bounded(wb, &sight.seg, &sight.bounds);
         }
-    }
-
-    /// The sight line's bounding box grown by the clearance.
-    fn sight_box(p: Vec2, q: Vec2, clearance: f64) -> (Vec2, Vec2) {
-        let margin = clearance.max(0.0) + 1e-9;
-        (
-            Vec2::new(p.x.min(q.x) - margin, p.y.min(q.y) - margin),
-            Vec2::new(p.x.max(q.x) + margin, p.y.max(q.y) + margin),
-        )
+        // A wall wholly to one side of the line's extension, further than the clearance,
+        // is further from the line (twice-areas d × (a − p) are |d| × the distance).
+        let d = sight.seg.b - sight.seg.a;
+        let (ca, cb) = (d.cross(wall.a - sight.seg.a), d.cross(wall.b - sight.seg.a));
+        if (ca > sight.side && cb > sight.side) || (ca < -sight.side && cb < -sight.side) {
+            return false;
+        }
+        wall.distance_to_segment_bounded(wb, &sight.seg, &sight.bounds) < sight.clearance
     }
 
     /// `line_of_sight` over every cell the line crosses, with the walls close to it (both
@@ -283,16 +301,14 @@ impl DeckMap {
     /// the line is within `CLOSE_REACH` of the centre of a cell the line crosses, so the
     /// answer is the wide lists' with fewer walls a cell to test.
     fn sight_through_close_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
-        let seg = Segment::new(p, q);
-        let sb = seg.bounds();
-        let (lo, hi) = Self::sight_box(p, q, clearance);
+        let sight = Sight::new(p, q, clearance);
         let mut clear = true;
         self.walk_cells(p, q, |c| {
             clear = !self
                 .cell_walls_close
                 .get(c)
                 .iter()
-                .any(|&w| self.blocks(w, &seg, &sb, clearance, lo, hi));
+                .any(|&w| self.blocks(w, &sight));
             clear
         });
         clear
@@ -301,9 +317,8 @@ impl DeckMap {
     /// `line_of_sight` sampling the line every half `WALL_REACH`, with the walls within
     /// `WALL_REACH` of each sample's cell: any clearance, any ends.
     fn sight_through_wide_lists(&self, p: Vec2, q: Vec2, clearance: f64) -> bool {
-        let seg = Segment::new(p, q);
-        let sb = seg.bounds();
-        let (lo, hi) = Self::sight_box(p, q, clearance);
+        let sight = Sight::new(p, q, clearance);
+        let seg = sight.seg;
         let steps = ((seg.length() / (WALL_REACH * 0.5)).ceil() as usize).max(1);
         let mut last_cell = usize::MAX;
         for i in 0..=steps {
@@ -316,7 +331,7 @@ impl DeckMap {
                 .cell_walls
                 .get(c)
                 .iter()
-                .any(|&w| self.blocks(w, &seg, &sb, clearance, lo, hi))
+                .any(|&w| self.blocks(w, &sight))
             {
                 return false;
             }
