@@ -98,7 +98,8 @@ impl Sim<'_> {
                 gait::slope_factor(slope, dir, self.specs[i].slope_sensitivity) * self.gait_dyn[i];
             // Friction carries the pull up to μ N; only the excess moves the person.
             let limit = mp.friction * footing.normal.max(0.0);
-            let excess = pull.norm() - limit;
+            let pull_norm = pull.norm();
+            let excess = pull_norm - limit;
             self.slide[i] = if excess > 0.0 {
                 pull.normalized() * excess
             } else {
@@ -107,10 +108,8 @@ impl Sim<'_> {
             // The stage runs only on a moving deck, which has an MII record per deck.
             self.mii[d].person_s += dt;
             let ratio = footing.demand_ratio(mp.friction);
-            let uncomfortable = |share: f64| {
-                mp.comfort_threshold
-                    .is_some_and(|a| pull.norm() > share * a)
-            };
+            let uncomfortable =
+                |share: f64| mp.comfort_threshold.is_some_and(|a| pull_norm > share * a);
             if !self.slipping[i] {
                 if ratio > 1.0 || uncomfortable(1.0) {
                     self.slipping[i] = true;

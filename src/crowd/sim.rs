@@ -119,6 +119,8 @@ pub(super) struct Sim<'w> {
     cos_half_fov: f64,
     /// How far beyond a body's radius a wall still pushes it [m] (`WALL_PUSH_CUT`).
     wall_push_reach: f64,
+    /// √dt, which scales the fluctuation [√s].
+    sqrt_dt: f64,
 }
 
 /// An agent passes an opening when its centre crosses the opening's line or comes within
@@ -306,6 +308,7 @@ impl<'w> Sim<'w> {
             wall_clearance: vec![0.0; n],
             cos_half_fov: (w.params.field_of_view_deg.to_radians() * 0.5).cos(),
             wall_push_reach: w.params.wall_range * (1.0 / WALL_PUSH_CUT).ln(),
+            sqrt_dt: w.settings.dt.sqrt(),
             specs,
         }
     }
@@ -675,7 +678,7 @@ impl<'w> Sim<'w> {
         };
         f += walls;
         if p.noise > 0.0 {
-            let s = p.noise * fluctuation_gain(frustration) / dt.sqrt() * MASS;
+            let s = p.noise * fluctuation_gain(frustration) / self.sqrt_dt * MASS;
             let nx: f64 = StandardNormal.sample(&mut self.noise_rng);
             let ny: f64 = StandardNormal.sample(&mut self.noise_rng);
             f += Vec2::new(nx, ny) * s;
