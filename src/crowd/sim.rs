@@ -143,10 +143,10 @@ const GIVE_WAY_SPEED: f64 = 0.3;
 const WALL_MERGE: f64 = 0.05;
 /// Most wall contacts one agent feels at once.
 const MAX_WALL_CONTACTS: usize = 16;
-/// A wall further than this share of its push at touching (A_W e^{(r−d)/B_W} of HFV's
-/// wall term) is not felt [-]: at B_W 0.04 m it is 0.37 m beyond the body, where 250 N
-/// fall to 0.025 N, a ten-thousandth of the walking drive (the 1 m reach of the first
-/// release left 0.04 N at its B_W 0.08 m, A_W 500 N).
+/// A wall whose push has fallen below this share of its push at touching (A_W
+/// e^{(r−d)/B_W}, HFV's wall term) is not felt [-]: at B_W 0.04 m that is 0.37 m beyond
+/// the body, where 250 N have fallen to 0.025 N against walking drives of 60–250 N (the
+/// 1 m reach of the first release cut its B_W 0.08 m, A_W 500 N term at 0.04 N).
 const WALL_PUSH_CUT: f64 = 1e-4;
 /// The sight line to a wall contact ends this short of it, so that the wall itself is not
 /// in the way [m].
@@ -688,11 +688,11 @@ impl<'w> Sim<'w> {
 
     /// The walls' push on agent i walking at v0, from the walls `near` it on `map` that
     /// come within its reach (`WALL_PUSH_CUT`). Each obstacle pushes once: the nearest
-    /// points of walls are taken nearest first, and one
-    /// that lies within `WALL_MERGE` of a point already taken (the end of one wall where
-    /// another meets it, the post of a door) or that is hidden behind another wall (the
-    /// far face of a thin cabin wall) adds nothing. Summed per segment, a door post would push two or three
-    /// times and hold slow walkers in cabin doorways.
+    /// points of walls are taken nearest first, and one that lies within `WALL_MERGE` of
+    /// a point already taken (the end of one wall where another meets it, the post of a
+    /// door) or that is hidden behind another wall (the far face of a thin cabin wall)
+    /// adds nothing. Summed per segment, a door post would push two or three times and
+    /// hold slow walkers in cabin doorways.
     ///
     /// Also returns a lower bound on the distance from the agent to every wall near it
     /// (at most the reach): a segment from the agent shorter than that crosses none.
