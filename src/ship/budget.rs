@@ -98,12 +98,7 @@ fn quadtree_nodes(d: &Deck, b: &Aabb, grid: GridParams) -> u64 {
     let levels = ((side / m).log2().ceil().max(0.0) as u32).min(24);
     let root = m * f64::from(1u32 << levels);
     let (mut length, mut count) = (0.0, 0.0);
-    let rings = d
-        .walkable
-        .iter()
-        .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
-        .chain(d.obstacles.iter());
-    for e in rings.flat_map(|r| ring_edges(r)) {
+    for e in d.rings().flat_map(|r| ring_edges(r)) {
         if e.a.is_finite() && e.b.is_finite() {
             length += e.length();
             count += 1.0;

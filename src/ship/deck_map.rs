@@ -393,12 +393,7 @@ impl DeckMap {
 /// lie on them, keeping only pieces with free space on exactly one side. So areas that
 /// touch (a room and its corridor) join without a wall between them.
 fn boundary_edges(deck: &Deck) -> Vec<Segment> {
-    let rings: Vec<&Vec<Vec2>> = deck
-        .walkable
-        .iter()
-        .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
-        .chain(deck.obstacles.iter())
-        .collect();
+    let rings: Vec<&Vec<Vec2>> = deck.rings().collect();
     let vertices = PointIndex::new(rings.iter().flat_map(|r| r.iter().copied()).collect());
     let index = DeckIndex::new(deck);
     let tol = Vec2::new(COLLINEAR_TOLERANCE, COLLINEAR_TOLERANCE);

@@ -65,15 +65,17 @@ impl Deck {
         b
     }
 
-    /// The edges of every ring: each walkable area's outer boundary and holes, then the
-    /// obstacles.
-    pub fn ring_edges(&self) -> Vec<Segment> {
+    /// Every ring: each walkable area's outer boundary and holes, then the obstacles.
+    pub fn rings(&self) -> impl Iterator<Item = &Polygon> {
         self.walkable
             .iter()
             .flat_map(|a| std::iter::once(&a.outer).chain(a.holes.iter()))
             .chain(self.obstacles.iter())
-            .flat_map(|r| ring_edges(r))
-            .collect()
+    }
+
+    /// The edges of every ring, in the order of `rings`.
+    pub fn ring_edges(&self) -> Vec<Segment> {
+        self.rings().flat_map(|r| ring_edges(r)).collect()
     }
 }
 

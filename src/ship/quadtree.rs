@@ -235,7 +235,6 @@ fn segment_meets_box(s: &Segment, min: Vec2, size: f64) -> bool {
     (0..4).any(|k| s.intersects(&Segment::new(c[k], c[(k + 1) % 4])))
 }
 
-#[allow(clippy::too_many_arguments)]
 /// The leaves of a split whose centre is free, in the order they come: their centres
 /// are asked in batches (`DeckIndex::free_at`: one sweep a line instead of a ray query
 /// a point), of `FREE_BATCH` so the blocked ones (most of the square around a long
