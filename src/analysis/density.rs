@@ -246,7 +246,7 @@ mod tests {
     #[test]
     fn one_cluster_is_one_bottleneck_flagged_by_the_imo_rule() {
         let mut d = DeckDensity::new(Vec2::new(0.0, 0.0), Vec2::new(5.0, 5.0));
-        let mut s = Vec::new();
+        let mut s = crate::crowd::density::DensityScratch::default();
         for _ in 0..40 {
             d.sample(
                 [Vec2::new(1.5, 1.5); 5]

@@ -47,33 +47,51 @@ impl DeckDensity {
     }
 
     fn cell(&self, p: Vec2) -> Option<usize> {
-        let i = ((p.x - self.origin[0]) / self.cell_m).floor();
-        let j = ((p.y - self.origin[1]) / self.cell_m).floor();
+        // Truncation is the floor for the non-negative (`floor` is a libm call at the
+        // x86-64 baseline); NaN fails the test.
+        let i = (p.x - self.origin[0]) / self.cell_m;
+        let j = (p.y - self.origin[1]) / self.cell_m;
         (i >= 0.0 && j >= 0.0 && (i as usize) < self.nx && (j as usize) < self.ny)
             .then(|| j as usize * self.nx + i as usize)
     }
 
-    /// Add one sample: the positions of everyone on this deck now; `counts` is scratch.
-    pub fn sample(&mut self, positions: impl Iterator<Item = Vec2>, counts: &mut Vec<u16>) {
-        counts.clear();
-        counts.resize(self.nx * self.ny, 0);
+    /// Add one sample: the positions of everyone on this deck now. The cost follows the
+    /// number of people, not the size of the deck: only the cells someone stands in are
+    /// visited.
+    pub fn sample(&mut self, positions: impl Iterator<Item = Vec2>, scratch: &mut DensityScratch) {
+        let DensityScratch { counts, occupied } = scratch;
+        if counts.len() < self.nx * self.ny {
+            counts.resize(self.nx * self.ny, 0);
+        }
         for p in positions {
             if let Some(c) = self.cell(p) {
+                if counts[c] == 0 {
+                    occupied.push(c as u32);
+                }
                 counts[c] = counts[c].saturating_add(1);
             }
         }
         let area = self.cell_m * self.cell_m;
-        for (c, &n) in counts.iter().enumerate() {
-            if n > 0 {
-                self.peak[c] = self.peak[c].max(n);
-                self.occupancy[c] += u32::from(n);
-                if f64::from(n) / area >= CONGESTION_DENSITY {
-                    self.congested_s[c] += DENSITY_DT as f32;
-                }
+        for &c in occupied.iter() {
+            let c = c as usize;
+            let n = std::mem::take(&mut counts[c]);
+            self.peak[c] = self.peak[c].max(n);
+            self.occupancy[c] += u32::from(n);
+            if f64::from(n) / area >= CONGESTION_DENSITY {
+                self.congested_s[c] += DENSITY_DT as f32;
             }
         }
+        occupied.clear();
         self.samples += 1;
     }
+}
+
+/// Scratch of `DeckDensity::sample`, shared by the decks of a replication: counts per
+/// cell (all zero between samples) and the cells counted into.
+#[derive(Debug, Default)]
+pub struct DensityScratch {
+    counts: Vec<u16>,
+    occupied: Vec<u32>,
 }
 
 #[cfg(test)]
@@ -83,15 +101,24 @@ mod tests {
     #[test]
     fn counts_per_square_metre_and_congestion_time() {
         let mut d = DeckDensity::new(Vec2::new(0.0, 0.0), Vec2::new(3.0, 2.0));
-        let mut scratch = Vec::new();
+        let mut scratch = DensityScratch::default();
         let crowd = [Vec2::new(0.5, 0.5); 5];
         for _ in 0..4 {
             d.sample(crowd.iter().copied(), &mut scratch);
         }
         d.sample([Vec2::new(2.5, 1.5)].into_iter(), &mut scratch);
+        // Outside the grid (left, below, beyond, not a number): not counted.
+        let outside = [
+            Vec2::new(-0.5, 0.5),
+            Vec2::new(0.5, -0.01),
+            Vec2::new(3.5, 0.5),
+            Vec2::new(f64::NAN, 0.5),
+        ];
+        d.sample(outside.into_iter(), &mut scratch);
+        assert_eq!(d.occupancy.iter().sum::<u32>(), 4 * 5 + 1);
         assert_eq!(d.peak[0], 5);
         assert!((d.congested_s[0] - 4.0 * DENSITY_DT as f32).abs() < 1e-6);
         assert_eq!(d.peak[d.nx + 2], 1);
-        assert_eq!(d.samples, 5);
+        assert_eq!(d.samples, 6);
     }
 }

@@ -15,7 +15,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::crowd::World;
 use crate::crowd::deck_motion::{MOTION_FIRST_S, motion_series};
-use crate::crowd::density::{DENSITY_DT, DeckDensity};
+use crate::crowd::density::{DENSITY_DT, DeckDensity, DensityScratch};
 use crate::crowd::forces;
 use crate::crowd::neighbours::{Neighbour, NeighbourGrid};
 use crate::crowd::openings::OnStair;
@@ -93,7 +93,7 @@ pub(super) struct Sim<'w> {
     pub(super) frustration: Vec<f64>,
     /// Density record per deck, and scratch counts for it.
     pub(super) density: Vec<DeckDensity>,
-    pub(super) density_counts: Vec<u16>,
+    pub(super) density_scratch: DensityScratch,
     pub(super) slipping: Vec<bool>,
     pub(super) rail_point: Vec<Option<Vec2>>,
     pub(super) calm_for: Vec<f64>,
@@ -282,7 +282,7 @@ impl<'w> Sim<'w> {
                 .iter()
                 .map(|d| DeckDensity::new(d.map.bounds.min, d.map.bounds.max))
                 .collect(),
-            density_counts: Vec::new(),
+            density_scratch: DensityScratch::default(),
             slipping: vec![false; n],
             rail_point: vec![None; n],
             calm_for: vec![0.0; n],
@@ -531,7 +531,7 @@ impl<'w> Sim<'w> {
                     deck[i] as usize == d && matches!(state[i], State::Walking | State::Waiting)
                 })
                 .map(|i| pos[i]);
-            self.density[d].sample(on, &mut self.density_counts);
+            self.density[d].sample(on, &mut self.density_scratch);
         }
     }
 

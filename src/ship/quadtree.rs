@@ -38,8 +38,11 @@ const NONE: u32 = u32::MAX;
 const COMFORT: f64 = 0.6;
 /// Extra relative cost of a step touching a wall.
 const WALL_PENALTY: f64 = 3.0;
+/// Taken off a clearance, far above the rounding of distances and crossing tests [m].
+const CLEARANCE_MARGIN: f64 = 1e-6;
 
-/// Distance from `p` to the nearest wall, capped at the wall reach [m].
+/// Distance from `p` to the nearest wall, capped at the wall reach [m]: `walls_near`
+/// lists every wall within that reach.
 fn clearance(map: &DeckMap, p: Vec2) -> f64 {
     map.walls_near(p)
         .iter()
@@ -143,8 +146,11 @@ impl QuadTree {
                 // wall costs up to 1 + WALL_PENALTY times its length, so paths run
                 // through the middle of doors instead of brushing their posts.
                 let factor = 1.0 + WALL_PENALTY * (1.0 - tight / COMFORT).max(0.0);
-                map.line_of_sight(c.centre, o, 0.0)
-                    .then(|| (l, (o - c.centre).norm() * factor))
+                let dist = (o - c.centre).norm();
+                // No wall comes within either centre's clearance, so a step shorter than
+                // the larger one crosses none: no sight test (a tenth of the tree's build).
+                let clear = dist < own.max(clearances[l as usize]) - CLEARANCE_MARGIN;
+                (clear || map.line_of_sight(c.centre, o, 0.0)).then_some((l, dist * factor))
             })
             .collect()
     }
