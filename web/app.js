@@ -220,6 +220,55 @@ function scenarioFromForm() {
   return sc;
 }
 
+/** Put a stored scenario's inputs back in the form, to change one and ask again. What
+ * the form cannot hold (an inline ship, groups of people, auto replications) stays as it
+ * is, and the note says so. */
+function fillForm(sc, id) {
+  const kept = [];
+  const set = (el, v) => {
+    if (v == null) return;
+    $(el).value = String(v);
+    $(el).dispatchEvent(new Event('input', { bubbles: true }));
+  };
+  if (typeof sc.ship === 'string' && [...$('f-ship').options].some((o) => o.value === sc.ship)) $('f-ship').value = sc.ship;
+  else kept.push('ship');
+  const sea = sc.sea ?? {};
+  const mode = sea.points != null ? 'points' : sea.hs_m != null ? 'hs' : sea.record ? 'record' : null;
+  if (mode) {
+    const radio = document.querySelector(`input[name="sea_mode"][value="${mode}"]`);
+    radio.checked = true;
+    radio.dispatchEvent(new Event('change', { bubbles: true }));
+  }
+  if (mode === 'points') $('f-points').value = String(sea.points);
+  if (mode === 'hs') { set('f-hs', sea.hs_m); set('f-tp', sea.tp_s); }
+  if (mode === 'record') {
+    if (typeof sea.record === 'object' && sea.record.csv) {
+      set('f-record', sea.record.csv);
+      $('f-record-name').value = sea.record.name ?? '';
+    } else kept.push('motion record');
+    if (sea.extend) $('f-record-extend').value = sea.extend;
+  }
+  set('f-speed', sc.speed_kn);
+  set('f-heading', sc.heading_deg);
+  set('f-heel', sc.heel_deg ?? 0);
+  set('f-trim', sc.trim_deg ?? 0);
+  if (sc.population?.count != null) {
+    set('f-count', sc.population.count);
+    if (sc.population.response) $('f-response').value = sc.population.response;
+  } else kept.push('people');
+  if (typeof sc.replications === 'number') set('f-reps', sc.replications);
+  else kept.push('replications');
+  set('f-seed', sc.seed);
+  $('f-replay').checked = Boolean(sc.trajectories);
+  if (sc.trajectories?.dt_s != null) set('f-replay-dt', sc.trajectories.dt_s);
+  const note = $('ask-filled');
+  note.hidden = false;
+  note.textContent = `The inputs of scenario ${id} are in the form: change what you want to try and ask.`
+    + (kept.length ? ` Not taken (the form cannot hold them): ${kept.join(', ')}.` : '');
+  $('ask').scrollIntoView({ block: 'start' });
+  $('f-speed').focus({ preventScroll: true });
+}
+
 let currentJob = null; // {id, source}
 
 function showJob(id, status, progress, text) {
@@ -297,6 +346,7 @@ function initAsk() {
   form.addEventListener('submit', async (ev) => {
     ev.preventDefault();
     clearErrors(form);
+    $('ask-filled').hidden = true;
     const sc = scenarioFromForm();
     $('submit').disabled = true;
     try {
@@ -533,6 +583,8 @@ async function loadResult(id) {
     api(`/scenarios/${id}/trajectories?replication=0`).catch(() => null),
   ]);
   const sc = scen?.scenario ?? {};
+  $('ask-again').hidden = !scen;
+  $('ask-again').onclick = () => fillForm(sc, id);
   $('answer-empty').hidden = true;
   $('answer-body').hidden = false;
   headline(rep);

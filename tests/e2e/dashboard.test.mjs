@@ -436,6 +436,20 @@ test('history: past scenarios and sweeps listed newest first, each opening its a
   await page.waitForSelector('body[data-ready="true"]');
   await until(page, 'the answer of the linked scenario', (id) => /95 % of runs/.test(document.querySelector('#headline').textContent)
     && document.querySelector('#inputs').textContent.includes(id), sc.id);
+  // Ask again: the answer's inputs go back in the form, to change one and ask.
+  const asked = (await (await fetch(`${BASE}/api/v1/scenarios/${sc.id}`)).json()).scenario;
+  await page.fill('#f-speed', '3');
+  await page.fill('#f-count', '7');
+  await page.click('#ask-again');
+  await until(page, 'the form filled from the answer', (s) => document.querySelector('#f-speed').value === String(s.speed_kn)
+    && document.querySelector('#f-count').value === String(s.population.count), asked);
+  assert.equal(await page.inputValue('#f-heading'), String(asked.heading_deg));
+  assert.equal(await page.inputValue('#f-points'), String(asked.sea.points));
+  assert.equal(await page.inputValue('#f-reps'), String(asked.replications));
+  assert.equal(await page.inputValue('#f-seed'), String(asked.seed));
+  assert.equal(await page.inputValue('#f-response'), asked.population.response);
+  assert.match(await page.textContent('#ask-filled'), new RegExp(`scenario ${sc.id}.*change what you want`));
+  assert.match(await page.textContent('#heading-words'), new RegExp(`Waves from ${asked.heading_deg}°`));
   // A sweep's link opens its table, polar diagram and advice.
   await page.goto(`${BASE}/?sweep=${sweepId}`);
   await page.waitForSelector('body[data-ready="true"]');
