@@ -195,6 +195,8 @@ function seaFromForm() {
   const mode = seaMode();
   if (mode === 'points') return { points: Number($('f-points').value) };
   if (mode === 'hs') return { hs_m: num($('f-hs')), tp_s: num($('f-tp')) };
+  const stored = $('f-record-stored').value;
+  if (stored) return { record: { id: stored }, extend: $('f-record-extend').value };
   const record = { csv: $('f-record').value };
   const name = $('f-record-name').value.trim();
   if (name) record.name = name;
@@ -242,7 +244,11 @@ function fillForm(sc, id) {
   if (mode === 'points') $('f-points').value = String(sea.points);
   if (mode === 'hs') { set('f-hs', sea.hs_m); set('f-tp', sea.tp_s); }
   if (mode === 'record') {
-    if (typeof sea.record === 'object' && sea.record.csv) {
+    const rid = typeof sea.record === 'string' ? sea.record : sea.record.id;
+    if (rid && [...$('f-record-stored').options].some((o) => o.value === rid)) {
+      chooseRecord(rid);
+    } else if (sea.record.csv) {
+      chooseRecord('');
       set('f-record', sea.record.csv);
       $('f-record-name').value = sea.record.name ?? '';
     } else kept.push('motion record');
@@ -296,6 +302,7 @@ function followJob(id) {
       job.source?.close(); clearInterval(job.timer);
       $('submit').disabled = false;
       loadHistory(true);
+      loadRecords();
       if (ev.status === 'done') {
         loadResult(id).then(() => {
           if (currentJob === job) $('job-text').textContent = `Done: ${id}. The answer is below.`;
@@ -390,7 +397,36 @@ function describeRecord(text) {
   return `${lines.length - 1} rows${span}; columns: ${cols.join(', ')}. The server checks units, rate, spikes and gaps.`;
 }
 
+/** Choose a stored motion record by id ('' for a new one pasted or loaded). */
+function chooseRecord(id) {
+  $('f-record-stored').value = id;
+  $('record-new').hidden = Boolean(id);
+  clearError('sea.record');
+  clearError('sea.record.id');
+}
+
+/** The stored motion records, newest first, in the record box's list. */
+async function loadRecords() {
+  let list;
+  try {
+    list = (await api('/motion-records')).motion_records ?? [];
+  } catch {
+    return; // the list is a convenience: pasting still works
+  }
+  const sel = $('f-record-stored');
+  const keep = sel.value;
+  sel.replaceChildren(sel.options[0], ...list.slice().reverse().map((r) => {
+    const o = document.createElement('option');
+    o.value = r.id;
+    o.textContent = `${r.name} · ${fmtDuration(r.duration_s)}, ${r.rows} rows · ${r.id}`;
+    return o;
+  }));
+  sel.value = list.some((r) => r.id === keep) ? keep : '';
+  $('record-new').hidden = Boolean(sel.value);
+}
+
 function initRecord() {
+  $('f-record-stored').addEventListener('change', (ev) => chooseRecord(ev.target.value));
   const area = $('f-record');
   const info = () => { $('record-info').textContent = describeRecord(area.value); };
   area.addEventListener('input', info);
@@ -583,6 +619,9 @@ async function loadResult(id) {
     api(`/scenarios/${id}/trajectories?replication=0`).catch(() => null),
   ]);
   const sc = scen?.scenario ?? {};
+  // A stored motion record is kept in the scenario by id; the report knows its name.
+  const rec = rep.summary?.motion_record;
+  if (sc.sea?.record?.id && !sc.sea.record.name && rec?.name) sc.sea = { ...sc.sea, record: { ...sc.sea.record, name: rec.name } };
   $('ask-again').hidden = !scen;
   $('ask-again').onclick = () => fillForm(sc, id);
   $('answer-empty').hidden = true;
@@ -1155,7 +1194,7 @@ async function main() {
   initHistory();
   initPrint();
   api('/health').then((h) => { serviceVersion = h?.version ?? ''; $('report-meta').textContent = `shipevac ${serviceVersion} ·`; }).catch(() => {});
-  await loadShips();
+  await Promise.all([loadShips(), loadRecords()]);
   historyShips();
   loadHistory(true);
   const q = new URLSearchParams(location.search);

@@ -584,6 +584,36 @@ test('measured motion: a pasted record is the sea of a scenario; a broken one is
     && /Roll/.test(document.querySelector('#motion').textContent));
   await until(page, 'the run in the history with its record', () => [...document.querySelectorAll('#history-body tr')]
     .some((r) => /measured motion: mru-watch/.test(r.textContent)));
+  // A record uploaded through the API (a logger's script) is offered in the form's list;
+  // a run on it sends only its id, and "Ask again" chooses it again.
+  const up = await fetch(`${BASE}/api/v1/motion-records`, {
+    method: 'POST', headers: { 'content-type': 'application/json' },
+    body: JSON.stringify({ name: 'bridge MRU', csv: motionCsv() }),
+  });
+  assert.ok(up.ok, `upload: ${up.status}`);
+  const rec = await up.json();
+  await page.reload();
+  await page.waitForSelector('body[data-ready="true"]');
+  await until(page, 'the uploaded record in the list', (id) => [...document.querySelectorAll('#f-record-stored option')]
+    .some((o) => o.value === id && o.textContent === `bridge MRU · 1 min 00 s, 601 rows · ${id}`), rec.id);
+  await page.check('input[name="sea_mode"][value="record"]');
+  await page.selectOption('#f-record-stored', rec.id);
+  assert.equal(await page.isVisible('#f-record'), false, 'no paste box for a stored record');
+  await page.fill('#f-speed', '10');
+  await page.click('#submit');
+  await until(page, 'the answer at 10 kn on the uploaded record', () => {
+    const t = document.querySelector('#inputs').textContent;
+    return /measured motion: bridge MRU/.test(t) && /10 kn/.test(t)
+      && /95 % of runs evacuated within/.test(document.querySelector('#headline').textContent);
+  }, null, 120000);
+  const id = new URL(page.url()).searchParams.get('scenario');
+  const asked = (await (await fetch(`${BASE}/api/v1/scenarios/${id}`)).json()).scenario;
+  assert.deepEqual(asked.sea.record, { id: rec.id });
+  await page.selectOption('#f-record-stored', '');
+  await page.check('input[name="sea_mode"][value="points"]');
+  await page.click('#ask-again');
+  await until(page, 'the stored record chosen again', (rid) => document.querySelector('input[name="sea_mode"][value="record"]').checked
+    && document.querySelector('#f-record-stored').value === rid && document.querySelector('#record-new').hidden, rec.id);
   assert.deepEqual(pageErrors, []);
   await page.close();
 });
