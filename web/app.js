@@ -405,6 +405,9 @@ function chooseRecord(id) {
   clearError('sea.record.id');
 }
 
+/** The stored motion records (id, name, summary), as the service listed them last. */
+let motionRecords = [];
+
 /** The stored motion records, newest first, in the record box's list. */
 async function loadRecords() {
   let list;
@@ -413,6 +416,7 @@ async function loadRecords() {
   } catch {
     return; // the list is a convenience: pasting still works
   }
+  motionRecords = list;
   const sel = $('f-record-stored');
   const keep = sel.value;
   sel.replaceChildren(sel.options[0], ...list.slice().reverse().map((r) => {
@@ -553,7 +557,11 @@ const RESPONSE = { day: 'day (awake, 300–500 s)', night: 'night (asleep, 420�
 
 function seaWords(sea) {
   if (!sea) return '–';
-  if (sea.record) return `measured motion: ${typeof sea.record === 'string' ? sea.record : sea.record.name ?? sea.record.id ?? 'inline record'}${sea.extend ? ` (${sea.extend})` : ''}`;
+  if (sea.record) {
+    const r = typeof sea.record === 'string' ? { id: sea.record } : sea.record;
+    const name = r.name ?? motionRecords.find((m) => m.id === r.id)?.name ?? r.id ?? 'inline record';
+    return `measured motion: ${name}${sea.extend ? ` (${sea.extend})` : ''}`;
+  }
   if (sea.points != null) return `sea state ${sea.points} points`;
   if (sea.hs_m != null) return `Hs ${sea.hs_m} m, Tp ${sea.tp_s} s`;
   return '–';

@@ -609,6 +609,8 @@ test('measured motion: a pasted record is the sea of a scenario; a broken one is
   const id = new URL(page.url()).searchParams.get('scenario');
   const asked = (await (await fetch(`${BASE}/api/v1/scenarios/${id}`)).json()).scenario;
   assert.deepEqual(asked.sea.record, { id: rec.id });
+  await until(page, 'the run in the history by its record\'s name', () => [...document.querySelectorAll('#history-body tr')]
+    .some((r) => /measured motion: bridge MRU/.test(r.textContent)));
   await page.selectOption('#f-record-stored', '');
   await page.check('input[name="sea_mode"][value="points"]');
   await page.click('#ask-again');
