@@ -32,9 +32,16 @@ fn cli(args: &[&str]) -> (i32, String, String) {
 }
 
 #[test]
-fn the_cli_run_and_the_api_evaluate_give_the_same_summary() {
+fn the_cli_run_and_the_api_evaluate_give_the_same_summary_and_report() {
     let p = scenario_file("same.json", SCENARIO);
-    let (code, out, err) = cli(&["run", p.to_str().unwrap(), "--json"]);
+    let written = p.with_file_name("same-report.json");
+    let (code, out, err) = cli(&[
+        "run",
+        p.to_str().unwrap(),
+        "--json",
+        "--report",
+        written.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let by_cli: serde_json::Value = serde_json::from_str(&out).unwrap();
     let (sc, ship) = load_scenario(&p).unwrap();
@@ -42,6 +49,22 @@ fn the_cli_run_and_the_api_evaluate_give_the_same_summary() {
     let by_api = serde_json::to_value(&report.summary).unwrap();
     assert_eq!(by_cli, by_api);
     assert!(by_cli["runs"][0]["evacuation_time_s"].is_number());
+    // `--report` writes the report the service stores, density maps and all.
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&written).unwrap()).unwrap();
+    assert_eq!(file, serde_json::to_value(&report).unwrap());
+    let maps = file["bottlenecks"]["maps"].as_array().unwrap();
+    assert_eq!(
+        maps.len(),
+        8,
+        "a density map for each deck of the built-in ship"
+    );
+    let occupied: u64 = maps
+        .iter()
+        .flat_map(|m| m["peak_density"].as_array().unwrap())
+        .filter(|d| d.as_f64().unwrap() > 0.0)
+        .count() as u64;
+    assert!(occupied >= 20, "60 people stood in {occupied} cells");
 }
 
 #[test]

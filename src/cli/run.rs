@@ -28,6 +28,12 @@ pub struct Args {
     /// `trajectories`, or --trajectories).
     #[arg(long)]
     outcomes: Option<PathBuf>,
+    /// Write the whole report as JSON, as the service stores it: the summary, the
+    /// densities of the evacuation time and share, failures, the IMO assessment, motion,
+    /// the density map of every deck with the ranked bottlenecks, and the kept
+    /// replication's trajectories.
+    #[arg(long)]
+    report: Option<PathBuf>,
     /// Write the first replication's trajectories (or the one the scenario's
     /// `trajectories` names) in PedPy / JuPedSim text format: `id frame x y z`, z the
     /// height of the person's deck [m].
@@ -143,6 +149,13 @@ pub fn run(a: &Args) -> ExitCode {
     };
     if let Some(p) = &a.outcomes {
         let text = serde_json::to_string(&outcomes).expect("outcomes serialise");
+        if let Err(e) = std::fs::write(p, text) {
+            eprintln!("error: {}: {e}", p.display());
+            return ExitCode::FAILURE;
+        }
+    }
+    if let Some(p) = &a.report {
+        let text = serde_json::to_string(&report).expect("report serialises");
         if let Err(e) = std::fs::write(p, text) {
             eprintln!("error: {}: {e}", p.display());
             return ExitCode::FAILURE;
