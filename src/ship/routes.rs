@@ -92,7 +92,7 @@ pub struct Routes {
     pub decks: Vec<DeckRoutes>,
     pub nodes: Vec<Node>,
     /// Reverse edges: for each node v, the (u, cost) with an edge u → v.
-    incoming: Vec<Vec<(u32, f64)>>,
+    incoming: Incoming,
     stair_nodes: Vec<[u32; 4]>,
     /// Node of each exit, per deck.
     exit_nodes: Vec<Vec<u32>>,
@@ -102,6 +102,42 @@ pub struct Routes {
 }
 
 const UNREACHED: u32 = u32::MAX;
+
+/// The reverse edges of the graph in one array, node v's at `edges[start[v]..start[v +
+/// 1]]` in the order the edges were made (a counting sort: the built-in ship has 120,000
+/// nodes, and a list a node was as many allocations).
+struct Incoming {
+    start: Vec<u32>,
+    edges: Vec<(u32, f64)>,
+}
+
+impl Incoming {
+    fn new(nodes: usize, edges: &[(u32, u32, f64)]) -> Self {
+        let mut start = vec![0u32; nodes + 1];
+        for &(_, v, _) in edges {
+            start[v as usize + 1] += 1;
+        }
+        for k in 0..nodes {
+            start[k + 1] += start[k];
+        }
+        let mut next = start.clone();
+        let mut by_head = vec![(0u32, 0.0); edges.len()];
+        for &(u, v, w) in edges {
+            let slot = &mut next[v as usize];
+            by_head[*slot as usize] = (u, w);
+            *slot += 1;
+        }
+        Incoming {
+            start,
+            edges: by_head,
+        }
+    }
+
+    #[inline]
+    fn of(&self, v: u32) -> &[(u32, f64)] {
+        &self.edges[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+    }
+}
 
 impl Routes {
     /// Build the graph for a validated ship, and a field for each route group in `groups`
@@ -131,7 +167,12 @@ impl Routes {
                 first_node,
             });
         }
-        let mut edges: Vec<(u32, u32, f64)> = Vec::new();
+        let leaf_edges = decks
+            .iter()
+            .flat_map(|dr| &dr.tree.neighbours)
+            .map(Vec::len)
+            .sum();
+        let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(leaf_edges);
         for dr in &decks {
             for (i, ns) in dr.tree.neighbours.iter().enumerate() {
                 for &(j, w) in ns {
@@ -194,10 +235,7 @@ impl Routes {
             }
             stair_nodes.push([entry_lo, entry_hi, land_lo, land_hi]);
         }
-        let mut incoming = vec![Vec::new(); nodes.len()];
-        for (u, v, w) in edges {
-            incoming[v as usize].push((u, w));
-        }
+        let incoming = Incoming::new(nodes.len(), &edges);
         let mut routes = Routes {
             decks,
             nodes,
@@ -245,7 +283,7 @@ impl Routes {
             if c > cost[v as usize] {
                 continue;
             }
-            for &(u, w) in &self.incoming[v as usize] {
+            for &(u, w) in self.incoming.of(v) {
                 let nc = c + w;
                 if nc < cost[u as usize] {
                     cost[u as usize] = nc;
