@@ -25,7 +25,7 @@ use crate::crowd::outcome::{
 use crate::crowd::population::{AgentSpec, MASS};
 use crate::geometry::{Segment, Vec2};
 use crate::sea::{MotionSeries, Stat};
-use crate::ship::deck_map::{DeckMap, Opening, WALL_REACH};
+use crate::ship::deck_map::{CLEARANCE_MARGIN, DeckMap, Opening, WALL_REACH};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum State {
@@ -151,8 +151,6 @@ const WALL_PUSH_CUT: f64 = 1e-4;
 /// The sight line to a wall contact ends this short of it, so that the wall itself is not
 /// in the way [m].
 const SIGHT_SHORT: f64 = 0.01;
-/// Taken off a computed wall clearance, far above its rounding [m].
-const CLEARANCE_MARGIN: f64 = 1e-6;
 /// A rail leads along the route when it points within ≈ 78° of the next waypoint [-].
 pub(super) const RAIL_MIN_ALIGNMENT: f64 = 0.2;
 /// Time constant of the smoothed progress that measures frustration [s].

@@ -2,6 +2,7 @@
 //! out, a uniform grid for "walls near this point", and line-of-sight queries.
 
 use crate::geometry::{Aabb, Segment, Vec2, ring_edges};
+use crate::ship::keyed::KeyedLists;
 use crate::ship::layout::{Deck, Ship};
 use crate::ship::spatial::{DeckIndex, PointIndex};
 
@@ -10,6 +11,9 @@ const WALL_CELL: f64 = 1.0;
 /// Every wall within this distance of a point is listed for it [m]. Wall forces beyond
 /// it are below 1 N (A e^{-(d-r)/B} with A = 2000 N, B = 0.08 m).
 pub const WALL_REACH: f64 = 1.0;
+/// Taken off a computed wall clearance before a segment shorter than it is let through
+/// without a wall test: far above the rounding of distances and crossing tests [m].
+pub const CLEARANCE_MARGIN: f64 = 1e-6;
 /// Largest clearance the sight lines of the close lists serve [m]: the largest body
 /// (r ≤ 0.35 m, `RADIUS_RANGE`) and its 0.02 m margin.
 const SIGHT_CLEARANCE: f64 = 0.4;
@@ -46,12 +50,12 @@ pub struct DeckMap {
     nx: usize,
     ny: usize,
     /// For each grid cell, the walls within `WALL_REACH` of any point of the cell.
-    cell_walls: CellLists,
+    cell_walls: KeyedLists<u32>,
     /// For each grid cell, the walls within `SIGHT_CLEARANCE` of any point of the cell
     /// (`CLOSE_REACH` of its centre): what a sight line through the cell can touch.
-    cell_walls_close: CellLists,
+    cell_walls_close: KeyedLists<u32>,
     /// For each grid cell, the openings within `WALL_REACH` of any point of the cell.
-    cell_openings: CellLists,
+    cell_openings: KeyedLists<u32>,
 }
 
 /// A sight line p → q of a body of `clearance`, with what every wall test along it reads.
@@ -80,33 +84,6 @@ impl Sight {
             clearance,
             side: (q - p).norm() * margin,
         }
-    }
-}
-
-/// A list of indices per grid cell, all in one array (cell c's are
-/// `items[start[c]..start[c + 1]]`): every person looks their cell up every step, and
-/// one allocation a cell scattered the lists over the heap.
-#[derive(Clone, Debug, Default)]
-struct CellLists {
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl CellLists {
-    fn new(lists: Vec<Vec<u32>>) -> Self {
-        let mut start = Vec::with_capacity(lists.len() + 1);
-        start.push(0);
-        let mut items = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-        for list in lists {
-            items.extend(list);
-            start.push(u32::try_from(items.len()).expect("fewer than 2^32 cell entries"));
-        }
-        CellLists { start, items }
-    }
-
-    #[inline]
-    fn get(&self, cell: usize) -> &[u32] {
-        &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
 }
 
@@ -150,29 +127,27 @@ impl DeckMap {
             bounds,
             nx,
             ny,
-            cell_walls: CellLists::default(),
-            cell_walls_close: CellLists::default(),
-            cell_openings: CellLists::default(),
+            cell_walls: KeyedLists::default(),
+            cell_walls_close: KeyedLists::default(),
+            cell_openings: KeyedLists::default(),
         };
-        let (mut wide, mut close, mut open) = (
-            vec![Vec::new(); nx * ny],
-            vec![Vec::new(); nx * ny],
-            vec![Vec::new(); nx * ny],
-        );
+        // (cell, wall) in wall order, so each cell lists its walls by index.
+        let (mut wide, mut close, mut open) = (Vec::new(), Vec::new(), Vec::new());
         for (w, wall) in map.walls.iter().enumerate() {
             map.register(&wall.seg, |c, to_centre| {
-                wide[c].push(w as u32);
+                wide.push((c as u32, w as u32));
                 if to_centre <= CLOSE_REACH {
-                    close[c].push(w as u32);
+                    close.push((c as u32, w as u32));
                 }
             });
         }
         for (o, (seg, _)) in map.openings.iter().enumerate() {
-            map.register(seg, |c, _| open[c].push(o as u32));
+            map.register(seg, |c, _| open.push((c as u32, o as u32)));
         }
-        map.cell_walls = CellLists::new(wide);
-        map.cell_walls_close = CellLists::new(close);
-        map.cell_openings = CellLists::new(open);
+        let cells = nx * ny;
+        map.cell_walls = KeyedLists::from_pairs(cells, wide.iter().copied());
+        map.cell_walls_close = KeyedLists::from_pairs(cells, close.iter().copied());
+        map.cell_openings = KeyedLists::from_pairs(cells, open.iter().copied());
         map
     }
 

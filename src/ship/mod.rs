@@ -5,6 +5,7 @@ pub mod builtin;
 pub mod check;
 pub mod deck_map;
 pub mod generator;
+mod keyed;
 pub mod layout;
 pub mod quadtree;
 pub mod render;

@@ -3,7 +3,7 @@
 //! nodes; a raster at the minimum cell size locates points in leaves in O(1).
 
 use crate::geometry::{Segment, Vec2};
-use crate::ship::deck_map::DeckMap;
+use crate::ship::deck_map::{CLEARANCE_MARGIN, DeckMap};
 use crate::ship::layout::Deck;
 use crate::ship::spatial::DeckIndex;
 
@@ -38,8 +38,6 @@ const NONE: u32 = u32::MAX;
 const COMFORT: f64 = 0.6;
 /// Extra relative cost of a step touching a wall.
 const WALL_PENALTY: f64 = 3.0;
-/// Taken off a clearance, far above the rounding of distances and crossing tests [m].
-const CLEARANCE_MARGIN: f64 = 1e-6;
 
 /// Distance from `p` to the nearest wall, capped at the wall reach [m]: `walls_near`
 /// lists every wall within that reach.

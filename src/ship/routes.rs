@@ -12,6 +12,8 @@ use crate::ship::layout::Ship;
 use crate::ship::quadtree::QuadTree;
 use rayon::prelude::*;
 
+use crate::ship::keyed::KeyedLists;
+
 /// Reference speeds that turn stair length into equivalent flat distance (IMO
 /// MSC.1/Circ.1533 Annex 2: 1.2 m/s flat, 1.0 m/s stairs down, 0.8 m/s stairs up).
 const FLAT_REF: f64 = 1.2;
@@ -91,8 +93,9 @@ pub struct DeckRoutes {
 pub struct Routes {
     pub decks: Vec<DeckRoutes>,
     pub nodes: Vec<Node>,
-    /// Reverse edges: for each node v, the (u, cost) with an edge u → v.
-    incoming: Incoming,
+    /// Reverse edges: for each node v, the (u, cost) with an edge u → v, in the order
+    /// the edges were made (Dijkstra relaxes them in that order).
+    incoming: KeyedLists<(u32, f64)>,
     stair_nodes: Vec<[u32; 4]>,
     /// Node of each exit, per deck.
     exit_nodes: Vec<Vec<u32>>,
@@ -102,42 +105,6 @@ pub struct Routes {
 }
 
 const UNREACHED: u32 = u32::MAX;
-
-/// The reverse edges of the graph in one array, node v's at `edges[start[v]..start[v +
-/// 1]]` in the order the edges were made (a counting sort: the built-in ship has 120,000
-/// nodes, and a list a node was as many allocations).
-struct Incoming {
-    start: Vec<u32>,
-    edges: Vec<(u32, f64)>,
-}
-
-impl Incoming {
-    fn new(nodes: usize, edges: &[(u32, u32, f64)]) -> Self {
-        let mut start = vec![0u32; nodes + 1];
-        for &(_, v, _) in edges {
-            start[v as usize + 1] += 1;
-        }
-        for k in 0..nodes {
-            start[k + 1] += start[k];
-        }
-        let mut next = start.clone();
-        let mut by_head = vec![(0u32, 0.0); edges.len()];
-        for &(u, v, w) in edges {
-            let slot = &mut next[v as usize];
-            by_head[*slot as usize] = (u, w);
-            *slot += 1;
-        }
-        Incoming {
-            start,
-            edges: by_head,
-        }
-    }
-
-    #[inline]
-    fn of(&self, v: u32) -> &[(u32, f64)] {
-        &self.edges[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
-    }
-}
 
 impl Routes {
     /// Build the graph for a validated ship, and a field for each route group in `groups`
@@ -235,7 +202,8 @@ impl Routes {
             }
             stair_nodes.push([entry_lo, entry_hi, land_lo, land_hi]);
         }
-        let incoming = Incoming::new(nodes.len(), &edges);
+        let incoming =
+            KeyedLists::from_pairs(nodes.len(), edges.iter().map(|&(u, v, w)| (v, (u, w))));
         let mut routes = Routes {
             decks,
             nodes,
@@ -283,7 +251,7 @@ impl Routes {
             if c > cost[v as usize] {
                 continue;
             }
-            for &(u, w) in self.incoming.of(v) {
+            for &(u, w) in self.incoming.get(v as usize) {
                 let nc = c + w;
                 if nc < cost[u as usize] {
                     cost[u as usize] = nc;
