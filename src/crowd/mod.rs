@@ -9,6 +9,7 @@ pub mod inertial;
 mod neighbours;
 mod openings;
 pub mod outcome;
+mod pairs;
 pub mod params;
 pub mod population;
 pub mod sim;

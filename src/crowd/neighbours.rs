@@ -3,7 +3,10 @@
 //! read of them is copied into one array in that order, so the neighbour loop walks
 //! contiguous memory instead of chasing indices through a dozen per-agent arrays.
 
+use std::cell::{Cell, Ref, RefCell};
+
 use crate::crowd::World;
+use crate::crowd::pairs::Lanes;
 use crate::geometry::Vec2;
 
 /// What the force on one agent reads of a neighbour, frozen for the step.
@@ -36,6 +39,13 @@ pub(super) struct NeighbourGrid {
     /// Per agent: among `keys`.
     listed: Vec<bool>,
     near: Vec<Neighbour>,
+    /// What the pair forces read of `near`, in single-precision lanes: laid out on the
+    /// first crowded person of a step (`lanes`), so that a step with nobody in a crowd
+    /// (most of a ship's) does not pay for them.
+    lanes: RefCell<Lanes>,
+    lanes_laid: Cell<bool>,
+    /// Per agent on a deck: their place in `near`.
+    slot: Vec<u32>,
 }
 
 impl NeighbourGrid {
@@ -57,6 +67,9 @@ impl NeighbourGrid {
             keys: Vec::new(),
             listed: Vec::new(),
             near: Vec::new(),
+            lanes: RefCell::default(),
+            lanes_laid: Cell::new(false),
+            slot: Vec::new(),
         }
     }
 
@@ -112,6 +125,8 @@ impl NeighbourGrid {
         keys.sort();
         self.keys = keys;
         self.near.clear();
+        self.lanes_laid.set(false);
+        self.slot.resize(pos.len(), 0);
         for (k, &(c, not_i)) in self.keys.iter().enumerate() {
             let k = k as u32;
             let r = &mut self.ranges[c as usize];
@@ -122,23 +137,22 @@ impl NeighbourGrid {
                 *r = (k, k + 1);
                 self.touched.push(c);
             }
-            self.near.push(neighbour(!not_i as usize));
+            let i = !not_i as usize;
+            self.near.push(neighbour(i));
+            self.slot[i] = k;
         }
     }
 
-    /// Everyone within √`cutoff2` of `p` on `deck` (`p`'s own agent included): their
-    /// place in the step's array and their distance², in the order the 3×3 cells around
-    /// `p` hold them. The three cells of a row are adjacent in the array, so each row is
-    /// one contiguous run, scanned without a branch per person (half of those in the
-    /// cells are beyond the cut-off, a branch the processor cannot predict).
+    /// The neighbours of `p` on `deck` (`p`'s own agent among them): three runs of
+    /// places in the step's array, one a row of the 3×3 cells around `p` (the three cells
+    /// of a row are adjacent in the array), in the order the cells hold them.
     #[inline]
-    pub(super) fn within(&self, deck: usize, p: Vec2, cutoff2: f64, out: &mut Vec<(u32, f64)>) {
+    pub(super) fn runs(&self, deck: usize, p: Vec2) -> [(u32, u32); 3] {
         let (cx, cy) = self.coords(deck, p);
         let (_, nx, ny, off) = self.decks[deck];
         let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
-        // Each row's run of `near`: from its first occupied cell's start to its last's end.
+        // Each row's run: from its first occupied cell's start to its last's end.
         let mut runs = [(0u32, 0u32); 3];
-        let mut total = 0;
         for (run, y) in runs
             .iter_mut()
             .zip(cy.saturating_sub(1)..=(cy + 1).min(ny - 1))
@@ -147,23 +161,35 @@ impl NeighbourGrid {
             if let Some(start) = row.iter().find(|r| r.1 > r.0).map(|r| r.0) {
                 let end = row.iter().rev().find(|r| r.1 > r.0).map_or(start, |r| r.1);
                 *run = (start, end);
-                total += (end - start) as usize;
             }
         }
-        out.clear();
-        out.resize(total, (0, 0.0));
-        let mut n = 0;
-        for &(start, end) in &runs {
-            for (k, nb) in self.near[start as usize..end as usize].iter().enumerate() {
-                let d2 = (p - nb.pos).norm2();
-                out[n] = (start + k as u32, d2);
-                n += usize::from(d2 <= cutoff2);
-            }
-        }
-        out.truncate(n);
+        runs
     }
 
-    /// The neighbour at place `k` of the step's array (from `within`).
+    /// The step's neighbours (places as in `runs`).
+    pub(super) fn near(&self) -> &[Neighbour] {
+        &self.near
+    }
+
+    /// The step's neighbours in lanes (places as in `runs`).
+    pub(super) fn lanes(&self) -> Ref<'_, Lanes> {
+        if !self.lanes_laid.replace(true) {
+            let mut lanes = self.lanes.borrow_mut();
+            lanes.clear();
+            for nb in &self.near {
+                lanes.push(nb);
+            }
+            lanes.pad();
+        }
+        self.lanes.borrow()
+    }
+
+    /// Agent i's place in the step's array (if on a deck at the step's start).
+    pub(super) fn slot(&self, i: usize) -> u32 {
+        self.slot[i]
+    }
+
+    /// The neighbour at place `k` of the step's array (places as in `runs`).
     #[inline]
     pub(super) fn get(&self, k: u32) -> &Neighbour {
         &self.near[k as usize]

@@ -22,6 +22,7 @@ use crate::crowd::openings::OnStair;
 use crate::crowd::outcome::{
     AgentOutcome, DeckMii, Delay, FailureReason, FlowStats, Frame, MotionStats, Outcome,
 };
+use crate::crowd::pairs::{self, Me, Rules, Within};
 use crate::crowd::population::{AgentSpec, MASS};
 use crate::geometry::{Segment, Vec2};
 use crate::sea::{MotionSeries, Stat};
@@ -112,7 +113,7 @@ pub(super) struct Sim<'w> {
     pub(super) seed: u64,
     pub(super) grid: NeighbourGrid,
     /// Scratch: the neighbours within the cut-off of the agent being moved.
-    pub(super) within: Vec<(u32, f64)>,
+    pub(super) within: Within,
     /// Per agent: no wall near it comes closer than this, this step [m] (`wall_forces`).
     wall_clearance: Vec<f64>,
     /// cos of half the field of view.
@@ -130,11 +131,6 @@ const REACH_MARGIN: f64 = 0.02;
 const QUEUE_EVERY: u64 = 10;
 /// A slipping agent this close to its handrail point holds on [m] (beyond its radius).
 pub(super) const GRIP_REACH: f64 = 0.1;
-/// Within this gap between bodies people heading opposite ways squeeze past each other
-/// and sidestep [m].
-const FACING_GAP: f64 = 0.5;
-/// Frustration above which two people in each other's way settle who goes first [-].
-const GIVE_WAY_FRUSTRATION: f64 = 0.3;
 /// How long one gives way [s] (about two steps back and a pause).
 const GIVE_WAY_S: f64 = 1.5;
 /// Speed at which the one who gives way steps back, as a share of its desired speed [-].
@@ -159,9 +155,6 @@ pub(super) const PROGRESS_TAU: f64 = 2.0;
 pub(super) const FRUSTRATED_BELOW: f64 = 0.5;
 /// How far a frustrated agent facing oncoming people turns to its right [rad] (≈ 70°).
 const SIDESTEP_ANGLE: f64 = 1.2;
-/// How much narrower two stuck people passing each other become [-] (shoulders turned:
-/// a body 0.5 m wide is ≈ 0.25–0.3 m deep).
-const SQUEEZE: f64 = 0.5;
 /// How much a frustrated agent's random fluctuation grows [-].
 const FRUSTRATED_NOISE_GAIN: f64 = 4.0;
 
@@ -170,8 +163,6 @@ const FRUSTRATED_NOISE_GAIN: f64 = 4.0;
 pub(super) fn fluctuation_gain(frustration: f64) -> f64 {
     1.0 + FRUSTRATED_NOISE_GAIN * frustration
 }
-/// Someone this close ahead (beyond touching) makes slow progress count as queueing [m].
-const QUEUE_GAP: f64 = 0.4;
 /// Progress towards the goal below this share of the desired speed is a delay [-].
 const DELAYED_BELOW: f64 = 0.5;
 /// Speed above which an agent counts as moving [m/s] (IMO test 5).
@@ -302,7 +293,7 @@ impl<'w> Sim<'w> {
             noise_rng,
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),
-            within: Vec::new(),
+            within: Within::default(),
             wall_clearance: vec![0.0; n],
             cos_half_fov: (w.params.field_of_view_deg.to_radians() * 0.5).cos(),
             wall_push_reach: w.params.wall_range * (1.0 / WALL_PUSH_CUT).ln(),
@@ -574,78 +565,49 @@ impl<'w> Sim<'w> {
         // seconds. Stuck people shuffle more (larger fluctuation, which breaks arches at
         // doors) and, facing someone coming the other way, step aside to their right.
         let frustration = self.frustration[i];
-        let cos_half_fov = self.cos_half_fov;
-        let cutoff2 = p.agent_cutoff * p.agent_cutoff;
-        let scale = forces::social_scale(v0);
-        let range = forces::agent_range(p, vi.norm(), v0);
-        let my_cost = (self.route_cost[i], i);
-        let mut give_way: Option<Vec2> = None;
         let map = &self.w.routes.decks[d].map;
         let walls_near = map.walls_near(pi);
         let (walls, clearance) = self.wall_forces(i, map, walls_near, v0);
         self.wall_clearance[i] = clearance;
-        let mut f = Vec2::ZERO;
-        let mut oncoming = false;
-        let mut blocked = false;
-        let mut social = Vec2::ZERO;
-        let mut within = std::mem::take(&mut self.within);
-        self.grid.within(d, pi, cutoff2, &mut within);
-        for &(k, dist2) in &within {
-            let nb = self.grid.get(k);
-            let j = nb.index as usize;
-            if j == i {
-                continue;
-            }
-            let dp = pi - nb.pos;
-            let dist = dist2.sqrt().max(1e-6);
-            let mut r_sum = ri + nb.radius;
-            // Nobody feels or dodges a person on the other side of a wall (a cabin's thin
-            // wall lies within the cut-off of the corridor behind it). The avoidance range
-            // B = 0.5 m leaves ≈ 40 N at the cut-off, so everyone within it is looked at
-            // (the first release looked only within 0.5 m, where HFV's B = 0.08 m had
-            // left 4 N).
-            let close = dist < r_sum + FACING_GAP;
-            if dist >= clearance && map.hits_any(walls_near, pi, nb.pos) {
-                continue;
-            }
-            // Coincident centres: push apart along a fixed, deterministic direction.
-            let n = if dist2 > 1e-12 {
-                dp * (1.0 / dist)
-            } else {
-                Vec2::new(1.0, 0.0)
-            };
-            let wgt = forces::anisotropy(p, cos_half_fov, e, -n) * scale;
-            // Someone within a step straight ahead: slow progress is queueing.
-            blocked |= dist < r_sum + QUEUE_GAP && -n.dot(e) > 0.7;
-            let mut vj = Vec2::ZERO;
-            if nb.walking {
-                vj = nb.vel;
-                let ej = nb.heading;
-                if close && e.dot(ej) < -0.5 {
-                    // Two stuck people heading opposite ways turn their shoulders and
-                    // squeeze past each other (bodies 0.5 m wide are ~0.3 m deep).
-                    r_sum *= 1.0 - SQUEEZE * frustration.min(nb.frustration);
-                    oncoming |= n.dot(e) < 0.0;
-                }
-                // Two people stuck at a door, each in the other's way: the one further from
-                // safety steps back (otherwise the standoff lasts until noise breaks it).
-                if frustration > GIVE_WAY_FRUSTRATION
-                    && nb.frustration > GIVE_WAY_FRUSTRATION
-                    && dist < r_sum + QUEUE_GAP
-                    && -n.dot(e) > 0.3
-                    && n.dot(ej) > 0.3
-                    && (nb.cost, j) < my_cost
-                {
+        let me = Me {
+            pos: pi,
+            vel: vi,
+            heading: e,
+            radius: ri,
+            frustration,
+            range: forces::agent_range(p, vi.norm(), v0),
+            scale: forces::social_scale(v0),
+            clearance,
+            slot: self.grid.slot(i),
+        };
+        let rules = Rules {
+            params: p,
+            cos_half_fov: self.cos_half_fov,
+            mass: MASS,
+            dt,
+        };
+        let grid = &self.grid;
+        let my_cost = (self.route_cost[i], i);
+        let mut give_way: Option<Vec2> = None;
+        let felt = pairs::felt(
+            &rules,
+            &me,
+            grid,
+            &grid.runs(d, pi),
+            &mut self.within,
+            // A cabin's thin wall lies within the cut-off of the corridor behind it.
+            |k| map.hits_any(walls_near, pi, grid.get(k as u32).pos),
+            // Two people stuck at a door, each in the other's way: the one further from
+            // safety steps back (otherwise the standoff lasts until noise breaks it).
+            |k, n| {
+                let nb = grid.get(k as u32);
+                if (nb.cost, nb.index as usize) < my_cost {
                     give_way = Some(n);
                 }
-                f += forces::evasion(p, r_sum, dist, n, e, ej);
-            }
-            let (soc, contact) =
-                forces::agent_pair(p, MASS, dt, r_sum, dist, n, vj - vi, wgt, range);
-            social += soc;
-            f += contact;
-        }
-        self.within = within;
+            },
+        );
+        let (social, oncoming, blocked) = (felt.avoidance, felt.oncoming, felt.blocked);
+        let mut f = felt.contact;
         f += forces::limit_avoidance(p, MASS, v0, e, social);
         // Facing someone heading the other way, a frustrated walker turns to its right.
         let mut drive_dir = e;
