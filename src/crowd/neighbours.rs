@@ -174,12 +174,7 @@ impl NeighbourGrid {
     /// The step's neighbours in lanes (places as in `runs`).
     pub(super) fn lanes(&self) -> Ref<'_, Lanes> {
         if !self.lanes_laid.replace(true) {
-            let mut lanes = self.lanes.borrow_mut();
-            lanes.clear();
-            for nb in &self.near {
-                lanes.push(nb);
-            }
-            lanes.pad();
+            self.lanes.borrow_mut().lay_out(&self.near);
         }
         self.lanes.borrow()
     }

@@ -51,46 +51,29 @@ pub(super) struct Lanes {
 }
 
 impl Lanes {
-    pub(super) fn clear(&mut self) {
-        self.x.clear();
-        self.y.clear();
-        for v in self.arrays() {
+    /// Lay out `near` (the step's neighbours, in the array's order), each quantity in one
+    /// pass, then three entries after the last, masked off by every run's end: far, but
+    /// finite, since masked lanes are still computed and must not make NaN.
+    pub(super) fn lay_out(&mut self, near: &[Neighbour]) {
+        fn fill<T: Copy>(v: &mut Vec<T>, near: &[Neighbour], of: impl Fn(&Neighbour) -> T, pad: T) {
             v.clear();
+            v.extend(near.iter().map(of));
+            v.extend([pad; 3]);
         }
-    }
-
-    pub(super) fn push(&mut self, nb: &Neighbour) {
-        self.x.push(nb.pos.x);
-        self.y.push(nb.pos.y);
-        self.vx.push(nb.vel.x as f32);
-        self.vy.push(nb.vel.y as f32);
-        self.hx.push(nb.heading.x as f32);
-        self.hy.push(nb.heading.y as f32);
-        self.radius.push(nb.radius as f32);
-        self.frustration.push(nb.frustration as f32);
-        self.walking.push(f32::from(u8::from(nb.walking)));
-    }
-
-    /// The three entries after the last (masked off by every run's end).
-    pub(super) fn pad(&mut self) {
-        // Far, but finite: masked lanes are still computed, and must not make NaN.
-        self.x.extend([1e6; 3]);
-        self.y.extend([1e6; 3]);
-        for v in self.arrays() {
-            v.extend([0.0; 3]);
-        }
-    }
-
-    fn arrays(&mut self) -> [&mut Vec<f32>; 7] {
-        [
-            &mut self.vx,
-            &mut self.vy,
-            &mut self.hx,
-            &mut self.hy,
-            &mut self.radius,
-            &mut self.frustration,
+        fill(&mut self.x, near, |n| n.pos.x, 1e6);
+        fill(&mut self.y, near, |n| n.pos.y, 1e6);
+        fill(&mut self.vx, near, |n| n.vel.x as f32, 0.0);
+        fill(&mut self.vy, near, |n| n.vel.y as f32, 0.0);
+        fill(&mut self.hx, near, |n| n.heading.x as f32, 0.0);
+        fill(&mut self.hy, near, |n| n.heading.y as f32, 0.0);
+        fill(&mut self.radius, near, |n| n.radius as f32, 0.0);
+        fill(&mut self.frustration, near, |n| n.frustration as f32, 0.0);
+        fill(
             &mut self.walking,
-        ]
+            near,
+            |n| f32::from(u8::from(n.walking)),
+            0.0,
+        );
     }
 }
 
@@ -142,50 +125,10 @@ fn from(o: f64, v: &[f64], k: usize) -> f32x4 {
     f32x4::new(v.map(|v| (o - v) as f32))
 }
 
-/// The lanes of `v` at the four places `at`.
-#[inline]
-fn gather(v: &[f32], at: [u32; 4]) -> f32x4 {
-    f32x4::new(at.map(|k| v[k as usize]))
-}
-
 /// Four lanes of `v` from `k`.
 #[inline]
 fn at(v: &[f32], k: usize) -> f32x4 {
     f32x4::new(v[k..k + 4].try_into().expect("padded by three"))
-}
-
-/// The neighbours within the cut-off of the person being moved: their places in the
-/// step's array and their offsets, gathered so that the pair terms run over full lanes
-/// (reused from person to person: no allocation in the step).
-#[derive(Default)]
-pub(super) struct Within {
-    place: Vec<u32>,
-    dx: Vec<f32>,
-    dy: Vec<f32>,
-    d2: Vec<f32>,
-}
-
-impl Within {
-    fn clear(&mut self) {
-        self.place.clear();
-        self.dx.clear();
-        self.dy.clear();
-        self.d2.clear();
-    }
-
-    fn push(&mut self, place: usize, dx: f32, dy: f32, d2: f32) {
-        self.place.push(place as u32);
-        self.dx.push(dx);
-        self.dy.push(dy);
-        self.d2.push(d2);
-    }
-
-    /// Pad to whole lanes with an entry far away (at the lanes' own padding).
-    fn pad(&mut self, far: usize) {
-        while !self.place.len().is_multiple_of(4) {
-            self.push(far, 1e6, 0.0, 1e12);
-        }
-    }
 }
 
 /// log2(e), and ln 2 in two parts with the first's low bits zero, so that k · `LN2_HI`
@@ -244,8 +187,8 @@ fn without(mask: f32x4, b: usize) -> f32x4 {
 }
 
 /// Below this many people in the 3×3 cells around a person, the pair terms are summed
-/// one neighbour at a time: the lanes' set-up (gathering, the masks of part-filled lanes)
-/// costs more than it saves where a corridor holds a few people (on the built-in ship a
+/// one neighbour at a time: the lanes' set-up (their layout, the masks of part-filled
+/// lanes) costs more than it saves where a corridor holds a few people (on the built-in ship a
 /// replication ran 6–14 % slower in lanes), and pays in a crowd (the IMO-9 room's ≈ 30
 /// candidates a person: 45 % faster).
 const LANES_FROM: usize = 16;
@@ -261,7 +204,6 @@ pub(super) fn felt(
     me: &Me,
     grid: &NeighbourGrid,
     runs: &[(u32, u32)],
-    within: &mut Within,
     hidden: impl FnMut(usize) -> bool,
     give_way: impl FnMut(usize, Vec2),
 ) -> Felt {
@@ -269,7 +211,7 @@ pub(super) fn felt(
     if (candidates as usize) < LANES_FROM {
         one_by_one(rules, me, grid.near(), runs, hidden, give_way)
     } else {
-        in_lanes(rules, me, &grid.lanes(), runs, within, hidden, give_way)
+        in_lanes(rules, me, &grid.lanes(), runs, hidden, give_way)
     }
 }
 
@@ -346,45 +288,21 @@ fn one_by_one(
     felt
 }
 
-/// `felt` four neighbours at a time: those within the cut-off found and gathered into
-/// `within` first, so that the pair terms run over full lanes.
+/// `felt` four neighbours at a time, in the order of the array: the cut-off, the field of
+/// view, contact, squeezing and evasion are masks over the four.
 fn in_lanes(
     rules: &Rules,
     me: &Me,
     lanes: &Lanes,
     runs: &[(u32, u32)],
-    within: &mut Within,
     mut hidden: impl FnMut(usize) -> bool,
     mut give_way: impl FnMut(usize, Vec2),
 ) -> Felt {
     let p = rules.params;
     let s = |v: f64| f32x4::splat(v as f32);
     let lane = f32x4::new([0.0, 1.0, 2.0, 3.0]);
-    // Who is within the cut-off, four candidates at a time; those who are, in order.
     let cutoff2 = s(p.agent_cutoff * p.agent_cutoff);
     let clearance2 = (me.clearance * me.clearance) as f32;
-    within.clear();
-    for &(start, end) in runs {
-        for k in (start as usize..end as usize).step_by(4) {
-            let dx = from(me.pos.x, &lanes.x, k);
-            let dy = from(me.pos.y, &lanes.y, k);
-            let d2 = dx * dx + dy * dy;
-            let mut inside = lane.simd_lt(f32x4::splat((end as usize - k) as f32));
-            inside &= d2.simd_le(cutoff2);
-            if let Some(own) = (me.slot as usize).checked_sub(k).filter(|&b| b < 4) {
-                inside = without(inside, own);
-            }
-            let (dx, dy, d2) = (dx.to_array(), dy.to_array(), d2.to_array());
-            for b in lanes_of(inside) {
-                // Nobody feels or dodges a person on the other side of a wall.
-                if d2[b] < clearance2 || !hidden(k + b) {
-                    within.push(k + b, dx[b], dy[b], d2[b]);
-                }
-            }
-        }
-    }
-    let found = within.place.len();
-    within.pad(lanes.walking.len() - 1);
     let (zero, one) = (f32x4::ZERO, f32x4::ONE);
     let (vix, viy) = (s(me.vel.x), s(me.vel.y));
     let (ex, ey) = (s(me.heading.x), s(me.heading.y));
@@ -404,67 +322,85 @@ fn in_lanes(
     let (mut cx, mut cy) = (zero, zero);
     let mut dodge = zero;
     let (mut blocked, mut oncoming) = (zero, zero);
-    for k in (0..found).step_by(4) {
-        let place: [u32; 4] = within.place[k..k + 4].try_into().expect("padded");
-        let inside = lane.simd_lt(f32x4::splat((found - k) as f32));
-        let (dx, dy, d2) = (at(&within.dx, k), at(&within.dy, k), at(&within.d2, k));
-        let dist = d2.sqrt().max(s(1e-6));
-        // Coincident centres: pushed apart along a fixed, deterministic direction.
-        let coincident = d2.simd_le(s(1e-12));
-        let inv = one / dist;
-        let nx = coincident.select(one, dx * inv);
-        let ny = coincident.select(zero, dy * inv);
-        // n · e: how far behind me (positive) or ahead (negative) they are.
-        let n_e = nx * ex + ny * ey;
-        let weight = (-n_e).simd_ge(cos_half_fov).select(one, behind) * scale;
-        let r_sum0 = ri + gather(&lanes.radius, place);
-        blocked |= inside & dist.simd_lt(r_sum0 + s(QUEUE_GAP.into())) & (-n_e).simd_gt(s(0.7));
-        let moving = gather(&lanes.walking, place).simd_gt(s(0.5));
-        let walking = inside & moving;
-        let (hx, hy) = (gather(&lanes.hx, place), gather(&lanes.hy, place));
-        let e_ej = ex * hx + ey * hy;
-        let fj = gather(&lanes.frustration, place);
-        // Two stuck people heading opposite ways turn their shoulders and squeeze past
-        // each other (bodies 0.5 m wide are ~0.3 m deep).
-        let squeeze = walking & dist.simd_lt(r_sum0 + s(FACING_GAP.into())) & e_ej.simd_lt(s(-0.5));
-        let r_sum = squeeze.select(r_sum0 * (one - s(SQUEEZE.into()) * fi.min(fj)), r_sum0);
-        oncoming |= squeeze & n_e.simd_lt(zero);
-        if frustrated {
-            let n_ej = nx * hx + ny * hy;
-            let in_way = walking
-                & fj.simd_gt(s(GIVE_WAY_FRUSTRATION))
-                & dist.simd_lt(r_sum + s(QUEUE_GAP.into()))
-                & (-n_e).simd_gt(s(0.3))
-                & n_ej.simd_gt(s(0.3));
-            let (nxa, nya) = (nx.to_array(), ny.to_array());
-            for b in lanes_of(in_way) {
-                let n = Vec2::new(f64::from(nxa[b]), f64::from(nya[b]));
-                give_way(place[b] as usize, n);
+    for &(start, end) in runs {
+        for k in (start as usize..end as usize).step_by(4) {
+            // Who of these four is within the cut-off (and not `me`).
+            let dx = from(me.pos.x, &lanes.x, k);
+            let dy = from(me.pos.y, &lanes.y, k);
+            let d2 = dx * dx + dy * dy;
+            let mut inside = lane.simd_lt(f32x4::splat((end as usize - k) as f32));
+            inside &= d2.simd_le(cutoff2);
+            if let Some(own) = (me.slot as usize).checked_sub(k).filter(|&b| b < 4) {
+                inside = without(inside, own);
             }
-        }
-        // Sidestep to the right of someone ahead coming the other way (`forces::evasion`).
-        let ahead = -n_e;
-        let evading = walking & ahead.simd_gt(zero) & e_ej.simd_le(s(-0.5));
-        if p.evasion > 0.0 && evading.any() {
-            let push = evasion * exp((r_sum - dist) / evasion_range) * ahead;
-            dodge += evading.select(push, zero);
-        }
-        // Avoidance and body contact (`forces::agent_pair`).
-        let overlap = r_sum - dist;
-        let social = inside.select(strength * exp(overlap.min(zero) / range) * weight, zero);
-        ax += social * nx;
-        ay += social * ny;
-        let touching = inside & overlap.simd_gt(zero);
-        if touching.any() {
-            let radial = body * overlap.min(yield_) + stiff * (overlap - yield_).max(zero);
-            let (tx, ty) = (-ny, nx);
-            let dvx = moving.select(gather(&lanes.vx, place), zero) - vix;
-            let dvy = moving.select(gather(&lanes.vy, place), zero) - viy;
-            let dvt = dvx * tx + dvy * ty;
-            let cap = cap_per_dvt * dvt.abs();
-            let slide = (friction * overlap * dvt).max(-cap).min(cap);
-            cx += touching.select(tx * slide + nx * radial, zero);
-            cy += touching.select(ty * slide + ny * radial, zero);
+            if !inside.any() {
+                continue;
+            }
+            // Nobody feels or dodges a person on the other side of a wall.
+            for b in lanes_of(inside & d2.simd_ge(f32x4::splat(clearance2))) {
+                if hidden(k + b) {
+                    inside = without(inside, b);
+                }
+            }
+            let dist = d2.sqrt().max(s(1e-6));
+            // Coincident centres: pushed apart along a fixed, deterministic direction.
+            let coincident = d2.simd_le(s(1e-12));
+            let inv = one / dist;
+            let nx = coincident.select(one, dx * inv);
+            let ny = coincident.select(zero, dy * inv);
+            // n · e: how far behind me (positive) or ahead (negative) they are.
+            let n_e = nx * ex + ny * ey;
+            let weight = (-n_e).simd_ge(cos_half_fov).select(one, behind) * scale;
+            let r_sum0 = ri + at(&lanes.radius, k);
+            blocked |= inside & dist.simd_lt(r_sum0 + s(QUEUE_GAP.into())) & (-n_e).simd_gt(s(0.7));
+            let moving = at(&lanes.walking, k).simd_gt(s(0.5));
+            let walking = inside & moving;
+            let (hx, hy) = (at(&lanes.hx, k), at(&lanes.hy, k));
+            let e_ej = ex * hx + ey * hy;
+            let fj = at(&lanes.frustration, k);
+            // Two stuck people heading opposite ways turn their shoulders and squeeze past
+            // each other (bodies 0.5 m wide are ~0.3 m deep).
+            let squeeze =
+                walking & dist.simd_lt(r_sum0 + s(FACING_GAP.into())) & e_ej.simd_lt(s(-0.5));
+            let r_sum = squeeze.select(r_sum0 * (one - s(SQUEEZE.into()) * fi.min(fj)), r_sum0);
+            oncoming |= squeeze & n_e.simd_lt(zero);
+            if frustrated {
+                let n_ej = nx * hx + ny * hy;
+                let in_way = walking
+                    & fj.simd_gt(s(GIVE_WAY_FRUSTRATION))
+                    & dist.simd_lt(r_sum + s(QUEUE_GAP.into()))
+                    & (-n_e).simd_gt(s(0.3))
+                    & n_ej.simd_gt(s(0.3));
+                let (nxa, nya) = (nx.to_array(), ny.to_array());
+                for b in lanes_of(in_way) {
+                    let n = Vec2::new(f64::from(nxa[b]), f64::from(nya[b]));
+                    give_way(k + b, n);
+                }
+            }
+            // Sidestep to the right of someone ahead coming the other way (`forces::evasion`).
+            let ahead = -n_e;
+            let evading = walking & ahead.simd_gt(zero) & e_ej.simd_le(s(-0.5));
+            if p.evasion > 0.0 && evading.any() {
+                let push = evasion * exp((r_sum - dist) / evasion_range) * ahead;
+                dodge += evading.select(push, zero);
+            }
+            // Avoidance and body contact (`forces::agent_pair`).
+            let overlap = r_sum - dist;
+            let social = inside.select(strength * exp(overlap.min(zero) / range) * weight, zero);
+            ax += social * nx;
+            ay += social * ny;
+            let touching = inside & overlap.simd_gt(zero);
+            if touching.any() {
+                let radial = body * overlap.min(yield_) + stiff * (overlap - yield_).max(zero);
+                let (tx, ty) = (-ny, nx);
+                let dvx = moving.select(at(&lanes.vx, k), zero) - vix;
+                let dvy = moving.select(at(&lanes.vy, k), zero) - viy;
+                let dvt = dvx * tx + dvy * ty;
+                let cap = cap_per_dvt * dvt.abs();
+                let slide = (friction * overlap * dvt).max(-cap).min(cap);
+                cx += touching.select(tx * slide + nx * radial, zero);
+                cy += touching.select(ty * slide + ny * radial, zero);
+            }
         }
     }
     let sum = |v: f32x4| f64::from(v.reduce_add());
@@ -544,25 +480,13 @@ mod tests {
             let spread = if case % 2 == 0 { 1.5 } else { 0.8 };
             let nbs = crowd(&mut rng, n, spread, &me);
             let mut lanes = Lanes::default();
-            for nb in &nbs {
-                lanes.push(nb);
-            }
-            lanes.pad();
+            lanes.lay_out(&nbs);
             // The neighbours in runs as the grid gives them: three, any may be empty.
             let cut = [rng.random_range(0..=n), rng.random_range(0..=n)];
             let (a, b) = (cut[0].min(cut[1]) as u32, cut[0].max(cut[1]) as u32);
             let runs = [(0, a), (a, b), (b, n as u32)];
             let mut asked = Vec::new();
-            let mut within = Within::default();
-            let got = in_lanes(
-                &rules,
-                &me,
-                &lanes,
-                &runs,
-                &mut within,
-                |_| false,
-                |k, _| asked.push(k),
-            );
+            let got = in_lanes(&rules, &me, &lanes, &runs, |_| false, |k, _| asked.push(k));
             let mut want_in_way = Vec::new();
             let want = one_by_one(
                 &rules,
@@ -624,23 +548,14 @@ mod tests {
         nbs[1].pos = Vec2::new(5.3, 5.0); // nearer than the wall: always felt
         nbs[2].pos = Vec2::new(5.9, 5.0); // beyond the wall's clearance
         let mut lanes = Lanes::default();
-        nbs.iter().for_each(|nb| lanes.push(nb));
-        lanes.pad();
+        lanes.lay_out(&nbs);
         let both = |runs: &[(u32, u32)], hidden: &dyn Fn(usize) -> bool| {
             let mut asked = Vec::new();
             let mut ask = |k| {
                 asked.push(k);
                 hidden(k)
             };
-            let lanes = in_lanes(
-                &rules,
-                &me,
-                &lanes,
-                runs,
-                &mut Within::default(),
-                &mut ask,
-                |_, _| {},
-            );
+            let lanes = in_lanes(&rules, &me, &lanes, runs, &mut ask, |_, _| {});
             let mut ask_too = |k| hidden(k);
             let one = one_by_one(&rules, &me, &nbs, runs, &mut ask_too, |_, _| {});
             (lanes, one, asked)

@@ -22,7 +22,7 @@ use crate::crowd::openings::OnStair;
 use crate::crowd::outcome::{
     AgentOutcome, DeckMii, Delay, FailureReason, FlowStats, Frame, MotionStats, Outcome,
 };
-use crate::crowd::pairs::{self, Me, Rules, Within};
+use crate::crowd::pairs::{self, Me, Rules};
 use crate::crowd::population::{AgentSpec, MASS};
 use crate::geometry::{Segment, Vec2};
 use crate::sea::{MotionSeries, Stat};
@@ -112,8 +112,6 @@ pub(super) struct Sim<'w> {
     pub(super) noise_rng: ChaCha8Rng,
     pub(super) seed: u64,
     pub(super) grid: NeighbourGrid,
-    /// Scratch: the neighbours within the cut-off of the agent being moved.
-    pub(super) within: Within,
     /// Per agent: no wall near it comes closer than this, this step [m] (`wall_forces`).
     wall_clearance: Vec<f64>,
     /// cos of half the field of view.
@@ -293,7 +291,6 @@ impl<'w> Sim<'w> {
             noise_rng,
             seed,
             grid: NeighbourGrid::new(w, w.params.agent_cutoff),
-            within: Within::default(),
             wall_clearance: vec![0.0; n],
             cos_half_fov: (w.params.field_of_view_deg.to_radians() * 0.5).cos(),
             wall_push_reach: w.params.wall_range * (1.0 / WALL_PUSH_CUT).ln(),
@@ -594,7 +591,6 @@ impl<'w> Sim<'w> {
             &me,
             grid,
             &grid.runs(d, pi),
-            &mut self.within,
             // A cabin's thin wall lies within the cut-off of the corridor behind it.
             |k| map.hits_any(walls_near, pi, grid.get(k as u32).pos),
             // Two people stuck at a door, each in the other's way: the one further from
