@@ -1,14 +1,15 @@
 //! The forces on one person from everyone near them (HFV 2000, eq. 2–3, and the
-//! queueing, squeezing, giving way and evasion of `sim`), four neighbours at a time.
+//! queueing, squeezing, giving way and evasion of `sim`).
 //!
-//! The terms are `forces::agent_pair`, `anisotropy` and `evasion` written lane-wise over
-//! `wide::f32x4`: four neighbours per instruction at the x86-64 baseline (SSE2), with no
-//! branch per neighbour (a cut-off or a field of view is a mask), and `exp` a polynomial
-//! in the lanes instead of a call per pair. Single precision keeps a position on a deck a
-//! few hundred metres long to 3e-5 m, far below anything the forces resolve (avoidance
-//! ranges 0.2–0.5 m; at the body force's 2000 N/m, 3e-5 m is 0.06 N). The sums over
-//! lanes run in a fixed order, so a seed still gives the same bits on any number of
-//! threads; they are not the bits of the scalar loop (`tests` checks the forces agree).
+//! Where the cells around a person are crowded the terms (`forces::agent_pair`,
+//! `anisotropy`, `evasion`) run lane-wise over `wide::f32x4`: four neighbours per
+//! instruction at the x86-64 baseline (SSE2), with no branch per neighbour (a cut-off or
+//! a field of view is a mask), and `exp` a polynomial in the lanes instead of a libm call
+//! per pair. Offsets from the person are taken in double precision and then rounded, so
+//! single precision keeps them to 1e-7 m. Elsewhere the terms run one neighbour at a
+//! time in double precision, where the lanes' set-up would cost more than it saves. The
+//! sums over lanes run in a fixed order, so a seed gives the same bits on any number of
+//! threads. They are not the scalar loop's bits; `tests` checks that the forces agree.
 
 use wide::bytemuck::cast;
 use wide::{f32x4, i32x4};
