@@ -21,14 +21,14 @@ use crate::geometry::Vec2;
 
 /// Within this gap between bodies people heading opposite ways squeeze past each other
 /// and sidestep [m].
-const FACING_GAP: f32 = 0.5;
+const FACING_GAP: f64 = 0.5;
 /// Frustration above which two people in each other's way settle who goes first [-].
 const GIVE_WAY_FRUSTRATION: f64 = 0.3;
 /// How much narrower two stuck people passing each other become [-] (shoulders turned:
 /// a body 0.5 m wide is ≈ 0.25–0.3 m deep).
-const SQUEEZE: f32 = 0.5;
+const SQUEEZE: f64 = 0.5;
 /// Someone this close ahead (beyond touching) makes slow progress count as queueing [m].
-const QUEUE_GAP: f32 = 0.4;
+const QUEUE_GAP: f64 = 0.4;
 
 /// What the pair forces read of the neighbours, one array per quantity in the order of
 /// the step's neighbour array, with three far, still entries after the last so that
@@ -238,7 +238,7 @@ fn one_by_one(
             }
             let dist = dist2.sqrt().max(1e-6);
             let mut r_sum = me.radius + nb.radius;
-            let close = dist < r_sum + f64::from(FACING_GAP);
+            let close = dist < r_sum + FACING_GAP;
             // Nobody feels or dodges a person on the other side of a wall.
             if dist >= me.clearance && hidden(k) {
                 continue;
@@ -250,7 +250,7 @@ fn one_by_one(
                 Vec2::new(1.0, 0.0)
             };
             let weight = forces::anisotropy(p, rules.cos_half_fov, e, -n) * me.scale;
-            felt.blocked |= dist < r_sum + f64::from(QUEUE_GAP) && -n.dot(e) > 0.7;
+            felt.blocked |= dist < r_sum + QUEUE_GAP && -n.dot(e) > 0.7;
             let mut vj = Vec2::ZERO;
             if nb.walking {
                 vj = nb.vel;
@@ -258,12 +258,12 @@ fn one_by_one(
                 if close && e.dot(ej) < -0.5 {
                     // Two stuck people heading opposite ways turn their shoulders and
                     // squeeze past each other (bodies 0.5 m wide are ~0.3 m deep).
-                    r_sum *= 1.0 - f64::from(SQUEEZE) * me.frustration.min(nb.frustration);
+                    r_sum *= 1.0 - SQUEEZE * me.frustration.min(nb.frustration);
                     felt.oncoming |= n.dot(e) < 0.0;
                 }
                 if me.frustration > GIVE_WAY_FRUSTRATION
                     && nb.frustration > GIVE_WAY_FRUSTRATION
-                    && dist < r_sum + f64::from(QUEUE_GAP)
+                    && dist < r_sum + QUEUE_GAP
                     && -n.dot(e) > 0.3
                     && n.dot(ej) > 0.3
                 {
@@ -353,7 +353,7 @@ fn in_lanes(
             let n_e = nx * ex + ny * ey;
             let weight = (-n_e).simd_ge(cos_half_fov).select(one, behind) * scale;
             let r_sum0 = ri + at(&lanes.radius, k);
-            blocked |= inside & dist.simd_lt(r_sum0 + s(QUEUE_GAP.into())) & (-n_e).simd_gt(s(0.7));
+            blocked |= inside & dist.simd_lt(r_sum0 + s(QUEUE_GAP)) & (-n_e).simd_gt(s(0.7));
             let moving = at(&lanes.walking, k).simd_gt(s(0.5));
             let walking = inside & moving;
             let (hx, hy) = (at(&lanes.hx, k), at(&lanes.hy, k));
@@ -361,15 +361,14 @@ fn in_lanes(
             let fj = at(&lanes.frustration, k);
             // Two stuck people heading opposite ways turn their shoulders and squeeze past
             // each other (bodies 0.5 m wide are ~0.3 m deep).
-            let squeeze =
-                walking & dist.simd_lt(r_sum0 + s(FACING_GAP.into())) & e_ej.simd_lt(s(-0.5));
-            let r_sum = squeeze.select(r_sum0 * (one - s(SQUEEZE.into()) * fi.min(fj)), r_sum0);
+            let squeeze = walking & dist.simd_lt(r_sum0 + s(FACING_GAP)) & e_ej.simd_lt(s(-0.5));
+            let r_sum = squeeze.select(r_sum0 * (one - s(SQUEEZE) * fi.min(fj)), r_sum0);
             oncoming |= squeeze & n_e.simd_lt(zero);
             if frustrated {
                 let n_ej = nx * hx + ny * hy;
                 let in_way = walking
                     & fj.simd_gt(s(GIVE_WAY_FRUSTRATION))
-                    & dist.simd_lt(r_sum + s(QUEUE_GAP.into()))
+                    & dist.simd_lt(r_sum + s(QUEUE_GAP))
                     & (-n_e).simd_gt(s(0.3))
                     & n_ej.simd_gt(s(0.3));
                 let (nxa, nya) = (nx.to_array(), ny.to_array());
