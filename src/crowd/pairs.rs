@@ -143,25 +143,21 @@ const ROUND: f32 = 12_582_912.0;
 /// e^x lane-wise, held to |x| ≤ 80 (the force terms stay within ±15): x = k ln 2 + r
 /// with |r| ≤ ln 2 / 2, e^r by its Taylor series to r^7 (remainder below 6e-9, a tenth
 /// of single precision's unit), 2^k written into the exponent bits (Cody & Waite 1980,
-/// "Software Manual for the Elementary Functions", ch. 6). `f32x4::exp` is the same
-/// with the handling of infinities, NaN and subnormals the force terms never need.
+/// "Software Manual for the Elementary Functions", ch. 6). The series is summed by
+/// Estrin's scheme (Knuth, TAOCP vol. 2, §4.6.4): pairs of terms, then pairs of pairs,
+/// so its chain of dependent operations is four deep, not Horner's fourteen (the pair
+/// loop waits on that chain). `f32x4::exp` is the same with the handling of infinities,
+/// NaN and subnormals the force terms never need.
 #[inline]
 fn exp(x: f32x4) -> f32x4 {
     let x = x.max(f32x4::splat(-80.0)).min(f32x4::splat(80.0));
     let k = (x * f32x4::splat(LOG2_E) + f32x4::splat(ROUND)) - f32x4::splat(ROUND);
     let r = (x - k * f32x4::splat(LN2_HI)) - k * f32x4::splat(LN2_LO);
-    let mut e_r = f32x4::splat(1.0 / 5040.0);
-    for c in [
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ] {
-        e_r = e_r * r + f32x4::splat(c);
-    }
+    let c = f32x4::splat;
+    let r2 = r * r;
+    let low = (c(1.0) + r) + r2 * (c(0.5) + r * c(1.0 / 6.0));
+    let high = (c(1.0 / 24.0) + r * c(1.0 / 120.0)) + r2 * (c(1.0 / 720.0) + r * c(1.0 / 5040.0));
+    let e_r = low + (r2 * r2) * high;
     // k + 127 + 2^23 holds k + 127 in its low mantissa bits; shifted up 23 bits they
     // are the exponent of 2^k.
     let biased: i32x4 = cast(k + f32x4::splat(127.0 + 8_388_608.0));
