@@ -145,7 +145,7 @@ const ROUND: f32 = 12_582_912.0;
 /// of single precision's unit), 2^k written into the exponent bits (Cody & Waite 1980,
 /// "Software Manual for the Elementary Functions", ch. 6). The series is summed by
 /// Estrin's scheme (Knuth, TAOCP vol. 2, §4.6.4): pairs of terms, then pairs of pairs,
-/// so its chain of dependent operations is four deep, not Horner's fourteen (the pair
+/// so its chain of dependent operations is six deep, not Horner's fourteen (the pair
 /// loop waits on that chain). `f32x4::exp` is the same with the handling of infinities,
 /// NaN and subnormals the force terms never need.
 #[inline]
