@@ -41,6 +41,16 @@ impl FieldError {
     }
 }
 
+/// A number as a message quotes it: as written, or in exponent form when it is huge
+/// (1e308 printed whole is 309 digits).
+pub fn short(v: f64) -> String {
+    if v.abs() < 1e9 || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// `lo ≤ v ≤ hi` and finite, or the error `path: must be between lo and hi, got v`.
 pub fn check_between(path: &str, v: f64, lo: f64, hi: f64) -> Result<(), FieldError> {
     if v.is_finite() && v >= lo && v <= hi {
@@ -48,7 +58,7 @@ pub fn check_between(path: &str, v: f64, lo: f64, hi: f64) -> Result<(), FieldEr
     } else {
         Err(FieldError::new(
             path,
-            format!("must be between {lo} and {hi}, got {v}"),
+            format!("must be between {lo} and {hi}, got {}", short(v)),
         ))
     }
 }

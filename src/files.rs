@@ -16,9 +16,11 @@ pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
 pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, String> {
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
+        // serde_path_to_error marks a position it could not name (bad syntax) with `?`.
         let path = e.path().to_string();
+        let path = path.trim_end_matches(".?").trim_end_matches('?');
         let inner = e.into_inner();
-        if path == "." {
+        if path.is_empty() || path == "." {
             inner.to_string()
         } else {
             format!("{path}: {inner}")
@@ -40,7 +42,8 @@ fn read(path: &Path) -> Result<String, String> {
 /// Read a ship file or a built-in ship (`builtin:NAME`).
 pub fn load_ship(reference: &str) -> Result<Ship, String> {
     match reference.strip_prefix("builtin:") {
-        Some(name) => builtin::get(name).map_err(|e| e.to_string()),
+        // The caller names the field (`ship: …`), as it does for a file's errors.
+        Some(name) => builtin::get(name).map_err(|e| e.message),
         None => {
             let text = read(Path::new(reference))?;
             parse_json(&text).map_err(|e| format!("{reference}: {e}"))
@@ -52,7 +55,9 @@ pub fn load_ship(reference: &str) -> Result<Ship, String> {
 pub fn resolve_ship(r: &ShipRef, base: &Path) -> Result<Ship, String> {
     match r {
         ShipRef::Inline(s) => Ok((**s).clone()),
-        ShipRef::Named(n) if n.starts_with("builtin:") => load_ship(n),
+        ShipRef::Named(n) if n.starts_with("builtin:") => {
+            load_ship(n).map_err(|e| format!("ship: {e}"))
+        }
         ShipRef::Named(n) => {
             let p: PathBuf = if Path::new(n).is_absolute() {
                 n.into()

@@ -21,15 +21,22 @@ pub fn check_speed_kn(v: f64) -> Result<(), FieldError> {
     }
 }
 
-/// Wave heading off the bow [deg]: any finite angle (0 head seas, 90 beam from
-/// starboard, 180 following).
+/// Most a wave heading may be off the bow either way [deg] (`crowd::world`).
+pub const MAX_HEADING_DEG: f64 = crate::crowd::world::MAX_HEADING_DEG;
+
+/// Wave heading off the bow [deg] (0 head seas, 90 beam from starboard, 180 following,
+/// 270 or −90 beam from port): within ±`MAX_HEADING_DEG`.
 pub fn check_heading_deg(h: f64) -> Result<(), FieldError> {
-    if h.is_finite() {
+    if h.is_finite() && h.abs() <= MAX_HEADING_DEG {
         Ok(())
     } else {
         Err(FieldError::new(
             "",
-            format!("must be a finite angle in degrees, got {h}"),
+            format!(
+                "must be an angle between -{MAX_HEADING_DEG} and {MAX_HEADING_DEG} degrees, \
+                 got {}",
+                crate::error::short(h)
+            ),
         ))
     }
 }
@@ -45,7 +52,11 @@ mod tests {
         for v in [-0.1, MAX_SPEED_KN + 0.1, f64::NAN, f64::INFINITY] {
             assert!(check_speed_kn(v).is_err(), "{v}");
         }
-        assert!(check_heading_deg(-450.0).is_ok());
-        assert!(check_heading_deg(f64::NAN).is_err());
+        for h in [-360.0, -90.0, 0.0, 270.0, 360.0] {
+            assert!(check_heading_deg(h).is_ok(), "{h}");
+        }
+        for h in [-360.1, 361.0, 1e308, f64::NAN, f64::NEG_INFINITY] {
+            assert!(check_heading_deg(h).is_err(), "{h}");
+        }
     }
 }

@@ -26,11 +26,33 @@ use crate::analysis::adaptive::{Convergence, next_total};
 use crate::analysis::ci::half_width;
 
 /// Which ship: inline, a path to a ship file, or `builtin:NAME`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ShipRef {
     Named(String),
     Inline(Box<Ship>),
+}
+
+/// A string names a ship; an object is one, read in place so that its errors keep their
+/// path (`ship.decks[0].z`: an untagged enum would only say that no variant matched).
+impl<'de> Deserialize<'de> for ShipRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = ShipRef;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a ship (an object), a ship file's path or builtin:NAME")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ShipRef, E> {
+                Ok(ShipRef::Named(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<ShipRef, A::Error> {
+                Ship::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(|s| ShipRef::Inline(Box::new(s)))
+            }
+        }
+        d.deserialize_any(Visit)
+    }
 }
 
 /// Who is on board: either `count` people of the IMO passenger mix in cabins (with a
@@ -118,7 +140,7 @@ impl PopulationSpec {
 /// The sea: a sea state in points (table in docs/sea-and-motion.md), Hs / Tp directly, or
 /// the ship's measured motion (docs/sea-and-motion.md, "Measured motion").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, try_from = "SeaFields")]
 pub enum SeaInput {
     Points {
         points: u8,
@@ -137,6 +159,108 @@ pub enum SeaInput {
         #[serde(default)]
         extend: Extend,
     },
+}
+
+/// Most characters in a scenario's or a sweep's name: it is listed on every history page.
+pub const MAX_NAME_CHARS: usize = 200;
+
+/// A name of at most `MAX_NAME_CHARS` characters without control characters (which would
+/// garble a log line or a table); empty is allowed (the service names the job by its id).
+pub fn check_name(path: &str, name: &str) -> Result<(), FieldError> {
+    let n = name.chars().count();
+    if n > MAX_NAME_CHARS || name.chars().any(char::is_control) {
+        return Err(FieldError::new(
+            path,
+            format!(
+                "at most {MAX_NAME_CHARS} characters without control characters, got {n} \
+                 characters"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `sea` as written: every field it may have, so that an unknown one is refused by name
+/// and a wrong combination is told apart from a wrong value (an untagged enum only says
+/// that no variant matched).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SeaFields {
+    points: Option<u8>,
+    hs_m: Option<f64>,
+    tp_s: Option<f64>,
+    gamma: Option<f64>,
+    spreading_s: Option<f64>,
+    record: Option<RecordSource>,
+    extend: Option<Extend>,
+}
+
+impl TryFrom<SeaFields> for SeaInput {
+    type Error = String;
+
+    fn try_from(f: SeaFields) -> Result<Self, String> {
+        let named = |present: &[(&str, bool)]| -> Vec<String> {
+            present
+                .iter()
+                .filter(|(_, p)| *p)
+                .map(|(n, _)| format!("`{n}`"))
+                .collect()
+        };
+        let spectrum = f.hs_m.is_some() || f.tp_s.is_some();
+        let spectrum_extras = [
+            ("gamma", f.gamma.is_some()),
+            ("spreading_s", f.spreading_s.is_some()),
+        ];
+        let kinds = named(&[
+            ("points", f.points.is_some()),
+            ("hs_m", spectrum),
+            ("record", f.record.is_some()),
+        ]);
+        if kinds.len() > 1 {
+            return Err(format!(
+                "give one of `points`, `hs_m` with `tp_s`, or `record`, not {}",
+                kinds.join(" and ")
+            ));
+        }
+        if let Some(points) = f.points {
+            let extra = named(&[
+                spectrum_extras[0],
+                spectrum_extras[1],
+                ("extend", f.extend.is_some()),
+            ]);
+            if !extra.is_empty() {
+                return Err(format!("{} does not go with `points`", extra.join(", ")));
+            }
+            return Ok(SeaInput::Points { points });
+        }
+        if let Some(record) = f.record {
+            let extra = named(&spectrum_extras);
+            if !extra.is_empty() {
+                return Err(format!("{} does not go with `record`", extra.join(", ")));
+            }
+            return Ok(SeaInput::Record {
+                record,
+                extend: f.extend.unwrap_or_default(),
+            });
+        }
+        if f.extend.is_some() {
+            return Err("`extend` goes with `record` only".into());
+        }
+        // The message starts as serde's does, so that the API names `sea.hs_m` or `sea.tp_s`.
+        match (f.hs_m, f.tp_s) {
+            (Some(hs_m), Some(tp_s)) => Ok(SeaInput::Parameters {
+                hs_m,
+                tp_s,
+                gamma: f.gamma,
+                spreading_s: f.spreading_s,
+            }),
+            (Some(_), None) => Err("missing field `tp_s` (it goes with `hs_m`)".into()),
+            (None, Some(_)) => Err("missing field `hs_m` (it goes with `tp_s`)".into()),
+            (None, None) => {
+                Err("give `points` (sea state 0–9), `hs_m` with `tp_s`, or `record`".into())
+            }
+        }
+    }
 }
 
 /// Where a motion record is: a CSV file (read by the CLI, relative to the scenario file),

@@ -98,8 +98,35 @@ impl Grid {
         for (i, &h) in self.headings_deg.iter().enumerate() {
             check_heading_deg(h).map_err(|e| e.under(&format!("headings_deg[{i}]")))?;
         }
+        // An option listed twice would be compared with itself; headings 360° apart are
+        // the same heading.
+        once("sea_points", &self.sea_points, |&a, &b| a == b)?;
+        once("speeds_kn", &self.speeds_kn, |&a, &b| a == b)?;
+        once("headings_deg", &self.headings_deg, |&a: &f64, &b: &f64| {
+            a.rem_euclid(360.0) == b.rem_euclid(360.0)
+        })?;
         Ok(())
     }
+}
+
+/// Every value of `list` once: the error names the repeat and the first.
+fn once<T: std::fmt::Display>(
+    name: &str,
+    list: &[T],
+    same: impl Fn(&T, &T) -> bool,
+) -> Result<(), FieldError> {
+    for (i, v) in list.iter().enumerate() {
+        if let Some(first) = list[..i].iter().position(|u| same(u, v)) {
+            return Err(FieldError::new(
+                format!("{name}[{i}]"),
+                format!(
+                    "{v} is the same option as {name}[{first}] ({})",
+                    list[first]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A sweep sets each point's sea state, so its base scenario's sea must be one a sea
@@ -719,6 +746,26 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .starts_with("sea_points[1]: ")
+        );
+    }
+
+    #[test]
+    fn an_option_listed_twice_is_refused_headings_a_full_turn_apart_too() {
+        let err = |g: Grid| g.validate().unwrap_err().to_string();
+        let mut g = grid();
+        g.speeds_kn.push(10.0);
+        assert!(err(g).starts_with("speeds_kn[2]: 10 is the same option as speeds_kn[1]"));
+        let mut g = grid();
+        g.headings_deg.push(-270.0);
+        assert!(err(g).starts_with("headings_deg[2]: -270 is the same option as headings_deg[1]"));
+        let mut g = grid();
+        g.sea_points.push(3);
+        assert!(err(g).starts_with("sea_points[1]: "));
+        let mut g = grid();
+        g.headings_deg.push(270.0);
+        assert!(
+            g.validate().is_ok(),
+            "beam seas from port are not from starboard"
         );
     }
 }

@@ -530,6 +530,85 @@ async fn bad_inputs_get_the_right_status_and_field() {
             "invalid",
             Some("name"),
         ),
+        // `sea` refuses what it does not know and names what is missing.
+        (
+            s,
+            with(&|s| s["sea"] = json!({"points": 3, "bogus": 1})).to_string(),
+            422,
+            "invalid",
+            Some("sea.bogus"),
+        ),
+        (
+            s,
+            with(&|s| s["sea"] = json!({"hs_m": 2.0})).to_string(),
+            422,
+            "invalid",
+            Some("sea.tp_s"),
+        ),
+        (
+            s,
+            with(&|s| s["sea"] = json!({"points": "5"})).to_string(),
+            422,
+            "invalid",
+            Some("sea.points"),
+        ),
+        (
+            s,
+            with(&|s| s["sea"] = json!({"points": 3, "hs_m": 2.0})).to_string(),
+            422,
+            "invalid",
+            Some("sea"),
+        ),
+        // An inline ship's own errors keep their path.
+        (
+            s,
+            with(&|s| s["ship"]["decks"][0]["z"] = json!("a")).to_string(),
+            422,
+            "invalid",
+            Some("ship.decks[0].z"),
+        ),
+        (
+            s,
+            with(&|s| s["heading_deg"] = json!(1e308)).to_string(),
+            422,
+            "invalid",
+            Some("heading_deg"),
+        ),
+        (
+            s,
+            with(&|s| s["name"] = json!("x".repeat(201))).to_string(),
+            422,
+            "invalid",
+            Some("name"),
+        ),
+        (
+            s,
+            with(&|s| s["name"] = json!("drill\u{0}")).to_string(),
+            422,
+            "invalid",
+            Some("name"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["headings_deg"] = json!([30, 390])).to_string(),
+            422,
+            "invalid",
+            Some("headings_deg[1]"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["sea_points"] = json!([2, 2])).to_string(),
+            422,
+            "invalid",
+            Some("sea_points[1]"),
+        ),
+        (
+            "/api/v1/sweeps",
+            sweep(&|w| w["headings_deg"] = json!([1e308])).to_string(),
+            422,
+            "invalid",
+            Some("headings_deg[0]"),
+        ),
     ];
     assert!(cases.len() >= 15);
     for (path, body, status, code, field) in &cases {
@@ -569,6 +648,49 @@ async fn bad_inputs_get_the_right_status_and_field() {
     assert_eq!(b["error"], "method_not_allowed");
     let (st, b) = app.post_oversized(s, 5 * 1024 * 1024).await;
     assert_eq!((st, b["error"].as_str()), (413, Some("too_large")), "{b}");
+
+    // Query strings: a bad value, a misspelt or a repeated parameter is named (before
+    // the id is looked up); a path that is not UTF-8 is malformed, with the reason.
+    for (path, field) in [
+        (
+            "/api/v1/scenarios/nope/trajectories?replication=abc",
+            "replication",
+        ),
+        (
+            "/api/v1/scenarios/nope/trajectories?replication=-1",
+            "replication",
+        ),
+        (
+            "/api/v1/scenarios/nope/trajectories?replicaton=1",
+            "replicaton",
+        ),
+        (
+            "/api/v1/scenarios/nope/trajectories?replication=1&replication=2",
+            "replication",
+        ),
+    ] {
+        let (st, b) = app.get(path).await;
+        assert_eq!(
+            (st, b["error"].as_str()),
+            (422, Some("invalid")),
+            "{path}: {b}"
+        );
+        assert_eq!(b["field"].as_str(), Some(field), "{path}: {b}");
+    }
+    let r = app
+        .client
+        .post(app.url("/api/v1/motion-records?name=a&name=b"))
+        .header("content-type", "text/csv")
+        .body("t,roll_deg,pitch_deg,heave\n0,1,0,0\n1,1,0,0\n")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 422);
+    let b: Value = r.json().await.unwrap();
+    assert_eq!(b["field"].as_str(), Some("name"), "{b}");
+    let (st, b) = app.get("/api/v1/jobs/%FF").await;
+    assert_eq!((st, b["error"].as_str()), (400, Some("malformed")), "{b}");
+    assert_ne!(b["message"].as_str(), Some("Bad Request"), "{b}");
 
     // Nothing bad was stored.
     assert_eq!(count(&app.db, "SELECT COUNT(*) FROM jobs").await, 0);
@@ -653,7 +775,7 @@ async fn cancel_a_queued_job_and_a_running_one() {
     assert_eq!((s, b["error"].as_str()), (409, Some("already_finished")));
     assert_eq!(app.drain().await, 0, "a cancelled job is never run");
     let (s, b) = app.get(&format!("/api/v1/scenarios/{id}/result")).await;
-    assert_eq!((s, b["error"].as_str()), (409, Some("not_ready")));
+    assert_eq!((s, b["error"].as_str()), (409, Some("no_result")), "{b}");
 
     // Running: a worker task runs it; cancel it while it runs.
     let id = app.submit(&tiny(1)).await;

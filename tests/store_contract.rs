@@ -216,6 +216,12 @@ async fn cancel_stops_queued_and_running_jobs() {
             );
         }
         assert_eq!(s.result("r", store::Part::Report).await.unwrap(), None);
+        // The attempt that was running ends as cancelled, not open as a lost worker's.
+        let log = s.attempts("r").await.unwrap();
+        assert_eq!(log.len(), 1, "{l}");
+        assert_eq!(log[0].outcome.as_deref(), Some("cancelled"), "{l}");
+        assert!(log[0].finished_ms.is_some(), "{l}");
+        assert!(s.attempts("q").await.unwrap().is_empty(), "{l}");
         assert!(s.cancel("nope").await.unwrap().is_none());
     }
 }
@@ -900,6 +906,12 @@ async fn cancel_reaches_a_questions_parts_and_a_failed_part_still_queues_the_joi
         }
         assert!(!s.heartbeat("q.0", 1, 0.5, HOUR).await.unwrap(), "{l}");
         assert!(!s.finish_done("q.0", 1, &report("x")).await.unwrap(), "{l}");
+        // The running part's attempt ends as cancelled; the parked question's stays
+        // `parts`.
+        let log = s.attempts("q.0").await.unwrap();
+        assert_eq!(log[0].outcome.as_deref(), Some("cancelled"), "{l}");
+        let log = s.attempts("q").await.unwrap();
+        assert_eq!(log[0].outcome.as_deref(), Some("parts"), "{l}");
         // The other question's parts: one fails, one is done; then its join is queued.
         let a = s.claim("w", HOUR).await.unwrap().unwrap();
         let b = s.claim("w", HOUR).await.unwrap().unwrap();

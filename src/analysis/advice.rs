@@ -241,7 +241,7 @@ pub fn option_name(speed_kn: f64, heading_deg: f64) -> String {
     } else if h == 180.0 {
         "in following seas".to_string()
     } else {
-        format!("with the waves {heading_deg}° off the bow")
+        format!("with the waves {h}° off the bow")
     };
 
     format!("{speed_kn} kn {waves}")

@@ -15,7 +15,8 @@ use super::bad_input;
 #[derive(clap::Args)]
 pub struct Args {
     /// Sea state in points (0–9) of the table in docs/sea-and-motion.md.
-    #[arg(long, conflicts_with_all = ["hs", "tp"], required_unless_present = "hs")]
+    #[arg(long, conflicts_with_all = ["hs", "tp"], required_unless_present = "hs",
+          allow_negative_numbers = true, value_parser = clap::value_parser!(u8).range(0..=9))]
     sea_state: Option<u8>,
     /// Significant wave height [m] (with --tp).
     #[arg(long, requires = "tp", allow_negative_numbers = true)]

@@ -7,6 +7,7 @@ use std::sync::atomic::AtomicBool;
 
 use shipevac::analysis::summary::RunSummary;
 use shipevac::analysis::trajectories::pedpy_text;
+use shipevac::budget::Budgets;
 use shipevac::files;
 use shipevac::scenario::{self, Evaluation, RecordSource, Scenario, SeaInput, TrajectoryRequest};
 
@@ -50,7 +51,8 @@ pub struct Args {
 #[derive(clap::Args, Default)]
 struct Overrides {
     /// Sea state in points (0–9).
-    #[arg(long, conflicts_with_all = ["hs", "tp"])]
+    #[arg(long, conflicts_with_all = ["hs", "tp"], allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u8).range(0..=9))]
     sea_state: Option<u8>,
     /// Significant wave height [m] (with --tp).
     #[arg(long, requires = "tp", allow_negative_numbers = true)]
@@ -132,15 +134,32 @@ pub fn run(a: &Args) -> ExitCode {
         Ok(x) => x,
         Err(e) => return bad_input(e),
     };
-    if a.trajectories.is_some() && sc.trajectories.is_none() {
+    let frames_from_flag = a.trajectories.is_some() && sc.trajectories.is_none();
+    if frames_from_flag {
         sc.trajectories = Some(TrajectoryRequest {
             replication: 0,
             dt_s: a.frame_dt,
         });
     }
-    let valid = match sc.parse(ship) {
+    // `trajectory_bytes` bounds the frames' JSON, which the service stores in one row;
+    // the CLI writes JSON only for --report. Otherwise the frames go to the user's text
+    // file and only their memory bounds them (`outcome_bytes` counts it).
+    let budgets = Budgets {
+        trajectory_bytes: if a.report.is_some() {
+            Budgets::default().trajectory_bytes
+        } else {
+            f64::INFINITY
+        },
+        ..Budgets::default()
+    };
+    let valid = match sc.parse_within(ship, &budgets) {
         Ok(v) => v,
-        Err(e) => return bad_input(e),
+        Err(mut e) => {
+            if frames_from_flag && e.path == "trajectories.dt_s" {
+                e.path = "--frame-dt".into();
+            }
+            return bad_input(e);
+        }
     };
     let never = AtomicBool::new(false);
     let keep = a.outcomes.is_some();
@@ -202,8 +221,11 @@ fn name(sc: &Scenario, path: &Path) -> String {
 
 fn print_summary(s: &RunSummary) {
     println!(
-        "{}: {} people, {} replications",
-        s.scenario, s.agents, s.replications
+        "{}: {} people, {} replication{}",
+        s.scenario,
+        s.agents,
+        s.replications,
+        if s.replications == 1 { "" } else { "s" }
     );
     match &s.evacuation_time_s {
         Some(t) => {

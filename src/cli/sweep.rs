@@ -26,7 +26,8 @@ pub struct Args {
     /// A base scenario file (population, settings); its ship is replaced by --ship.
     #[arg(long)]
     scenario: Option<PathBuf>,
-    #[arg(long, value_delimiter = ',', default_value = "0,5,7,9")]
+    #[arg(long, value_delimiter = ',', default_value = "0,5,7,9", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u8).range(0..=9))]
     sea_states: Vec<u8>,
     #[arg(long, value_delimiter = ',', default_value = "0,5,10,15,25")]
     speeds_kn: Vec<f64>,

@@ -7,8 +7,8 @@ pub struct Args {
     /// Print the table as JSON.
     #[arg(long)]
     json: bool,
-    /// Run only these tests (e.g. `--test 1 --test 9`).
-    #[arg(long = "test")]
+    /// Run only these tests, 1–11 (e.g. `--test 1 --test 9`).
+    #[arg(long = "test", value_parser = clap::value_parser!(u32).range(1..=11))]
     tests: Vec<u32>,
 }
 

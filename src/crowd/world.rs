@@ -141,6 +141,9 @@ pub struct DeckMotion {
 pub const MAX_HEEL_DEG: f64 = 30.0;
 /// Steepest static trim [deg].
 pub const MAX_TRIM_DEG: f64 = 20.0;
+/// Most a wave heading may be off the bow either way [deg]: a full turn. Beyond it an
+/// angle is a typing slip (3000 for 300), not a heading.
+pub const MAX_HEADING_DEG: f64 = 360.0;
 
 impl DeckMotion {
     /// The one check of a moving deck, whichever door the scenario came in by. Angles are
@@ -180,12 +183,14 @@ impl DeckMotion {
                 ),
             ));
         }
-        if !self.heading_rad.is_finite() {
+        // Compared in radians: 360° → rad → ° may come back a hair above 360.
+        if self.heading_rad.is_nan() || self.heading_rad.abs() > MAX_HEADING_DEG.to_radians() {
             return Err(FieldError::new(
                 "heading_deg",
                 format!(
-                    "must be a finite angle in degrees, got {}",
-                    self.heading_rad
+                    "must be an angle between -{MAX_HEADING_DEG} and {MAX_HEADING_DEG} \
+                     degrees, got {}",
+                    crate::error::short(self.heading_rad.to_degrees())
                 ),
             ));
         }

@@ -178,8 +178,35 @@ pub async fn json_errors(resp: Response) -> Response {
         ),
         StatusCode::METHOD_NOT_ALLOWED => ("method_not_allowed", "method not allowed here".into()),
         StatusCode::NOT_FOUND => ("not_found", "not found".into()),
-        s => ("error", s.canonical_reason().unwrap_or("error").to_string()),
+        s => {
+            // The framework's own rejections (a path that is not UTF-8 …) say why in a
+            // line of text: keep it.
+            let (parts, body) = resp.into_parts();
+            let text = axum::body::to_bytes(body, 4096).await.unwrap_or_default();
+            let text = String::from_utf8_lossy(&text).trim().to_string();
+            let message = if text.is_empty() {
+                s.canonical_reason().unwrap_or("error").to_string()
+            } else {
+                text
+            };
+            let code = if s == StatusCode::BAD_REQUEST {
+                "malformed"
+            } else {
+                "error"
+            };
+            return with_headers(status, code, message, &parts.headers);
+        }
     };
+    with_headers(status, code, message, resp.headers())
+}
+
+/// The API's error body for `status`, with the headers of the response it replaces.
+fn with_headers(
+    status: StatusCode,
+    code: &str,
+    message: String,
+    headers: &axum::http::HeaderMap,
+) -> Response {
     let mut out = (
         status,
         Json(Body {
@@ -190,7 +217,7 @@ pub async fn json_errors(resp: Response) -> Response {
         }),
     )
         .into_response();
-    for (k, v) in resp.headers() {
+    for (k, v) in headers {
         if k != header::CONTENT_TYPE && k != header::CONTENT_LENGTH {
             out.headers_mut().insert(k.clone(), v.clone());
         }

@@ -45,6 +45,31 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
     }
 }
 
+/// A query string's value for each of `known`, refusing (422, naming it) a parameter
+/// given twice or one the route does not take: a misspelt `?replicaton=2` would
+/// otherwise be ignored without a word.
+pub fn query_values<'a, const N: usize>(
+    params: &'a [(String, String)],
+    known: [&str; N],
+) -> Result<[Option<&'a str>; N], ApiError> {
+    let mut out = [None; N];
+    for (k, v) in params {
+        let Some(i) = known.iter().position(|n| n == k) else {
+            return Err(ApiError::invalid(
+                k,
+                format!(
+                    "not a parameter of this route (it takes {})",
+                    known.join(", ")
+                ),
+            ));
+        };
+        if out[i].replace(v.as_str()).is_some() {
+            return Err(ApiError::invalid(k, "given more than once"));
+        }
+    }
+    Ok(out)
+}
+
 /// The media type a request declares, lower case, without parameters.
 pub fn media_type(req: &Request) -> Option<String> {
     req.headers()

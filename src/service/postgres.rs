@@ -631,14 +631,40 @@ impl Store for PgStore {
             lock_parent(&mut tx, p).await?;
         }
         // The job first (its row lock orders this against its parts' ends), then its
-        // parts: a part can never be claimed after its question was cancelled.
-        for sql in [
-            "UPDATE jobs SET status = 'cancelled', finished_ms = now_ms(), lease_until_ms = NULL \
-             WHERE id = $1 AND status IN ('queued', 'running')",
-            "UPDATE jobs SET status = 'cancelled', finished_ms = now_ms(), lease_until_ms = NULL \
-             WHERE parent_id = $1 AND status IN ('queued', 'running')",
+        // parts: a part can never be claimed after its question was cancelled. The rows
+        // are locked before they change, and the attempts that were running end as
+        // cancelled after (jobs before attempts, as a worker's finish takes them).
+        let mut running: Vec<(String, i64)> = Vec::new();
+        for (lock, cancel) in [
+            (
+                "SELECT id, attempts FROM jobs WHERE id = $1 AND status = 'running' FOR UPDATE",
+                "UPDATE jobs SET status = 'cancelled', finished_ms = now_ms(), \
+                 lease_until_ms = NULL WHERE id = $1 AND status IN ('queued', 'running')",
+            ),
+            (
+                "SELECT id, attempts FROM jobs WHERE parent_id = $1 AND status = 'running' \
+                 ORDER BY id FOR UPDATE",
+                "UPDATE jobs SET status = 'cancelled', finished_ms = now_ms(), \
+                 lease_until_ms = NULL WHERE parent_id = $1 AND status IN ('queued', 'running')",
+            ),
         ] {
-            sqlx::query(sql).bind(id).execute(&mut *tx).await?;
+            running.extend(
+                sqlx::query_as::<_, (String, i64)>(lock)
+                    .bind(id)
+                    .fetch_all(&mut *tx)
+                    .await?,
+            );
+            sqlx::query(cancel).bind(id).execute(&mut *tx).await?;
+        }
+        for (job, attempt) in &running {
+            sqlx::query(
+                "UPDATE job_attempts SET outcome = 'cancelled', finished_ms = now_ms() \
+                 WHERE job_id = $1 AND attempt = $2 AND outcome IS NULL",
+            )
+            .bind(job)
+            .bind(attempt)
+            .execute(&mut *tx)
+            .await?;
         }
         if let Some(p) = &parent {
             settle_parent(&mut tx, p).await?;

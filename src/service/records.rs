@@ -45,7 +45,7 @@ pub const MAX_RECORD_BYTES: usize = 32 * 1024 * 1024;
 pub const RECORD_TIMEOUT: Duration = Duration::from_secs(120);
 
 /// Longest record name [characters].
-pub const MAX_NAME_CHARS: usize = 200;
+pub const MAX_NAME_CHARS: usize = crate::scenario::MAX_NAME_CHARS;
 
 /// The motion-record routes, with their own body limit, timeout and token check (they
 /// are merged outside the router's 4 MiB limit).
@@ -106,11 +106,6 @@ fn record_id(name: &str, csv: &str) -> String {
     hex(&h.finalize()[..8])
 }
 
-#[derive(Deserialize)]
-struct NameQuery {
-    name: Option<String>,
-}
-
 /// The JSON form of an upload.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,9 +147,11 @@ fn check_name(name: &str) -> Result<(), ApiError> {
 /// `{"name", "csv"}`. Parsed and cleaned by the core before it is stored.
 async fn upload(
     State(state): State<AppState>,
-    Query(q): Query<NameQuery>,
+    Query(params): Query<Vec<(String, String)>>,
     req: Request,
 ) -> Result<Response, ApiError> {
+    let [query_name] = super::extract::query_values(&params, ["name"])?;
+    let query_name = query_name.map(str::to_string);
     // `text/plain` and forms are what a page elsewhere can post without a preflight.
     let kind = media_type(&req);
     let json_body = match kind.as_deref() {
@@ -189,7 +186,7 @@ async fn upload(
     })?;
     let (name, csv) = if json_body {
         let u: UploadJson = parse(&bytes)?;
-        (u.name.or(q.name), u.csv)
+        (u.name.or(query_name), u.csv)
     } else {
         let csv = String::from_utf8(bytes.to_vec()).map_err(|e| {
             ApiError::invalid(
@@ -200,7 +197,7 @@ async fn upload(
                 ),
             )
         })?;
-        (q.name, csv)
+        (query_name, csv)
     };
     let name = name.unwrap_or_else(|| "record".to_string());
     check_name(&name)?;

@@ -10,7 +10,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router, middleware};
 use futures_util::Stream;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use serde_json::{Value, json};
 use tokio::sync::broadcast::error::RecvError;
 use tower_http::compression::CompressionLayer;
@@ -285,6 +285,7 @@ async fn submit_scenario(
     ApiJson(sc): ApiJson<Scenario>,
 ) -> Result<Response, ApiError> {
     let key = idempotency_key(&headers)?;
+    crate::scenario::check_name("name", &sc.name)?;
     validate(&state, &sc, "").await?;
     let body = serde_json::to_string(&sc).map_err(|e| ApiError::Internal(e.to_string()))?;
     let id = new_id();
@@ -461,14 +462,22 @@ async fn job_events(
 async fn report_part(state: &AppState, id: &str, part: Part) -> Result<Option<String>, ApiError> {
     let job = find_job(state, id).await?;
     if job.status != JobStatus::Done {
-        return Err(ApiError::Conflict {
-            code: "not_ready",
-            message: match job.status {
-                JobStatus::Failed => format!(
+        // A failed or cancelled job will never have one: not "not yet".
+        return Err(match job.status {
+            JobStatus::Failed => ApiError::Conflict {
+                code: "no_result",
+                message: format!(
                     "job {id} failed: {}",
                     job.error.as_deref().unwrap_or("no message")
                 ),
-                s => format!(
+            },
+            JobStatus::Cancelled => ApiError::Conflict {
+                code: "no_result",
+                message: format!("job {id} was cancelled and has no result; submit it again"),
+            },
+            s => ApiError::Conflict {
+                code: "not_ready",
+                message: format!(
                     "job {id} is {} (progress {:.2}); no result yet",
                     s.as_str(),
                     job.progress
@@ -516,16 +525,22 @@ async fn get_bottlenecks(
     }
 }
 
-#[derive(Deserialize)]
-struct TrajectoryQuery {
-    replication: Option<u32>,
-}
-
 async fn get_trajectories(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    Query(q): Query<TrajectoryQuery>,
+    Query(params): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
+    let [replication] = super::extract::query_values(&params, ["replication"])?;
+    let replication = replication
+        .map(|v| {
+            v.parse::<u32>().map_err(|_| {
+                ApiError::invalid(
+                    "replication",
+                    format!("must be a whole number from 0 (a replication's index), got {v:?}"),
+                )
+            })
+        })
+        .transpose()?;
     let text = report_part(&state, &id, Part::Trajectories).await?;
     let asked: Option<TrajectoryRequest> = state
         .store
@@ -539,7 +554,7 @@ async fn get_trajectories(
              \"trajectories\": {{\"replication\": K}}"
         )));
     };
-    if let Some(k) = q.replication
+    if let Some(k) = replication
         && k != asked.replication
     {
         return Err(ApiError::NotFound(format!(

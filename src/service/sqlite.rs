@@ -581,6 +581,17 @@ impl Store for SqliteStore {
         };
         let parent = parent_of(&self.pool, id).await?;
         let mut tx = self.pool.begin().await?;
+        // The attempts that were running end as cancelled (not as a lost worker's).
+        sqlx::query(
+            "UPDATE job_attempts SET outcome = 'cancelled', finished_ms = ?1 \
+             WHERE outcome IS NULL AND (job_id, attempt) IN \
+               (SELECT id, attempts FROM jobs \
+                WHERE (id = ?2 OR parent_id = ?2) AND status = 'running')",
+        )
+        .bind(now_ms())
+        .bind(id)
+        .execute(&mut *tx)
+        .await?;
         // The job and its parts (a sweep question's), in one transaction: a part can
         // never be claimed after its question was cancelled.
         sqlx::query(

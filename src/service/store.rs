@@ -135,7 +135,8 @@ pub struct Attempt {
     pub worker: String,
     pub started_ms: i64,
     pub finished_ms: Option<i64>,
-    /// `done`, `failed`, `requeued`; `None` while running or when the worker was lost.
+    /// `done`, `failed`, `requeued`, `cancelled`, `parts`; `None` while running or when
+    /// the worker was lost.
     pub outcome: Option<String>,
 }
 

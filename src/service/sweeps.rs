@@ -98,6 +98,8 @@ impl SweepRequest {
     /// Check the grid (the core's checks), the advice settings and the service's limits
     /// on the sweep's size; the base scenario is checked by the caller.
     pub fn validate(&self) -> Result<(), ApiError> {
+        crate::scenario::check_name("name", &self.name)?;
+        crate::scenario::check_name("scenario.name", &self.scenario.name)?;
         self.grid().validate()?;
         crate::sweep::check_base(&self.scenario)?;
         self.advice.check()?;

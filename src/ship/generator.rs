@@ -286,8 +286,9 @@ impl ShipParams {
             return Err(FieldError::new(
                 "embarkation_deck",
                 format!(
-                    "must be below {}, got {}",
-                    self.decks.len(),
+                    "must be an index into `decks` (0–{}), got {} (the default, 3, is the \
+                     built-in ship's; give it with fewer decks)",
+                    self.decks.len() - 1,
                     self.embarkation_deck
                 ),
             ));
