@@ -477,9 +477,9 @@ async fn bad_inputs_get_the_right_status_and_field() {
         ),
         (
             "/api/v1/sweeps",
-            sweep(&|w| w["sea_points"] = json!([1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1]))
+            sweep(&|w| w["sea_points"] = json!([1, 2, 3, 4, 5, 6, 7, 8, 9, 0]))
                 .to_string()
-                .replace("\"speeds_kn\":[0]", "\"speeds_kn\":[0,1,2,3,4,5,6,7,8,9]"),
+                .replace("\"speeds_kn\":[0]", "\"speeds_kn\":[0,1,2,3,4,5,6,7,8,9,10]"),
             422,
             "invalid",
             Some("sea_points"),
@@ -526,6 +526,13 @@ async fn bad_inputs_get_the_right_status_and_field() {
         (
             "/api/v1/ships",
             json!({"decks": []}).to_string(),
+            422,
+            "invalid",
+            Some("name"),
+        ),
+        (
+            s,
+            r#"{"name": "a", "name": "b", "population": {"count": 1}}"#.into(),
             422,
             "invalid",
             Some("name"),

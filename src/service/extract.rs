@@ -98,9 +98,11 @@ pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
             .trim_end_matches('?')
             .to_string();
         let mut field = (!path.is_empty() && path != ".").then(|| path.clone());
-        // Name a missing field itself, not its parent (an unknown field's path already
-        // ends with it).
-        if let Some(rest) = text.strip_prefix("missing field `")
+        // Name a missing or repeated field itself, not its parent (an unknown field's
+        // path already ends with it).
+        if let Some(rest) = text
+            .strip_prefix("missing field `")
+            .or_else(|| text.strip_prefix("duplicate field `"))
             && let Some(name) = rest.split('`').next()
         {
             field = Some(match &field {
