@@ -228,6 +228,7 @@ fn point_summary(
     rows: &[&RunRow],
     convergence: Option<Convergence>,
     simulated_response: bool,
+    ship_zones: usize,
 ) -> PointSummary {
     let times: Vec<f64> = rows.iter().filter_map(|r| r.evacuation_time_s).collect();
     let shares: Vec<f64> = rows.iter().map(|r| 100.0 * r.evacuated_share).collect();
@@ -246,7 +247,10 @@ fn point_summary(
         convergence,
         evacuation_time_kde: kde(&times, 200),
         evacuated_share_kde: kde(&shares, 200),
-        imo: stats.map(|t| assessment.assess(t.p95, simulated_response)),
+        imo: stats.map(|t| {
+            let left_behind = rows.iter().filter(|r| r.failed > 0).count() as u32;
+            assessment.assess(t.p95, simulated_response, ship_zones, left_behind)
+        }),
     }
 }
 
@@ -288,6 +292,10 @@ pub struct PartSpec {
 pub struct PartResult {
     pub rows: Vec<RunRow>,
     pub simulates_response: bool,
+    /// The option's ship's main vertical zones (the assessment's limit); 0 in results
+    /// stored before it was recorded, which the assessment reads as none drawn.
+    #[serde(default)]
+    pub vertical_zones: usize,
 }
 
 /// Run one part: its replications on the rayon pool (each single-threaded and seeded
@@ -329,6 +337,7 @@ pub fn run_part(
     Ok(PartResult {
         rows: rows.ok_or(EvalError::Cancelled)?,
         simulates_response: option.world().simulates_response(),
+        vertical_zones: option.world().ship.vertical_zones.len(),
     })
 }
 
@@ -360,6 +369,8 @@ pub struct QuestionPlan {
     /// Per option: its run count after each round (`Convergence::batches`).
     batches: Vec<Vec<u32>>,
     simulates_response: Vec<Option<bool>>,
+    /// Per option: its ship's main vertical zones, from its parts.
+    vertical_zones: Vec<usize>,
 }
 
 impl QuestionPlan {
@@ -401,6 +412,7 @@ impl QuestionPlan {
             targets: vec![base.replications.first_batch(); n],
             batches: vec![Vec::new(); n],
             simulates_response: vec![None; n],
+            vertical_zones: vec![0; n],
         })
     }
 
@@ -466,6 +478,7 @@ impl QuestionPlan {
         for (p, r) in results {
             self.rows[p.option].extend(r.rows);
             self.simulates_response[p.option] = Some(r.simulates_response);
+            self.vertical_zones[p.option] = r.vertical_zones;
         }
         for (i, b) in self.batches.iter_mut().enumerate() {
             if b.last() != Some(&(self.rows[i].len() as u32)) {
@@ -556,6 +569,7 @@ impl QuestionPlan {
                     &refs,
                     convergence,
                     self.simulates_response[i].unwrap_or(false),
+                    self.vertical_zones[i],
                 )
             })
             .collect();

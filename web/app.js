@@ -527,8 +527,9 @@ function headline(rep) {
     const s = document.createElement('span');
     s.className = rep.imo.pass ? 'pass' : 'fail';
     s.textContent = rep.imo.pass ? 'pass' : 'FAIL';
-    h.append('; IMO assessment: ', s,
-      ` (${Math.round(rep.imo.total_s / 60)} min of ${Math.round(rep.imo.limit_s / 60)})`);
+    h.append('; IMO assessment: ', s, rep.imo.runs_left_behind > 0
+      ? ` (people left aboard in ${rep.imo.runs_left_behind} of the runs)`
+      : ` (${Math.round(rep.imo.total_s / 60)} min of ${Math.round(rep.imo.limit_s / 60)})`);
   }
 }
 
@@ -547,8 +548,10 @@ function renderImo(imo) {
     ['1.25 × (R + T)', fmtDuration(rt)],
     ['2/3 × (E + L)', fmtDuration(el2)],
     ['Total: 1.25 (R + T) + 2/3 (E + L)', fmtDuration(imo.total_s)],
-    ['n: the limit', fmtDuration(imo.limit_s)],
-    ['Verdict', imo.pass ? `pass: ${fmtDuration(imo.limit_s - imo.total_s)} to spare` : `FAIL: ${fmtDuration(imo.total_s - imo.limit_s)} over`],
+    ['n: the limit', `${fmtDuration(imo.limit_s)} (${imo.main_vertical_zones} main vertical zones)`],
+    ['Verdict', imo.pass ? `pass: ${fmtDuration(imo.limit_s - imo.total_s)} to spare`
+      : imo.runs_left_behind > 0 ? `FAIL: people left aboard in ${imo.runs_left_behind} run${imo.runs_left_behind === 1 ? '' : 's'}`
+        : `FAIL: ${fmtDuration(imo.total_s - imo.limit_s)} over`],
   ]);
   t.rows[t.rows.length - 1].classList.add(imo.pass ? 'pass' : 'fail');
 }
@@ -845,20 +848,35 @@ function initReplay() {
 const ciText = (ci) => (ci && ci[0] != null && ci[1] != null
   ? `${Math.round(ci[0])}–${Math.round(ci[1])} s` : 'too few runs to bound');
 
+/**
+ * The crew's sentence for one sea state. A change of speed or heading is advised only
+ * when the paired runs put the best option ahead of the present one beyond the noise
+ * (verdict `better`); otherwise the sentence says the runs cannot tell them apart, and
+ * to keep course and speed.
+ */
 function adviceText(adv, base) {
   const b = adv.best;
+  const keep = `keep ${base.speed_kn} kn with the waves ${base.heading_deg}° off the bow`;
+  const stats = ` (p95 ${fmtDuration(adv.best_p95_s)}, 95 % CI ${ciText(adv.best_p95_ci95)})`;
+  const isBase = (o) => o.speed_kn === base.speed_kn && o.heading_deg === base.heading_deg;
   const parts = [];
   if (b.speed_kn < base.speed_kn) parts.push(`slow to ${b.speed_kn} kn`);
   else if (b.speed_kn > base.speed_kn) parts.push(`speed up to ${b.speed_kn} kn`);
   if (b.heading_deg !== base.heading_deg) parts.push(`put the waves ${b.heading_deg}° off the bow (${headingWords(b.heading_deg)})`);
-  let s = parts.length ? parts.join(' and ') : `keep ${b.speed_kn} kn with the waves ${b.heading_deg}° off the bow`;
-  s = `${adv.sea_points} points: ${s}`;
-  if (adv.gain_over_current_s != null && adv.gain_over_current_s > 0) s += `: ${fmtDuration(adv.gain_over_current_s)} faster`;
-  s += ` (p95 ${fmtDuration(adv.best_p95_s)}, 95 % CI ${ciText(adv.best_p95_ci95)})`;
-  // The paired verdicts the CLI gives too: say plainly when the runs cannot tell.
-  if (!adv.resolved) s += ' — not resolved yet';
-  else if (adv.comparisons.length && adv.comparisons.every((c) => c.verdict === 'no_clear_difference')) s += ' — no clear difference';
-  return s;
+  const change = parts.join(' and ');
+  const sea = `${adv.sea_points} points`;
+  if (isBase(b) || !change) return `${sea}: ${keep}, the fastest option${stats}${adv.resolved ? '' : ' — not resolved yet'}`;
+  // The present course's verdict against the best; absent when it is not in the grid.
+  const here = (adv.comparisons ?? []).find(isBase);
+  const verdict = here ? here.verdict : adv.significant ? 'better' : adv.resolved ? 'no_clear_difference' : 'not_resolved';
+  const gain = adv.gain_over_current_s ?? here?.margin_s;
+  if (verdict === 'better') {
+    return `${sea}: ${change}${gain > 0 ? `: ${fmtDuration(gain)} faster` : ''}${stats}`;
+  }
+  if (verdict === 'no_clear_difference') {
+    return `${sea}: ${keep}: changing speed or heading makes no clear difference (the best, ${change}, is within the tolerance)${stats}`;
+  }
+  return `${sea}: not resolved yet: ${change} leads${gain > 0 ? ` by ${fmtDuration(gain)}` : ''}, but the runs cannot yet tell it from the present course (more runs needed); ${keep} meanwhile${stats}`;
 }
 
 function renderSweep(v, base) {

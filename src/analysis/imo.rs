@@ -19,8 +19,9 @@ pub struct AssessmentInput {
     /// n: the limit [min]. `None`: 60 min, or 80 min for ships with more than three main
     /// vertical zones (`main_vertical_zones`).
     pub limit_min: Option<f64>,
-    /// Number of main vertical zones of the ship.
-    pub main_vertical_zones: u32,
+    /// Number of main vertical zones of the ship. `None`: the ship's `vertical_zones`,
+    /// or 3 when it draws none.
+    pub main_vertical_zones: Option<u32>,
 }
 
 impl Default for AssessmentInput {
@@ -29,7 +30,7 @@ impl Default for AssessmentInput {
             response_s: None,
             embarkation_launching_s: 30.0 * 60.0,
             limit_min: None,
-            main_vertical_zones: 3,
+            main_vertical_zones: None,
         }
     }
 }
@@ -47,8 +48,17 @@ pub struct Assessment {
     pub total_s: f64,
     /// n [s]
     pub limit_s: f64,
+    /// Main vertical zones the limit was chosen for.
+    pub main_vertical_zones: u32,
+    /// Runs that left someone aboard: T is then only the last exit of those who got out,
+    /// and the arrangement fails whatever the total (Circ.1238: everyone must get out).
+    pub runs_left_behind: u32,
+    /// Within the limit with everybody out in every run.
     pub pass: bool,
 }
+
+/// Zones a ship's plans draw when it draws none (the assessment's former default).
+const DEFAULT_ZONES: u32 = 3;
 
 impl AssessmentInput {
     pub fn validate(&self) -> Result<(), FieldError> {
@@ -79,16 +89,25 @@ impl AssessmentInput {
     }
 
     /// Assess a travel time T [s]; `simulated_response` tells whether the simulation already
-    /// included response times.
-    pub fn assess(&self, travel_s: f64, simulated_response: bool) -> Assessment {
+    /// included response times, `ship_zones` how many main vertical zones the ship draws
+    /// (0: none) and `runs_left_behind` how many runs left someone aboard.
+    pub fn assess(
+        &self,
+        travel_s: f64,
+        simulated_response: bool,
+        ship_zones: usize,
+        runs_left_behind: u32,
+    ) -> Assessment {
         let response_s = self
             .response_s
             .unwrap_or(if simulated_response { 0.0 } else { 600.0 });
-        let limit_min = self.limit_min.unwrap_or(if self.main_vertical_zones > 3 {
-            80.0
-        } else {
-            60.0
+        let zones = self.main_vertical_zones.unwrap_or(match ship_zones {
+            0 => DEFAULT_ZONES,
+            n => u32::try_from(n).unwrap_or(u32::MAX),
         });
+        let limit_min = self
+            .limit_min
+            .unwrap_or(if zones > 3 { 80.0 } else { 60.0 });
         let total_s = 1.25 * (response_s + travel_s) + 2.0 / 3.0 * self.embarkation_launching_s;
         Assessment {
             response_s,
@@ -96,7 +115,9 @@ impl AssessmentInput {
             embarkation_launching_s: self.embarkation_launching_s,
             total_s,
             limit_s: limit_min * 60.0,
-            pass: total_s <= limit_min * 60.0,
+            main_vertical_zones: zones,
+            runs_left_behind,
+            pass: total_s <= limit_min * 60.0 && runs_left_behind == 0,
         }
     }
 }
@@ -112,19 +133,36 @@ mod tests {
             response_s: Some(600.0),
             ..Default::default()
         }
-        .assess(438.0, false);
+        .assess(438.0, false, 0, 0);
         assert!((a.total_s - (41.0 * 60.0 + 37.5)).abs() < 1e-9);
         assert!(a.pass && a.limit_s == 3600.0);
+        // The same times with one run that left someone aboard fail.
+        let b = AssessmentInput {
+            response_s: Some(600.0),
+            ..Default::default()
+        }
+        .assess(438.0, false, 0, 1);
+        assert_eq!(b.total_s, a.total_s);
+        assert!(!b.pass);
     }
 
     #[test]
     fn more_than_three_zones_allow_80_min() {
         let input = AssessmentInput {
-            main_vertical_zones: 4,
+            main_vertical_zones: Some(4),
             ..Default::default()
         };
-        let a = input.assess(2100.0, true);
+        let a = input.assess(2100.0, true, 0, 0);
         assert_eq!(a.limit_s, 4800.0);
         assert!(a.total_s > 3600.0 && a.pass);
+        // Unless told, the zones are the ship's: four drawn give 80 min, none 60.
+        let d = AssessmentInput::default();
+        assert_eq!(d.assess(2100.0, true, 4, 0).limit_s, 4800.0);
+        assert_eq!(d.assess(2100.0, true, 0, 0).limit_s, 3600.0);
+        let three = AssessmentInput {
+            main_vertical_zones: Some(3),
+            ..Default::default()
+        };
+        assert_eq!(three.assess(2100.0, true, 4, 0).limit_s, 3600.0);
     }
 }

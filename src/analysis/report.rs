@@ -159,9 +159,15 @@ pub fn build(
         .map(|o| 100.0 * o.evacuated as f64 / o.people.max(1) as f64)
         .collect();
     let simulated_response = world.simulates_response();
-    let imo = summary
-        .evacuation_time_s
-        .map(|t| assessment.assess(t.p95, simulated_response));
+    let left_behind = outcomes.iter().filter(|o| o.failed > 0).count() as u32;
+    let imo = summary.evacuation_time_s.map(|t| {
+        assessment.assess(
+            t.p95,
+            simulated_response,
+            world.ship.vertical_zones.len(),
+            left_behind,
+        )
+    });
     let assembly_s = summary.evacuation_time_s.map_or(0.0, |t| t.mean);
     let trajectories = trajectories_of.and_then(|k| {
         outcomes
