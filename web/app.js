@@ -144,9 +144,23 @@ function clearError(field) {
   if (e) { e.textContent = ''; e.closest('.field')?.classList.remove('invalid'); }
 }
 
+/** The service's message in the officer's words where it speaks the parser's
+ * ("invalid type: null, expected f64 at line 1 column 66" for an empty box). */
+function plainMessage(err) {
+  const m = String(err.message).replace(/ at line \d+ column \d+$/, '');
+  if (/^invalid type: null/.test(m)) return 'enter a number here';
+  if (/expected (u8|u16|u32|u64|usize|i32|i64)$/.test(m)) return 'enter a whole number here';
+  if (/^invalid type: .*expected f64$/.test(m)) return 'enter a number here';
+  if (err.field === 'trajectories.dt_s' && /over the budget/.test(m)) {
+    return `${m}: record the replay less often (a longer interval) or ask for fewer people`;
+  }
+  return m;
+}
+
 /** Show a server error next to its field (or at the top of the form). */
 function showError(form, prefix, err) {
   const box = err.field ? fieldBox(prefix, err.field) : null;
+  err = { ...err, message: plainMessage(err) };
   if (box) {
     box.textContent = err.message;
     const field = box.closest('.field');
@@ -522,7 +536,18 @@ function headline(rep) {
     h.textContent = 'No run evacuated everyone within the time limit.';
     return;
   }
-  h.append(`95 % of runs evacuated within ${fmtDuration(e.p95)}`);
+  // Say first whether everybody got out: a run that left people aboard has a "time"
+  // that is only the last exit of those who did.
+  const runs = rep.summary.replications ?? e.n;
+  const allOut = rep.summary.evacuated_share?.all_out;
+  const shortRuns = allOut == null ? 0 : Math.round((1 - allOut) * runs);
+  if (shortRuns > 0) {
+    h.append(`People left aboard in ${shortRuns} of ${runs} run${runs === 1 ? '' : 's'} `
+      + `(${rep.summary.failed.toFixed(1)} a run on average); the others were out within ${fmtDuration(e.p95)} (p95)`);
+  } else {
+    h.append(`Everyone out in every run; 95 % of runs evacuated within ${fmtDuration(e.p95)}`
+      + (runs > 1 ? ` (runs ${fmtDuration(e.min)} to ${fmtDuration(e.max)})` : ''));
+  }
   if (rep.imo) {
     const s = document.createElement('span');
     s.className = rep.imo.pass ? 'pass' : 'fail';
