@@ -319,7 +319,11 @@ function followJob(id) {
       loadRecords();
       if (ev.status === 'done') {
         loadResult(id).then(() => {
-          if (currentJob === job) $('job-text').textContent = `Done: ${id}. The answer is below.`;
+          if (currentJob === job) {
+            $('job-text').textContent = 'Done. The answer is below.';
+            // The officer asked and waited: bring the answer into view.
+            $('answer')?.scrollIntoView({ block: 'start' });
+          }
         });
       }
     }
@@ -918,7 +922,11 @@ function renderSweep(v, base) {
     const adv = v.advice.find((a) => a.sea_points === sea);
     const here = v.points.filter((p) => p.sea_points === sea);
     const p95s = here.map((p) => p.p95_s).filter((x) => x != null);
-    const lo = Math.min(...p95s), hi = Math.max(...p95s);
+    // Green → red over the spread of the p95s, but never over less than three times the
+    // tolerance: options the advice counts as the same stay alike in colour, not 39 s
+    // green beside 39 s red.
+    const lo = Math.min(...p95s);
+    const span = Math.max(Math.max(...p95s) - lo, 3 * (v.tolerance_s ?? 10));
     const head = document.createElement('tr');
     const corner = document.createElement('th'); corner.textContent = `${sea} pts: speed \\ waves`; head.append(corner);
     for (const h of heads) { const th = document.createElement('th'); th.scope = 'col'; th.textContent = `${h}°`; head.append(th); }
@@ -934,7 +942,7 @@ function renderSweep(v, base) {
           const ci = document.createElement('span'); ci.className = 'small';
           ci.textContent = `CI ${ciText(p.p95_ci95)} · ${p.replications} runs`;
           td.append(ci);
-          td.style.background = goodBad(hi > lo ? (p.p95_s - lo) / (hi - lo) : 0);
+          td.style.background = goodBad(span > 0 ? (p.p95_s - lo) / span : 0);
           td.style.color = '#111';
         } else {
           td.textContent = p ? `${p.status} ${Math.round(100 * p.progress)} %` : '–';
