@@ -180,9 +180,14 @@ pub async fn json_errors(resp: Response) -> Response {
         StatusCode::NOT_FOUND => ("not_found", "not found".into()),
         s => {
             // The framework's own rejections (a path that is not UTF-8 …) say why in a
-            // line of text: keep it.
+            // line of text: keep it for the client's faults; a server fault's text stays
+            // in the log.
             let (parts, body) = resp.into_parts();
-            let text = axum::body::to_bytes(body, 4096).await.unwrap_or_default();
+            let text = if s.is_client_error() {
+                axum::body::to_bytes(body, 4096).await.unwrap_or_default()
+            } else {
+                Default::default()
+            };
             let text = String::from_utf8_lossy(&text).trim().to_string();
             let message = if text.is_empty() {
                 s.canonical_reason().unwrap_or("error").to_string()
