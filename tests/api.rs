@@ -684,16 +684,14 @@ async fn bad_inputs_get_the_right_status_and_field() {
         );
         assert_eq!(b["field"].as_str(), Some(field), "{path}: {b}");
     }
-    let r = app
-        .client
-        .post(app.url("/api/v1/motion-records?name=a&name=b"))
-        .header("content-type", "text/csv")
-        .body("t,roll_deg,pitch_deg,heave\n0,1,0,0\n1,1,0,0\n")
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status().as_u16(), 422);
-    let b: Value = r.json().await.unwrap();
+    let (st, b) = app
+        .post_as(
+            "/api/v1/motion-records?name=a&name=b",
+            "text/csv",
+            "t,roll_deg,pitch_deg,heave\n0,1,0,0\n1,1,0,0\n".into(),
+        )
+        .await;
+    assert_eq!(st, 422, "{b}");
     assert_eq!(b["field"].as_str(), Some("name"), "{b}");
     let (st, b) = app.get("/api/v1/jobs/%FF").await;
     assert_eq!((st, b["error"].as_str()), (400, Some("malformed")), "{b}");

@@ -131,16 +131,14 @@ fn bad_record(e: &RecordError) -> Response {
 }
 
 fn check_name(name: &str) -> Result<(), ApiError> {
-    let n = name.chars().count();
-    if n == 0 || n > MAX_NAME_CHARS || name.chars().any(char::is_control) {
+    // A record is listed and chosen by its name: unlike a scenario's, it may not be empty.
+    if name.is_empty() {
         return Err(ApiError::invalid(
             "name",
-            format!(
-                "1 to {MAX_NAME_CHARS} characters without control characters, got {n} characters"
-            ),
+            format!("1 to {MAX_NAME_CHARS} characters without control characters, got none"),
         ));
     }
-    Ok(())
+    Ok(crate::scenario::check_name("name", name)?)
 }
 
 /// `POST /api/v1/motion-records`: the CSV as `text/csv` (name in `?name=`), or JSON

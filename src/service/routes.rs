@@ -909,61 +909,46 @@ fn history_query(params: &[(String, String)]) -> Result<super::store::HistoryQue
         limit: HISTORY_DEFAULT_LIMIT,
         ..Default::default()
     };
-    let mut seen: Vec<&str> = Vec::new();
-    for (k, v) in params {
-        if seen.contains(&k.as_str()) {
-            return Err(ApiError::invalid(k, "given more than once"));
+    let [limit, before, ship, status] =
+        super::extract::query_values(params, ["limit", "before", "ship", "status"])?;
+    if let Some(v) = limit {
+        q.limit = v
+            .parse::<i64>()
+            .ok()
+            .filter(|n| (1..=HISTORY_MAX_LIMIT).contains(n))
+            .ok_or_else(|| {
+                ApiError::invalid(
+                    "limit",
+                    format!("must be a whole number between 1 and {HISTORY_MAX_LIMIT}, got {v:?}"),
+                )
+            })?;
+    }
+    if let Some(v) = before {
+        q.before = Some(parse_cursor(v)?);
+    }
+    if let Some(v) = ship {
+        if v.is_empty() || v.len() > 200 {
+            return Err(ApiError::invalid(
+                "ship",
+                "must be a ship reference (builtin:NAME or ship:ID), 1–200 characters",
+            ));
         }
-        seen.push(k);
-        match k.as_str() {
-            "limit" => {
-                q.limit = v
-                    .parse::<i64>()
-                    .ok()
-                    .filter(|n| (1..=HISTORY_MAX_LIMIT).contains(n))
-                    .ok_or_else(|| {
-                        ApiError::invalid(
-                            "limit",
-                            format!(
-                                "must be a whole number between 1 and \
-                                 {HISTORY_MAX_LIMIT}, got {v:?}"
-                            ),
-                        )
-                    })?;
-            }
-            "before" => q.before = Some(parse_cursor(v)?),
-            "ship" => {
-                if v.is_empty() || v.len() > 200 {
-                    return Err(ApiError::invalid(
-                        "ship",
-                        "must be a ship reference (builtin:NAME or ship:ID), 1–200 characters",
-                    ));
-                }
-                q.ship = Some(v.clone());
-            }
-            "status" => {
-                q.status = Some(
-                    JobStatus::ALL
-                        .into_iter()
-                        .find(|s| s.as_str() == v)
-                        .ok_or_else(|| {
-                            ApiError::invalid(
-                                "status",
-                                format!(
-                                    "must be one of queued, running, done, failed, \
-                                     cancelled, got {v:?}"
-                                ),
-                            )
-                        })?,
-                );
-            }
-            other => {
-                return Err(ApiError::invalid(
-                    other,
-                    "unknown parameter (expected limit, before, ship, status)",
-                ));
-            }
-        }
+        q.ship = Some(v.to_string());
+    }
+    if let Some(v) = status {
+        q.status = Some(
+            JobStatus::ALL
+                .into_iter()
+                .find(|s| s.as_str() == v)
+                .ok_or_else(|| {
+                    ApiError::invalid(
+                        "status",
+                        format!(
+                            "must be one of queued, running, done, failed, cancelled, got {v:?}"
+                        ),
+                    )
+                })?,
+        );
     }
     Ok(q)
 }
