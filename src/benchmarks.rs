@@ -1,7 +1,7 @@
 //! The workloads the benchmarks measure, shared by `cargo bench` (criterion) and
 //! `shipevac bench`, so that both print figures of the same thing.
 
-use crate::files::parse_json;
+use crate::error::parse_json;
 use crate::scenario::{Scenario, SeaInput};
 
 /// A square room at IMO test 9's density (1000 people in 600 m²: 1.67 p/m²) with a 2 m

@@ -41,6 +41,20 @@ impl FieldError {
     }
 }
 
+/// Parse JSON, naming the path of the offending field in the error
+/// (`population.groups[0].count: invalid type: string "x", expected usize at line 3 column
+/// 20`). Pure: the core's documents and tests parse with it; `files` reads files with it.
+pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, FieldError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        // serde_path_to_error marks a position it could not name (bad syntax) with `?`.
+        let path = e.path().to_string();
+        let path = path.trim_end_matches(".?").trim_end_matches('?');
+        let path = if path == "." { "" } else { path };
+        FieldError::new(path, e.into_inner().to_string())
+    })
+}
+
 /// A number as a message quotes it: as written, or in exponent form when it is huge
 /// (1e308 printed whole is 309 digits).
 pub fn short(v: f64) -> String {

@@ -11,21 +11,9 @@ use crate::ship::{Ship, builtin};
 /// Most bytes a scenario or ship file may have.
 pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
 
-/// Parse JSON, naming the path of the offending field in the error
-/// (`population.groups[0].count: invalid type: string "x", expected usize at line 3 column 20`).
+/// Parse JSON, naming the path of the offending field in the error (`error::parse_json`).
 pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, String> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        // serde_path_to_error marks a position it could not name (bad syntax) with `?`.
-        let path = e.path().to_string();
-        let path = path.trim_end_matches(".?").trim_end_matches('?');
-        let inner = e.into_inner();
-        if path.is_empty() || path == "." {
-            inner.to_string()
-        } else {
-            format!("{path}: {inner}")
-        }
-    })
+    crate::error::parse_json(text).map_err(|e| e.to_string())
 }
 
 fn read(path: &Path) -> Result<String, String> {

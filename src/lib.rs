@@ -7,15 +7,16 @@
 
 pub mod analysis;
 pub mod benchmarks;
-pub mod budget;
 pub mod crowd;
 pub mod error;
 pub mod files;
 pub mod geometry;
-pub mod handling;
 pub mod scenario;
 pub mod sea;
 pub mod service;
 pub mod ship;
 pub mod sweep;
 pub mod verification;
+
+// The scenario's own limits, at the paths the edges have always used.
+pub use scenario::{budget, handling};

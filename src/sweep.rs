@@ -34,9 +34,9 @@ use crate::analysis::imo::Assessment;
 use crate::analysis::imo::AssessmentInput;
 use crate::analysis::kde::{Kde, kde};
 use crate::analysis::stats::{ShareStats, Summary, share_stats, summarize};
-use crate::budget::Budgets;
 use crate::error::FieldError;
-use crate::handling::{check_heading_deg, check_speed_kn};
+use crate::scenario::budget::Budgets;
+use crate::scenario::handling::{check_heading_deg, check_speed_kn};
 use crate::scenario::{EvalError, Scenario, SeaInput, ValidScenario, replication_seed};
 use crate::ship::Ship;
 
@@ -738,7 +738,8 @@ mod tests {
     #[test]
     fn bad_values_are_refused_naming_list_and_index() {
         let mut g = grid();
-        g.speeds_kn.push(crate::handling::MAX_SPEED_KN + 1.0);
+        g.speeds_kn
+            .push(crate::scenario::handling::MAX_SPEED_KN + 1.0);
         assert!(
             g.validate()
                 .unwrap_err()

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::crowd::outcome::Outcome;
 use crate::crowd::population::{Demographic, ImoGroup};
-use crate::files::parse_json;
+use crate::error::parse_json;
 use crate::scenario::{Scenario, ShipRef, replication_seed, run_replications};
 use crate::ship::layout::Ship;
 use crate::ship::validate::is_free;

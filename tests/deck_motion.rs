@@ -262,7 +262,7 @@ fn people_on_a_rolling_deck_tip_in_a_storm_and_not_in_calm_water() {
 fn a_grid_point_sharing_the_route_graph_runs_as_if_parsed_alone() {
     let (base, ship) = rolling_room(0, 12.0);
     let (point, _) = rolling_room(8, 12.0);
-    let budgets = shipevac::budget::Budgets::default();
+    let budgets = shipevac::scenario::budget::Budgets::default();
     let first = base.parse(ship.clone()).expect("valid");
     let shared = first.for_point(&point, &budgets).expect("valid");
     let alone = point.parse(ship.clone()).expect("valid");

@@ -13,7 +13,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use serde_json::{Value, json};
 
-use shipevac::budget::Budgets;
+use shipevac::scenario::budget::Budgets;
 use shipevac::scenario::{Scenario, ShipRef, run};
 use shipevac::ship::check;
 use shipevac::ship::layout::Ship;
@@ -222,7 +222,23 @@ fn core_case(doc: &Value) -> Result<(), String> {
         {
             return Err(format!("a ship problem without a path: {ps:?}"));
         }
-        let cost = match sc.parse_within(ship.clone(), &budgets) {
+        // One list of checks: what the submit path accepts (the ship's check, then the
+        // scenario's), the worker builds; what the scenario's checks refuse, it refuses.
+        // (The ship's check may refuse more than the worker's, e.g. a deck without a way
+        // out: the service asks more of an uploaded ship than the CLI of a file.)
+        let ship_ok = check::check_within(&ship, GridParams::default(), &budgets.ship).is_ok();
+        let checked = sc.check_within(&ship, &budgets);
+        let parsed = sc.parse_within(ship.clone(), &budgets);
+        match (&checked, &parsed) {
+            (Ok(_), Err(e)) if ship_ok => {
+                return Err(format!("submission accepts but the worker refuses: {e}"));
+            }
+            (Err(e), Ok(_)) => {
+                return Err(format!("the worker builds what submission refuses: {e}"));
+            }
+            _ => {}
+        }
+        let cost = match parsed {
             Err(e) if e.path.is_empty() => return Err(format!("refusal without a field: {e}")),
             Err(_) => return Ok(()),
             Ok(v) => {

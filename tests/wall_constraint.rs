@@ -20,11 +20,15 @@ fn three_hundred_people_crushed_into_a_room_with_a_pillar_stay_in_free_space() {
     sc.sim.trajectory_dt = Some(sc.sim.dt);
     sc.time_limit_s = Some(30.0);
     // Denser than the service's start-density budget (4 p/m²) on purpose.
-    let budgets = shipevac::budget::Budgets {
+    let budgets = shipevac::scenario::budget::Budgets {
         start_density: 10.0,
         ..Default::default()
     };
-    let world = sc.world_within(ship.clone(), &budgets).expect("valid");
+    let world = sc
+        .parse_within(ship.clone(), &budgets)
+        .expect("valid")
+        .world()
+        .clone();
     let o = &run_replications(&world, 5, 1)[0];
     let deck = &ship.decks[0];
     let mut checked = 0usize;

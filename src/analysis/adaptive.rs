@@ -264,7 +264,7 @@ mod tests {
     use super::*;
 
     fn parse(s: &str) -> Result<Replications, String> {
-        crate::files::parse_json(s)
+        crate::error::parse_json(s).map_err(|e| e.to_string())
     }
 
     #[test]

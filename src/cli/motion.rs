@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde::Serialize;
-use shipevac::handling::{check_heading_deg, check_speed_kn};
+use shipevac::scenario::handling::{check_heading_deg, check_speed_kn};
 use shipevac::sea::{
     FieldConfig, HullModel, KNOT_M_S, MotionReport, NaturalPeriods, RaoPeaks, SeaSpec,
     natural_periods, rao_peaks, simulate_model,

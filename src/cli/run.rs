@@ -7,8 +7,8 @@ use std::sync::atomic::AtomicBool;
 
 use shipevac::analysis::summary::RunSummary;
 use shipevac::analysis::trajectories::pedpy_text;
-use shipevac::budget::Budgets;
 use shipevac::files;
+use shipevac::scenario::budget::Budgets;
 use shipevac::scenario::{self, Evaluation, RecordSource, Scenario, SeaInput, TrajectoryRequest};
 
 use super::bad_input;

@@ -13,7 +13,7 @@ use crate::error::FieldError;
 use crate::geometry::{Segment, Vec2};
 use std::sync::Arc;
 
-use crate::sea::{HullModel, KNOT_M_S, MotionRecord, SeaSpec};
+use crate::sea::{HullModel, MotionRecord, SeaSpec};
 use crate::ship::layout::Ship;
 use crate::ship::routes::{GridParams, RouteField, Routes};
 use crate::ship::validate::is_free;
@@ -54,9 +54,6 @@ impl Default for SimSettings {
         }
     }
 }
-
-/// Fastest ship speed a scenario may ask for [kn] (the seed paper sweeps up to 25 kn).
-pub const MAX_SPEED_KN: f64 = 30.0;
 
 /// Longest simulated evacuation a scenario may ask for [s].
 pub const MAX_SIM_TIME_S: f64 = 4.0 * 3600.0;
@@ -141,10 +138,6 @@ pub struct DeckMotion {
 pub const MAX_HEEL_DEG: f64 = 30.0;
 /// Steepest static trim [deg].
 pub const MAX_TRIM_DEG: f64 = 20.0;
-/// Most a wave heading may be off the bow either way [deg]: a full turn. Beyond it an
-/// angle is a typing slip (3000 for 300), not a heading.
-pub const MAX_HEADING_DEG: f64 = 360.0;
-
 impl DeckMotion {
     /// The one check of a moving deck, whichever door the scenario came in by. Angles are
     /// reported in degrees, as given.
@@ -170,29 +163,16 @@ impl DeckMotion {
                 ));
             }
         }
-        let max_speed = MAX_SPEED_KN * KNOT_M_S;
-        if !(self.speed_m_s.is_finite()
-            && self.speed_m_s >= 0.0
-            && self.speed_m_s <= max_speed * (1.0 + 1e-12))
-        {
+        // The user's ranges of speed and heading are `scenario::handling`'s; here only
+        // what the motion model needs.
+        if !(self.speed_m_s.is_finite() && self.speed_m_s >= 0.0) {
             return Err(FieldError::new(
                 "speed_kn",
-                format!(
-                    "must be between 0 and {MAX_SPEED_KN} kn, got {}",
-                    self.speed_m_s / KNOT_M_S
-                ),
+                format!("must be a speed of 0 or more, got {} m/s", self.speed_m_s),
             ));
         }
-        // Compared in radians: 360° → rad → ° may come back a hair above 360.
-        if self.heading_rad.is_nan() || self.heading_rad.abs() > MAX_HEADING_DEG.to_radians() {
-            return Err(FieldError::new(
-                "heading_deg",
-                format!(
-                    "must be an angle between -{MAX_HEADING_DEG} and {MAX_HEADING_DEG} \
-                     degrees, got {}",
-                    crate::error::short(self.heading_rad.to_degrees())
-                ),
-            ));
+        if !self.heading_rad.is_finite() {
+            return Err(FieldError::new("heading_deg", "must be a finite angle"));
         }
         Ok(())
     }
@@ -210,6 +190,35 @@ impl DeckMotion {
 }
 
 impl World {
+    /// The ship's own checks (`ship::validate`): the first problem names the field, the
+    /// others follow, one a line.
+    pub fn check_ship(ship: &Ship) -> Result<(), FieldError> {
+        crate::ship::validate::validate(ship).map_err(|ps| {
+            let mut message = ps.0[0].message.clone();
+            for p in &ps.0[1..] {
+                message.push_str(&format!("\nship: {p}"));
+            }
+            FieldError::new(ps.0[0].path.clone(), message).under("ship")
+        })
+    }
+
+    /// Every check of a world's inputs but the ship's own (`check_ship`), building nothing:
+    /// the parameters, the settings, how the deck moves and the population on this ship.
+    pub fn check(
+        ship: &Ship,
+        groups: &[GroupSpec],
+        params: &SocialForceParams,
+        settings: &SimSettings,
+        motion: Option<&DeckMotion>,
+    ) -> Result<(), FieldError> {
+        params.validate()?;
+        settings.validate()?;
+        if let Some(m) = motion {
+            m.validate()?;
+        }
+        population::validate(groups, ship)
+    }
+
     /// Check the ship, population and settings and build the route graph. The messages
     /// of errors start with the path of the bad field.
     pub fn new(
@@ -219,19 +228,20 @@ impl World {
         settings: SimSettings,
         motion: Option<DeckMotion>,
     ) -> Result<World, FieldError> {
-        crate::ship::validate::validate(&ship).map_err(|ps| {
-            // The first problem names the field; the others follow, one a line.
-            let mut message = ps.0[0].message.clone();
-            for p in &ps.0[1..] {
-                message.push_str(&format!("\nship: {p}"));
-            }
-            FieldError::new(ps.0[0].path.clone(), message).under("ship")
-        })?;
-        params.validate()?;
-        settings.validate()?;
-        if let Some(m) = &motion {
-            m.validate()?;
-        }
+        Self::check_ship(&ship)?;
+        Self::check(&ship, &groups, &params, &settings, motion.as_ref())?;
+        Ok(Self::build(ship, groups, params, settings, motion))
+    }
+
+    /// Build the world (the route graph, its fields, rails and landings) from inputs that
+    /// `check_ship` and `check` accepted.
+    pub fn build(
+        ship: Ship,
+        groups: Vec<GroupSpec>,
+        params: SocialForceParams,
+        settings: SimSettings,
+        motion: Option<DeckMotion>,
+    ) -> World {
         let motion = motion.filter(|m| !m.is_still_and_level());
         let handrails = ship
             .decks
@@ -243,7 +253,6 @@ impl World {
                     .collect()
             })
             .collect();
-        population::validate(&groups, &ship)?;
         let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
         keys.sort();
         keys.dedup();
@@ -267,7 +276,7 @@ impl World {
                 [n(&s.from), n(&s.to)]
             })
             .collect();
-        Ok(World {
+        World {
             ship: Arc::new(ship),
             routes: Arc::new(routes),
             groups,
@@ -278,7 +287,7 @@ impl World {
             landing_normals: Arc::new(landing_normals),
             motion,
             handrails: Arc::new(handrails),
-        })
+        }
     }
 
     /// This world with the deck moving otherwise (another sea, speed or heading), its

@@ -1,12 +1,12 @@
 //! Ship handling as the crew gives it at every door (CLI `run`, `motion`, `sweep`; API
-//! scenarios and sweeps): the ranges of speed and wave heading, checked in one place.
-//! Knots and degrees, as at the edge; the core converts them once (`Scenario::deck_motion`).
+//! scenarios and sweeps): the ranges of speed and wave heading, checked in one place
+//! (`Scenario::deck_motion` calls them too). Knots and degrees, as at the edge; the
+//! scenario converts them once.
 
 use crate::error::FieldError;
 
-/// Fastest ship speed accepted [kn]: the crowd model's limit (`crowd::world`), so a speed
-/// every door accepts is one the simulation runs.
-pub const MAX_SPEED_KN: f64 = crate::crowd::world::MAX_SPEED_KN;
+/// Fastest ship speed accepted [kn] (the seed paper sweeps up to 25 kn).
+pub const MAX_SPEED_KN: f64 = 30.0;
 
 /// Ship speed through the water [kn]: 0 to `MAX_SPEED_KN`. The error has no path; the
 /// caller puts it `under` the field it checked.
@@ -21,8 +21,9 @@ pub fn check_speed_kn(v: f64) -> Result<(), FieldError> {
     }
 }
 
-/// Most a wave heading may be off the bow either way [deg] (`crowd::world`).
-pub const MAX_HEADING_DEG: f64 = crate::crowd::world::MAX_HEADING_DEG;
+/// Most a wave heading may be off the bow either way [deg]: a full turn. Beyond it an
+/// angle is a typing slip (3000 for 300), not a heading.
+pub const MAX_HEADING_DEG: f64 = 360.0;
 
 /// Wave heading off the bow [deg] (0 head seas, 90 beam from starboard, 180 following,
 /// 270 or −90 beam from port): within ±`MAX_HEADING_DEG`.
