@@ -971,6 +971,113 @@ async fn a_sweep_runs_every_point_and_advises() {
     app.stop().await;
 }
 
+/// Rows stored before job bodies were tagged (a plain scenario, `{"sweep_question": …}`,
+/// `{"sweep_part": …}`) still run after an upgrade, and are served as they were; new
+/// submissions are stored tagged.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn jobs_stored_in_the_old_shapes_still_run() {
+    use shipevac::service::job_body::JobBody;
+    use shipevac::service::store::NewScenario;
+    use shipevac::service::sweeps::SweepRequest;
+
+    let app = spawn_with(Opts {
+        workers: 0,
+        ..Opts::default()
+    })
+    .await;
+    let store = app.state.store.clone();
+    let sc = tiny(2);
+    let (job, _) = store
+        .submit(
+            NewScenario {
+                id: "old-scenario",
+                name: "tiny",
+                body: &sc.to_string(),
+                idempotency_key: None,
+            },
+            100,
+        )
+        .await
+        .unwrap();
+    assert_eq!(job.status.as_str(), "queued");
+    let req = json!({
+        "name": "old sweep", "scenario": tiny(2),
+        "sea_points": [3], "speeds_kn": [0, 5], "headings_deg": [90],
+    });
+    let parsed: SweepRequest = serde_json::from_value(req.clone()).unwrap();
+    let question = &parsed.questions()[0];
+    let old_question = json!({ "sweep_question": question }).to_string();
+    let points = [(
+        "old-q".to_string(),
+        question.scenario.name.clone(),
+        old_question,
+    )];
+    store
+        .submit_sweep("old-sweep", &req.to_string(), &points, 100, None)
+        .await
+        .unwrap();
+
+    // Oldest first: the scenario, then the question's first join, which queues parts.
+    let ran = jobs::run_one(&app.state).await.unwrap();
+    assert_eq!(
+        ran,
+        Ran::Job("old-scenario".into(), service::store::JobStatus::Done)
+    );
+    let ran = jobs::run_one(&app.state).await.unwrap();
+    assert_eq!(
+        ran,
+        Ran::Job("old-q".into(), service::store::JobStatus::Running)
+    );
+    // Store the parts as the old service did.
+    let opts = sqlx::sqlite::SqliteConnectOptions::new().filename(&app.db);
+    let pool = sqlx::SqlitePool::connect_with(opts).await.unwrap();
+    let parts: Vec<(String, String)> =
+        sqlx::query_as("SELECT id, body FROM scenarios WHERE id LIKE 'old-q.%'")
+            .fetch_all(&pool)
+            .await
+            .unwrap();
+    assert_eq!(parts.len(), 2, "one part per option");
+    for (id, body) in &parts {
+        let Ok(JobBody::SweepPart(p)) = JobBody::parse(body) else {
+            panic!("{body}")
+        };
+        sqlx::query("UPDATE scenarios SET body = ? WHERE id = ?")
+            .bind(json!({ "sweep_part": p }).to_string())
+            .bind(id)
+            .execute(&pool)
+            .await
+            .unwrap();
+    }
+    assert_eq!(app.drain().await, 3, "two parts and the last join");
+
+    let (s, v) = app.get("/api/v1/jobs/old-scenario").await;
+    assert_eq!((s, v["status"].as_str()), (200, Some("done")), "{v}");
+    let (_, stored) = app.get("/api/v1/scenarios/old-scenario").await;
+    assert_eq!(stored["scenario"]["name"], "tiny");
+    assert!(stored["scenario"].get("job").is_none(), "{stored}");
+    let (_, q) = app.get("/api/v1/scenarios/old-q").await;
+    assert_eq!(q["scenario"]["sweep_question"]["sea_points"], 3, "{q}");
+    let (s, v) = app.get("/api/v1/sweeps/old-sweep").await;
+    assert_eq!((s, v["status"].as_str()), (200, Some("done")), "{v}");
+    let points = v["points"].as_array().unwrap();
+    assert!(
+        points.iter().all(|p| p["p95_s"].as_f64().unwrap() > 0.0),
+        "{v}"
+    );
+    assert_eq!(v["advice"].as_array().unwrap().len(), 1, "{v}");
+
+    // What is submitted now is stored tagged.
+    let id = app.submit(&tiny(1)).await;
+    let body: String = sqlx::query_scalar("SELECT body FROM scenarios WHERE id = ?")
+        .bind(&id)
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+    assert!(body.starts_with(r#"{"job":"scenario","#), "{body}");
+    pool.close().await;
+    app.stop().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn upload_a_ship_list_it_and_run_on_it() {
     let app = spawn_app().await;

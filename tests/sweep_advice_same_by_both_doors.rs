@@ -13,9 +13,10 @@ use std::sync::atomic::AtomicBool;
 use serde_json::Value;
 use shipevac::analysis::advice::AdviceSettings;
 use shipevac::scenario::{AutoReplications, Replications, Scenario};
+use shipevac::service::job_body::JobBody;
 use shipevac::service::jobs::split_report;
 use shipevac::service::store::{Job, JobStatus, StoredPart, SweepPoint};
-use shipevac::service::sweeps::{Join, PartJob, QuestionJob, SweepRequest, SweepView, view};
+use shipevac::service::sweeps::{Join, SweepRequest, SweepView, view};
 use shipevac::ship::Ship;
 
 fn room(replications: Replications) -> (Scenario, Ship) {
@@ -40,8 +41,9 @@ fn api(req: &SweepRequest, ship: &Ship) -> SweepView {
         .enumerate()
         .map(|(i, (_, body))| {
             let id = format!("job{i}");
-            let q: QuestionJob = serde_json::from_str(&body).unwrap();
-            let q = q.sweep_question;
+            let Ok(JobBody::SweepQuestion(q)) = JobBody::parse(&body) else {
+                panic!("{body}")
+            };
             let mut parts: Vec<StoredPart> = Vec::new();
             let report = loop {
                 match q.join(&id, &parts).unwrap() {
@@ -51,9 +53,10 @@ fn api(req: &SweepRequest, ship: &Ship) -> SweepView {
                         assert!(!new.is_empty());
                         // In reverse: the join must not depend on the order parts end.
                         for p in new.into_iter().rev() {
-                            let job: PartJob = serde_json::from_str(&p.body).unwrap();
-                            let r = job
-                                .sweep_part
+                            let Ok(JobBody::SweepPart(part)) = JobBody::parse(&p.body) else {
+                                panic!("{}", p.body)
+                            };
+                            let r = part
                                 .run(&q, ship, &|_| {}, &AtomicBool::new(false))
                                 .unwrap();
                             parts.push(StoredPart {
@@ -109,7 +112,7 @@ fn same_by_both(req: &SweepRequest, ship: &Ship) -> (SweepView, shipevac::sweep:
     let api_advice: Vec<Value> = api
         .advice
         .iter()
-        .map(|a| Value::Object(a.advice.clone()))
+        .map(|a| serde_json::to_value(&a.advice).unwrap())
         .collect();
     let cli_advice: Vec<Value> = cli
         .advice

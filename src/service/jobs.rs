@@ -17,8 +17,9 @@ use crate::ship::layout::Ship;
 
 use super::AppState;
 use super::errors::ApiError;
+use super::job_body::{BodyError, JobBody, PartRef, Question};
 use super::store::{Job, JobStatus, NewPart, ReportParts, Store, StoreError, StoredPart};
-use super::sweeps::{Join, PartJob, PartRef, Question, QuestionJob};
+use super::sweeps::Join;
 
 /// Runs a scenario: `evaluate` in production, a stand-in in tests (to make a job panic).
 pub type Runner = Arc<
@@ -95,8 +96,8 @@ pub fn split_report(mut report: Value) -> ReportParts {
     }
 }
 
-/// What a job runs.
-enum JobBody {
+/// What a claimed job runs: its stored body with what it needs from other rows.
+enum Task {
     Scenario(Scenario),
     /// A sweep question's join, over its parts stored so far.
     Question(Question, Vec<StoredPart>),
@@ -198,6 +199,43 @@ pub async fn run_one(state: &AppState) -> Result<Ran, StoreError> {
     Ok(Ran::Job(id, final_status))
 }
 
+/// Why a claimed job's rows do not make a task.
+#[derive(Debug, thiserror::Error)]
+enum TaskError {
+    #[error(transparent)]
+    Body(#[from] BodyError),
+    #[error("no question {0:?}")]
+    NoQuestion(String),
+    #[error("job {0:?} is not a sweep question")]
+    NotAQuestion(String),
+    #[error("question {id}: {source}")]
+    Question { id: String, source: BodyError },
+    /// Not the job's fault: it goes back to the queue.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+}
+
+/// What the job `id` with the stored `body` runs.
+async fn task(state: &AppState, id: &str, body: &str) -> Result<Task, TaskError> {
+    Ok(match JobBody::parse(body)? {
+        JobBody::Scenario(sc) => Task::Scenario(sc),
+        JobBody::SweepQuestion(q) => Task::Question(q, state.store.parts(id).await?),
+        JobBody::SweepPart(p) => {
+            let q = &p.question;
+            let text =
+                (state.store.scenario(q).await?).ok_or_else(|| TaskError::NoQuestion(q.clone()))?;
+            match JobBody::parse(&text) {
+                Ok(JobBody::SweepQuestion(question)) => Task::Part(p, Box::new(question)),
+                Ok(_) => return Err(TaskError::NotAQuestion(q.clone())),
+                Err(source) => {
+                    let id = q.clone();
+                    return Err(TaskError::Question { id, source });
+                }
+            }
+        }
+    })
+}
+
 async fn run_claimed(
     state: &AppState,
     id: &str,
@@ -205,42 +243,19 @@ async fn run_claimed(
     body: &str,
     cancel: Arc<AtomicBool>,
 ) -> Result<JobStatus, StoreError> {
-    // A job is a scenario, one sea state of a sweep (`sweeps::QuestionJob`: its join)
-    // or a part of one (`sweeps::PartJob`).
-    let parsed: Result<JobBody, String> = if body.starts_with("{\"sweep_question\":") {
-        match serde_json::from_str::<QuestionJob>(body) {
-            Ok(q) => Ok(JobBody::Question(
-                q.sweep_question,
-                state.store.parts(id).await?,
-            )),
-            Err(e) => Err(format!("stored scenario: {e}")),
-        }
-    } else if body.starts_with("{\"sweep_part\":") {
-        match serde_json::from_str::<PartJob>(body) {
-            Ok(p) => {
-                let q = state.store.scenario(&p.sweep_part.question).await?;
-                match q.as_deref().map(serde_json::from_str::<QuestionJob>) {
-                    Some(Ok(q)) => Ok(JobBody::Part(p.sweep_part, Box::new(q.sweep_question))),
-                    Some(Err(e)) => Err(format!("stored question: {e}")),
-                    None => Err(format!("no question {:?}", p.sweep_part.question)),
-                }
-            }
-            Err(e) => Err(format!("stored part: {e}")),
-        }
-    } else {
-        serde_json::from_str::<Scenario>(body)
-            .map(JobBody::Scenario)
-            .map_err(|e| format!("stored scenario: {e}"))
-    };
-    let mut job = match parsed {
-        Ok(s) => s,
+    let mut job = match task(state, id, body).await {
+        Ok(t) => t,
+        Err(TaskError::Store(e)) => return Err(e),
         Err(e) => {
-            state.store.finish_failed(id, attempt, &e).await?;
+            state
+                .store
+                .finish_failed(id, attempt, &e.to_string())
+                .await?;
             return Ok(JobStatus::Failed);
         }
     };
     // A motion record named by id: exactly the stored text, checked against its digest.
-    if let JobBody::Scenario(sc) = &mut job
+    if let Task::Scenario(sc) = &mut job
         && let Err(e) = super::records::attach(state.store.as_ref(), sc).await
     {
         state
@@ -251,9 +266,9 @@ async fn run_claimed(
     }
     // A join simulates nothing: it needs no ship.
     let ship_ref = match &job {
-        JobBody::Scenario(sc) => Some(&sc.ship),
-        JobBody::Part(_, q) => Some(&q.scenario.ship),
-        JobBody::Question(..) => None,
+        Task::Scenario(sc) => Some(&sc.ship),
+        Task::Part(_, q) => Some(&q.scenario.ship),
+        Task::Question(..) => None,
     };
     let ship = match ship_ref {
         None => None,
@@ -321,13 +336,11 @@ async fn run_claimed(
             progress.fetch_max(p.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
         };
         std::panic::catch_unwind(AssertUnwindSafe(|| match (&job, ship) {
-            (JobBody::Scenario(sc), Some(ship)) => {
+            (Task::Scenario(sc), Some(ship)) => {
                 runner(sc, ship, &report, &flag).map(Outcome::Report)
             }
-            (JobBody::Part(p, q), Some(ship)) => {
-                p.run(q, &ship, &report, &flag).map(Outcome::Report)
-            }
-            (JobBody::Question(q, parts), _) => q.join(&job_id, parts).map(|j| match j {
+            (Task::Part(p, q), Some(ship)) => p.run(q, &ship, &report, &flag).map(Outcome::Report),
+            (Task::Question(q, parts), _) => q.join(&job_id, parts).map(|j| match j {
                 Join::Parts(p) => Outcome::Parts(p),
                 Join::Done(r) => Outcome::Report(r),
                 Join::Failed(m) => Outcome::Failed(m),

@@ -4,6 +4,7 @@
 
 pub mod errors;
 pub mod extract;
+pub mod job_body;
 pub mod jobs;
 pub mod metrics;
 pub mod postgres;

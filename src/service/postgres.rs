@@ -50,11 +50,11 @@ macro_rules! job_columns {
     };
 }
 
-fn job_from_row(r: &PgRow) -> Job {
-    Job {
+fn job_from_row(r: &PgRow) -> Result<Job, sqlx::Error> {
+    Ok(Job {
         id: r.get(0),
         name: r.get(1),
-        status: JobStatus::parse(r.get::<&str, _>(2)),
+        status: r.try_get(2)?,
         progress: r.get(3),
         error: r.get(4),
         attempts: r.get(5),
@@ -62,7 +62,7 @@ fn job_from_row(r: &PgRow) -> Job {
         started_ms: r.get(7),
         finished_ms: r.get(8),
         sweep_id: r.get(9),
-    }
+    })
 }
 
 impl PgStore {
@@ -164,7 +164,7 @@ impl PgStore {
         .bind(id)
         .fetch_optional(&self.pool)
         .await
-        .map(|r| r.as_ref().map(job_from_row))
+        .and_then(|r| r.as_ref().map(job_from_row).transpose())
     }
 }
 
@@ -590,14 +590,16 @@ impl Store for PgStore {
         .fetch_all(&self.pool)
         .await?
         .iter()
-        .map(|r| StoredPart {
-            id: r.get(0),
-            status: JobStatus::parse(r.get::<&str, _>(1)),
-            error: r.get(2),
-            body: r.get(3),
-            report: r.get(4),
+        .map(|r| {
+            Ok(StoredPart {
+                id: r.get(0),
+                status: r.try_get(1)?,
+                error: r.get(2),
+                body: r.get(3),
+                report: r.get(4),
+            })
         })
-        .collect())
+        .collect::<Result<_, sqlx::Error>>()?)
     }
 
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError> {
@@ -779,14 +781,16 @@ impl Store for PgStore {
         .await?;
         let points = rows
             .iter()
-            .map(|r| SweepPoint {
-                index: r.get(10),
-                job: job_from_row(r),
-                report: r.get(11),
-                parts_known: r.get(12),
-                parts_done: r.get(13),
+            .map(|r| {
+                Ok(SweepPoint {
+                    index: r.get(10),
+                    job: job_from_row(r)?,
+                    report: r.get(11),
+                    parts_known: r.get(12),
+                    parts_done: r.get(13),
+                })
             })
-            .collect();
+            .collect::<Result<_, sqlx::Error>>()?;
         Ok(Some((body, points)))
     }
 
@@ -895,7 +899,10 @@ impl Store for PgStore {
             .bind(q.limit)
             .fetch_all(&self.pool)
             .await?;
-        Ok(rows.iter().map(history_from_row).collect())
+        Ok(rows
+            .iter()
+            .map(history_from_row)
+            .collect::<Result<_, _>>()?)
     }
 }
 
@@ -986,8 +993,8 @@ SELECT * FROM (
   ORDER BY g.created_ms DESC, g.id DESC LIMIT $5) b
 ORDER BY created_ms DESC, id DESC LIMIT $5";
 
-fn history_from_row(r: &PgRow) -> HistoryEntry {
-    HistoryEntry {
+fn history_from_row(r: &PgRow) -> Result<HistoryEntry, sqlx::Error> {
+    Ok(HistoryEntry {
         kind: if r.get::<&str, _>(0) == "sweep" {
             HistoryKind::Sweep
         } else {
@@ -995,7 +1002,7 @@ fn history_from_row(r: &PgRow) -> HistoryEntry {
         },
         id: r.get(1),
         name: r.get(2),
-        status: JobStatus::parse(r.get::<&str, _>(3)),
+        status: r.try_get(3)?,
         progress: r.get(4),
         created_ms: r.get(5),
         finished_ms: r.get(6),
@@ -1013,5 +1020,5 @@ fn history_from_row(r: &PgRow) -> HistoryEntry {
         p95_s: r.get(18),
         jobs: r.get(19),
         jobs_final: r.get(20),
-    }
+    })
 }

@@ -30,6 +30,7 @@ use crate::ship::validate::Problem;
 
 use super::errors::{ApiError, json_errors};
 use super::extract::{ApiJson, require_token};
+use super::job_body::JobBody;
 use super::jobs::{self, JobEvent, resolve_ship};
 use super::store::{Attempt, Job, JobStatus, NewScenario, Part, StoredShip};
 use super::sweeps::{self, SweepRequest};
@@ -287,14 +288,15 @@ async fn submit_scenario(
     let key = idempotency_key(&headers)?;
     crate::scenario::check_name("name", &sc.name)?;
     validate(&state, &sc, "").await?;
-    let body = serde_json::to_string(&sc).map_err(|e| ApiError::Internal(e.to_string()))?;
+    let (name, runs) = (sc.name.clone(), sc.replications.max_runs());
+    let body = JobBody::Scenario(sc).to_stored();
     let id = new_id();
     let (job, created) = state
         .store
         .submit(
             NewScenario {
                 id: &id,
-                name: &sc.name,
+                name: &name,
                 body: &body,
                 idempotency_key: key.as_deref(),
             },
@@ -303,7 +305,7 @@ async fn submit_scenario(
         .await?;
     if created {
         jobs::wake(&state, 1);
-        tracing::info!(job = %job.id, replications = sc.replications.max_runs(), "scenario queued");
+        tracing::info!(job = %job.id, replications = runs, "scenario queued");
     }
     let location = format!("/api/v1/jobs/{}", job.id);
     let mut resp = (
@@ -340,8 +342,9 @@ async fn get_scenario(
         .await?
         .ok_or_else(|| ApiError::NotFound(format!("no scenario {id:?}")))?;
     let job = find_job(&state, &id).await?;
-    let scenario: Value =
-        serde_json::from_str(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
+    let scenario = JobBody::parse(&body)
+        .map_err(|e| ApiError::Internal(e.to_string()))?
+        .document();
     Ok(Json(
         json!({ "id": id, "scenario": scenario, "job": job_view(job) }),
     ))
@@ -542,12 +545,15 @@ async fn get_trajectories(
         })
         .transpose()?;
     let text = report_part(&state, &id, Part::Trajectories).await?;
-    let asked: Option<TrajectoryRequest> = state
-        .store
-        .scenario(&id)
-        .await?
-        .and_then(|b| serde_json::from_str::<Scenario>(&b).ok())
-        .and_then(|s| s.trajectories);
+    let asked: Option<TrajectoryRequest> =
+        state
+            .store
+            .scenario(&id)
+            .await?
+            .and_then(|b| match JobBody::parse(&b) {
+                Ok(JobBody::Scenario(sc)) => sc.trajectories,
+                _ => None,
+            });
     let Some(asked) = asked else {
         return Err(ApiError::NotFound(format!(
             "scenario {id} did not ask for trajectories; submit it with \

@@ -24,11 +24,11 @@ pub struct SqliteStore {
     pool: Pool,
 }
 
-fn job_from_row(r: &sqlx::sqlite::SqliteRow) -> Job {
-    Job {
+fn job_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<Job, sqlx::Error> {
+    Ok(Job {
         id: r.get(0),
         name: r.get(1),
-        status: JobStatus::parse(r.get::<&str, _>(2)),
+        status: r.try_get(2)?,
         progress: r.get(3),
         error: r.get(4),
         attempts: r.get(5),
@@ -36,7 +36,7 @@ fn job_from_row(r: &sqlx::sqlite::SqliteRow) -> Job {
         started_ms: r.get(7),
         finished_ms: r.get(8),
         sweep_id: r.get(9),
-    }
+    })
 }
 
 impl SqliteStore {
@@ -155,7 +155,7 @@ async fn job_by_id(pool: &Pool, id: &str) -> Result<Option<Job>, sqlx::Error> {
     .bind(id)
     .fetch_optional(pool)
     .await
-    .map(|r| r.as_ref().map(job_from_row))
+    .and_then(|r| r.as_ref().map(job_from_row).transpose())
 }
 
 #[async_trait]
@@ -545,14 +545,16 @@ impl Store for SqliteStore {
         .fetch_all(&self.pool)
         .await?
         .iter()
-        .map(|r| StoredPart {
-            id: r.get(0),
-            status: JobStatus::parse(r.get::<&str, _>(1)),
-            error: r.get(2),
-            body: r.get(3),
-            report: r.get(4),
+        .map(|r| {
+            Ok(StoredPart {
+                id: r.get(0),
+                status: r.try_get(1)?,
+                error: r.get(2),
+                body: r.get(3),
+                report: r.get(4),
+            })
         })
-        .collect())
+        .collect::<Result<_, sqlx::Error>>()?)
     }
 
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError> {
@@ -709,14 +711,16 @@ impl Store for SqliteStore {
         .await?;
         let points = rows
             .iter()
-            .map(|r| SweepPoint {
-                index: r.get(10),
-                job: job_from_row(r),
-                report: r.get(11),
-                parts_known: r.get(12),
-                parts_done: r.get(13),
+            .map(|r| {
+                Ok(SweepPoint {
+                    index: r.get(10),
+                    job: job_from_row(r)?,
+                    report: r.get(11),
+                    parts_known: r.get(12),
+                    parts_done: r.get(13),
+                })
             })
-            .collect();
+            .collect::<Result<_, sqlx::Error>>()?;
         Ok(Some((body, points)))
     }
 
@@ -824,7 +828,10 @@ impl Store for SqliteStore {
             .bind(q.limit)
             .fetch_all(&self.pool)
             .await?;
-        Ok(rows.iter().map(history_from_row).collect())
+        Ok(rows
+            .iter()
+            .map(history_from_row)
+            .collect::<Result<_, _>>()?)
     }
 }
 
@@ -910,8 +917,8 @@ SELECT * FROM (
   ORDER BY w.created_ms DESC, w.id DESC LIMIT ?5)
 ORDER BY created_ms DESC, id DESC LIMIT ?5";
 
-fn history_from_row(r: &sqlx::sqlite::SqliteRow) -> HistoryEntry {
-    HistoryEntry {
+fn history_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<HistoryEntry, sqlx::Error> {
+    Ok(HistoryEntry {
         kind: if r.get::<&str, _>(0) == "sweep" {
             HistoryKind::Sweep
         } else {
@@ -919,7 +926,7 @@ fn history_from_row(r: &sqlx::sqlite::SqliteRow) -> HistoryEntry {
         },
         id: r.get(1),
         name: r.get(2),
-        status: JobStatus::parse(r.get::<&str, _>(3)),
+        status: r.try_get(3)?,
         progress: r.get(4),
         created_ms: r.get(5),
         finished_ms: r.get(6),
@@ -937,5 +944,40 @@ fn history_from_row(r: &sqlx::sqlite::SqliteRow) -> HistoryEntry {
         p95_s: r.get(18),
         jobs: r.get(19),
         jobs_final: r.get(20),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn an_unknown_status_in_a_row_fails_the_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = SqliteStore::open(&dir.path().join("t.db")).await.unwrap();
+        store
+            .submit(
+                NewScenario {
+                    id: "j1",
+                    name: "n",
+                    body: "{}",
+                    idempotency_key: None,
+                },
+                10,
+            )
+            .await
+            .unwrap();
+        // The schema's CHECK refuses it: written as a newer version, or by hand, might.
+        let mut conn = store.pool.acquire().await.unwrap();
+        for sql in [
+            "PRAGMA ignore_check_constraints = ON",
+            "UPDATE jobs SET status = 'paused' WHERE id = 'j1'",
+            "PRAGMA ignore_check_constraints = OFF",
+        ] {
+            sqlx::query(sql).execute(&mut *conn).await.unwrap();
+        }
+        drop(conn);
+        let e = store.job("j1").await.unwrap_err().to_string();
+        assert!(e.contains("\"paused\""), "{e}");
     }
 }

@@ -74,15 +74,13 @@ impl JobStatus {
             JobStatus::Cancelled => "cancelled",
         }
     }
-    /// The status a back-end stored with `as_str`.
-    pub fn parse(s: &str) -> JobStatus {
-        match s {
-            "queued" => JobStatus::Queued,
-            "running" => JobStatus::Running,
-            "done" => JobStatus::Done,
-            "failed" => JobStatus::Failed,
-            _ => JobStatus::Cancelled,
-        }
+    /// The status a back-end stored with `as_str`; any other text is an error (a row
+    /// written by a newer version, or by hand), never a status guessed.
+    pub fn parse(s: &str) -> Result<JobStatus, UnknownStatus> {
+        JobStatus::ALL
+            .into_iter()
+            .find(|j| j.as_str() == s)
+            .ok_or_else(|| UnknownStatus(s.to_string()))
     }
     /// Done, failed or cancelled: nothing more will happen to the job.
     pub fn is_final(self) -> bool {
@@ -90,6 +88,36 @@ impl JobStatus {
             self,
             JobStatus::Done | JobStatus::Failed | JobStatus::Cancelled
         )
+    }
+}
+
+/// A stored status that is none of `JobStatus::ALL`.
+#[derive(Debug, thiserror::Error)]
+#[error("unknown job status {0:?} in the store")]
+pub struct UnknownStatus(pub String);
+
+/// A status column reads as a `JobStatus` in either back-end (`row.try_get`), failing
+/// the query on unknown text.
+impl<DB: sqlx::Database> sqlx::Type<DB> for JobStatus
+where
+    str: sqlx::Type<DB>,
+{
+    fn type_info() -> DB::TypeInfo {
+        <str as sqlx::Type<DB>>::type_info()
+    }
+    fn compatible(ty: &DB::TypeInfo) -> bool {
+        <str as sqlx::Type<DB>>::compatible(ty)
+    }
+}
+
+impl<'r, DB: sqlx::Database> sqlx::Decode<'r, DB> for JobStatus
+where
+    &'r str: sqlx::Decode<'r, DB>,
+{
+    fn decode(value: DB::ValueRef<'r>) -> Result<JobStatus, sqlx::error::BoxDynError> {
+        Ok(JobStatus::parse(<&str as sqlx::Decode<DB>>::decode(
+            value,
+        )?)?)
     }
 }
 
@@ -518,6 +546,17 @@ mod tests {
             Location::parse("sqlite://"),
             Err(OpenError::NoFile { .. })
         ));
+    }
+
+    #[test]
+    fn every_status_reads_back_and_unknown_text_is_an_error() {
+        for s in JobStatus::ALL {
+            assert_eq!(JobStatus::parse(s.as_str()).ok(), Some(s));
+        }
+        for text in ["", "Done", "canceled", "paused"] {
+            let e = JobStatus::parse(text).unwrap_err();
+            assert!(e.to_string().contains(&format!("{text:?}")), "{e}");
+        }
     }
 
     #[tokio::test]

@@ -20,9 +20,9 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
-use serde_json::{Map, Value};
+use serde_json::Value;
 
-use crate::analysis::advice::{AdviceSettings, GridPoint};
+use crate::analysis::advice::{Advice, AdviceSettings, GridPoint};
 use crate::analysis::ci::Ci;
 use crate::scenario::{EvalError, Scenario, ValidScenario};
 use crate::ship::Ship;
@@ -31,6 +31,8 @@ use crate::sweep::{
 };
 
 use super::errors::ApiError;
+use super::job_body::JobBody;
+pub use super::job_body::{PartRef, Question};
 use super::store::{JobStatus, NewPart, StoredPart, SweepPoint};
 use super::{MAX_SWEEP_POINTS, MAX_SWEEP_REPLICATIONS};
 
@@ -52,32 +54,6 @@ pub struct SweepRequest {
     /// How margins are judged (`tolerance_s`, default 10 s).
     #[serde(default)]
     pub advice: AdviceSettings,
-}
-
-/// One sea state of a sweep: the body of its job (`{"sweep_question": {…}}`).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Question {
-    pub scenario: Scenario,
-    pub sea_points: u8,
-    pub speeds_kn: Vec<f64>,
-    pub headings_deg: Vec<f64>,
-    pub advice: AdviceSettings,
-    /// Most runs per part, fixed when the sweep is queued so that every join of the
-    /// question (in whatever version of the service) replays the same parts.
-    #[serde(default = "default_part_runs")]
-    pub part_runs: u32,
-}
-
-fn default_part_runs() -> u32 {
-    PART_RUNS
-}
-
-/// A job's stored body when it is a sweep question.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct QuestionJob {
-    pub sweep_question: Question,
 }
 
 impl SweepRequest {
@@ -159,9 +135,7 @@ impl SweepRequest {
             .into_iter()
             .map(|q| {
                 let name = q.scenario.name.clone();
-                let body =
-                    serde_json::to_string(&QuestionJob { sweep_question: q }).unwrap_or_default();
-                (name, body)
+                (name, JobBody::SweepQuestion(q).to_stored())
             })
             .collect()
     }
@@ -261,13 +235,11 @@ impl Question {
                         p.from,
                         p.to - 1
                     ),
-                    body: serde_json::to_string(&PartJob {
-                        sweep_part: PartRef {
-                            question: id.to_string(),
-                            part: *p,
-                        },
+                    body: JobBody::SweepPart(PartRef {
+                        question: id.to_string(),
+                        part: *p,
                     })
-                    .unwrap_or_default(),
+                    .to_stored(),
                 }
             })
             .collect()
@@ -290,22 +262,6 @@ pub enum Join {
 /// of the same part is refused by the primary key.
 pub fn part_id(question: &str, p: &PartSpec) -> String {
     format!("{question}.{}.{}.{}", p.round, p.option, p.from)
-}
-
-/// Which part of which question a part job runs.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PartRef {
-    /// The question's job id (its body holds the scenario and grid).
-    pub question: String,
-    pub part: PartSpec,
-}
-
-/// A job's stored body when it is a part of a sweep question.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PartJob {
-    pub sweep_part: PartRef,
 }
 
 /// The last option this process parsed, with its question's id. The parts of a question
@@ -387,7 +343,7 @@ pub struct PointResult {
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepAdvice {
     #[serde(flatten)]
-    pub advice: Map<String, Value>,
+    pub advice: Advice,
     /// Present when the base scenario's speed and heading are on the grid: how much the
     /// best choice gains over them [s].
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -440,6 +396,31 @@ impl From<&SweepView> for SweepEvent {
     }
 }
 
+/// What `view` reads of a question's stored result, `crate::sweep::QuestionResult`
+/// (which the core only serialises; its `PointSummary` and `analysis::stats::Summary`
+/// derive no `Deserialize`): each option's runs and evacuation-time statistics, in grid
+/// order, and the advice.
+#[derive(Deserialize)]
+struct StoredQuestion {
+    points: Vec<StoredPoint>,
+    advice: Option<Advice>,
+}
+
+/// What `view` reads of a stored `crate::sweep::PointSummary`.
+#[derive(Deserialize)]
+struct StoredPoint {
+    replications: u32,
+    evacuation_time_s: Option<StoredTimes>,
+}
+
+/// What `view` reads of a stored `crate::analysis::stats::Summary` [s].
+#[derive(Deserialize)]
+struct StoredTimes {
+    p95: f64,
+    p95_ci95: Ci,
+    mean: f64,
+}
+
 /// Assemble the view of a stored sweep: point `j` of question `i`'s stored result is
 /// the `j`-th speed × heading of sea state `i`.
 pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
@@ -451,19 +432,20 @@ pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
         let Ok(i) = usize::try_from(sp.index) else {
             continue;
         };
-        let report: Option<Value> = sp
+        // A result that does not read (written by a version with other fields) shows
+        // as a point without statistics rather than failing the whole view.
+        let report: Option<StoredQuestion> = sp
             .report
             .as_deref()
             .and_then(|r| serde_json::from_str(r).ok());
-        let stats = |j: usize| report.as_ref().map(|r| &r["points"][j]);
         for (j, &at) in grid
             .iter()
             .skip(i * per_question)
             .take(per_question)
             .enumerate()
         {
-            let p = stats(j);
-            let t = p.map(|p| &p["evacuation_time_s"]);
+            let p = report.as_ref().and_then(|r| r.points.get(j));
+            let t = p.and_then(|p| p.evacuation_time_s.as_ref());
             points.push(PointResult {
                 at,
                 job_id: sp.job.id.clone(),
@@ -475,14 +457,13 @@ pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
                 } else {
                     sp.job.progress
                 },
-                replications: p.and_then(|p| p["replications"].as_u64()).map(|n| n as u32),
-                p95_s: t.and_then(|t| t["p95"].as_f64()),
-                p95_ci95: t.and_then(|t| serde_json::from_value(t["p95_ci95"].clone()).ok()),
-                mean_s: t.and_then(|t| t["mean"].as_f64()),
+                replications: p.map(|p| p.replications),
+                p95_s: t.map(|t| t.p95),
+                p95_ci95: t.map(|t| t.p95_ci95),
+                mean_s: t.map(|t| t.mean),
             });
         }
-        if let Some(Value::Object(a)) = report.as_ref().map(|r| r["advice"].clone()) {
-            let best = a.get("best_p95_s").and_then(Value::as_f64);
+        if let Some(a) = report.and_then(|r| r.advice) {
             let current = points
                 .iter()
                 .rev()
@@ -493,7 +474,7 @@ pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
                 })
                 .and_then(|p| p.p95_s);
             advice.push(SweepAdvice {
-                gain_over_current_s: current.zip(best).map(|(c, b)| c - b),
+                gain_over_current_s: current.map(|c| c - a.best_p95_s),
                 complete: sp.job.status.is_final(),
                 advice: a,
             });
