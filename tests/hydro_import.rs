@@ -259,10 +259,14 @@ fn malformed_files_are_refused_with_file_and_line() {
         std::fs::copy(data().join(f), dir.path().join(f)).unwrap();
     }
     std::fs::write(dir.path().join("box.1"), cut(&one, 40)).unwrap();
-    let e = load_hull(&dir.path().join("hull.json")).unwrap_err();
+    let e = load_hull(&dir.path().join("hull.json"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("box.1 line 40: expected"), "{e}");
     std::fs::remove_file(dir.path().join("box.1")).unwrap();
-    let e = load_hull(&dir.path().join("hull.json")).unwrap_err();
+    let e = load_hull(&dir.path().join("hull.json"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("box.1"), "{e}");
 }
 
@@ -308,7 +312,7 @@ fn short_form_names_the_folder_and_finds_the_stem() {
         ),
     )
     .unwrap();
-    let e = load_hull(&p).unwrap_err();
+    let e = load_hull(&p).unwrap_err().to_string();
     assert!(e.contains("hull: mass_kg: required"), "{e}");
 }
 

@@ -529,3 +529,45 @@ async fn cancelling_a_sweep_cancels_its_parts_in_the_worker_processes() {
     w.kill().await.unwrap();
     api.kill().await.unwrap();
 }
+
+/// `serve` and `worker` with their log piped (not a terminal) write plain text: no ANSI
+/// colour codes in a log file or a collector.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_piped_log_has_no_colour_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("log.db");
+    for (args, ready) in [
+        (
+            vec!["serve", "--addr", "127.0.0.1:0", "--workers", "1"],
+            "shipevac: listening on ",
+        ),
+        (
+            vec!["worker", "--threads", "1", "--name", "w"],
+            "shipevac: worker w ready",
+        ),
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_shipevac"))
+            .args(&args)
+            .arg("--db")
+            .arg(&db)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .kill_on_drop(true)
+            .spawn()
+            .unwrap();
+        let mut lines = tokio::io::BufReader::new(child.stdout.take().unwrap()).lines();
+        let line = lines.next_line().await.unwrap().unwrap_or_default();
+        assert!(line.starts_with(ready), "{args:?}: {line:?}");
+        std::process::Command::new("kill")
+            .args(["-TERM", &child.id().unwrap().to_string()])
+            .status()
+            .unwrap();
+        let out = child.wait_with_output().await.unwrap();
+        let log = String::from_utf8_lossy(&out.stderr);
+        assert!(log.contains("INFO"), "{args:?} logged: {log:?}");
+        assert!(
+            !log.contains('\u{1b}'),
+            "{args:?} logged escape codes: {log:?}"
+        );
+    }
+}

@@ -117,7 +117,8 @@ fn scaling() -> ExitCode {
     let mut first = None;
     for n in [250, 1000, 4000, 10_000] {
         let sc = shipevac::benchmarks::room(n, 5.0);
-        let ship = shipevac::files::resolve_ship(&sc.ship, std::path::Path::new("."));
+        let ship = shipevac::files::resolve_ship(&sc.ship, std::path::Path::new("."))
+            .map_err(|e| e.to_string());
         let (_, run, o) = match ship.and_then(|ship| build_and_run(&sc, ship)) {
             Ok(r) => r,
             Err(e) => return bad_input(e),

@@ -108,13 +108,16 @@ impl LeaseArgs {
     }
 }
 
-/// Log to stderr, as text or JSON lines.
+/// Log to stderr, as text or JSON lines; in colour only when stderr is a terminal, so
+/// a log piped to a file or a collector (systemd, docker) holds no ANSI escape codes.
 pub fn init_logging(format: LogFormat) {
+    use std::io::IsTerminal;
     use tracing_subscriber::EnvFilter;
     let filter = EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| EnvFilter::new("info,sqlx=warn,tower_http=info"));
     let sub = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
         .with_writer(std::io::stderr);
     match format {
         LogFormat::Human => sub.init(),
@@ -189,7 +192,7 @@ pub fn run(a: Args) -> ExitCode {
     let Some(rt) = super::runtime() else {
         return ExitCode::FAILURE;
     };
-    let outcome: Result<(), String> = rt.block_on(async move {
+    let outcome: Result<(), service::ServiceError> = rt.block_on(async move {
         let runner = service::jobs::budgeted_runner(config.budgets);
         let state = service::state(config, runner).await?;
         let server = service::start(state, true).await?;

@@ -58,7 +58,7 @@ pub fn run(a: Args) -> ExitCode {
     let Some(rt) = super::runtime() else {
         return ExitCode::FAILURE;
     };
-    let outcome: Result<(), String> = rt.block_on(async move {
+    let outcome: Result<(), service::ServiceError> = rt.block_on(async move {
         let name = config.worker_name.clone();
         let state = service::state(
             config.clone(),

@@ -114,9 +114,43 @@ pub fn default_worker_name() -> String {
     format!("{host}:{}", std::process::id())
 }
 
+/// Why a token file gave no tokens.
+#[derive(Debug, thiserror::Error)]
+pub enum TokenFileError {
+    #[error("{}: {source}", path.display())]
+    Read {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: no token in the file", path.display())]
+    Empty { path: std::path::PathBuf },
+}
+
+/// Why the service could not start, or stopped with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum ServiceError {
+    #[error(transparent)]
+    Open(#[from] store::OpenError),
+    #[error(transparent)]
+    Store(#[from] store::StoreError),
+    #[error("{addr}: {source}")]
+    Bind {
+        addr: SocketAddr,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// The task serving the API panicked or was aborted.
+    #[error(transparent)]
+    Task(#[from] tokio::task::JoinError),
+}
+
 /// Read a token file: one token per line; blank lines and `#` comments ignored.
-pub fn read_tokens(path: &std::path::Path) -> Result<Vec<String>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_tokens(path: &std::path::Path) -> Result<Vec<String>, TokenFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| TokenFileError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let tokens: Vec<String> = text
         .lines()
         .map(str::trim)
@@ -124,7 +158,9 @@ pub fn read_tokens(path: &std::path::Path) -> Result<Vec<String>, String> {
         .map(String::from)
         .collect();
     if tokens.is_empty() {
-        return Err(format!("{}: no token in the file", path.display()));
+        return Err(TokenFileError::Empty {
+            path: path.to_path_buf(),
+        });
     }
     Ok(tokens)
 }
@@ -158,9 +194,9 @@ impl Shared {
 
 /// Open the store, put jobs whose worker died (lease ran out) back in the queue, and
 /// build the state.
-pub async fn state(config: Config, runner: Runner) -> Result<AppState, String> {
-    let store = store::open(&config.db).await.map_err(|e| e.to_string())?;
-    let recovered = store.recover().await.map_err(|e| e.to_string())?;
+pub async fn state(config: Config, runner: Runner) -> Result<AppState, ServiceError> {
+    let store = store::open(&config.db).await?;
+    let recovered = store.recover().await?;
     if recovered > 0 {
         tracing::warn!(
             jobs = recovered,
@@ -186,29 +222,30 @@ pub async fn state(config: Config, runner: Runner) -> Result<AppState, String> {
 pub struct Server {
     pub addr: SocketAddr,
     pub state: AppState,
-    handle: tokio::task::JoinHandle<Result<(), String>>,
+    handle: tokio::task::JoinHandle<Result<(), ServiceError>>,
 }
 
 impl Server {
     /// Ask the service to stop and wait until it has.
-    pub async fn stop(self) -> Result<(), String> {
+    pub async fn stop(self) -> Result<(), ServiceError> {
         let _ = self.state.shutdown.send(true);
-        self.handle.await.map_err(|e| e.to_string())?
+        self.handle.await?
     }
 
     /// Wait until the service stops by itself (a signal).
-    pub async fn wait(self) -> Result<(), String> {
-        self.handle.await.map_err(|e| e.to_string())?
+    pub async fn wait(self) -> Result<(), ServiceError> {
+        self.handle.await?
     }
 }
 
 /// Bind the address, start the workers and serve until `shutdown` is sent (or, with
 /// `signals`, until SIGINT / SIGTERM). Running jobs are interrupted and requeued.
-pub async fn start(state: AppState, signals: bool) -> Result<Server, String> {
-    let listener = tokio::net::TcpListener::bind(state.config.addr)
+pub async fn start(state: AppState, signals: bool) -> Result<Server, ServiceError> {
+    let addr = state.config.addr;
+    let listener = tokio::net::TcpListener::bind(addr)
         .await
-        .map_err(|e| format!("{}: {e}", state.config.addr))?;
-    let addr = listener.local_addr().map_err(|e| e.to_string())?;
+        .map_err(|source| ServiceError::Bind { addr, source })?;
+    let addr = listener.local_addr()?;
     let workers = spawn_workers(&state);
     let app = routes::app(state.clone());
     let st = state.clone();
@@ -246,7 +283,7 @@ async fn serve(
     app: axum::Router,
     config: &Config,
     stop: impl std::future::Future<Output = ()>,
-) -> Result<(), String> {
+) -> Result<(), ServiceError> {
     use hyper_util::rt::{TokioIo, TokioTimer};
     let slots = Arc::new(Semaphore::new(config.max_connections.max(1)));
     let graceful = hyper_util::server::graceful::GracefulShutdown::new();
