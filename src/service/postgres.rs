@@ -7,17 +7,18 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use async_trait::async_trait;
-use sqlx::postgres::{PgConnection, PgListener, PgPool, PgPoolOptions, PgRow};
+use sqlx::postgres::{PgConnection, PgListener, PgPool, PgPoolOptions};
 use sqlx::{Connection, Row};
 use tokio::sync::watch;
 
-use super::sqlite::lease_ms;
+use super::store::lease::lease_ms;
+use super::store::rows;
+use super::store::shared::Sql;
 use super::store::{
-    Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
-    Store, StoreError, StoredShip, SweepPoint, now_ms,
+    Attempt, Claimed, Durations, HistoryEntry, HistoryQuery, Job, JobStatus, MotionRecordMeta,
+    NewPart, NewScenario, Part, ReportParts, Store, StoreError, StoredMotionRecord, StoredPart,
+    StoredShip, SweepPoint, now_ms,
 };
-use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
-use super::store::{NewPart, StoredPart};
 
 /// The channel submissions `NOTIFY` and workers `LISTEN` on.
 const CHANNEL: &str = "shipevac_jobs";
@@ -40,29 +41,6 @@ impl Drop for PgStore {
             self.listener.abort();
         }
     }
-}
-
-/// The columns `job_from_row` reads (a macro so that `concat!` keeps queries static).
-macro_rules! job_columns {
-    () => {
-        "j.id, s.name, j.status, j.progress, j.error, j.attempts, \
-         j.created_ms, j.started_ms, j.finished_ms, s.sweep_id"
-    };
-}
-
-fn job_from_row(r: &PgRow) -> Result<Job, sqlx::Error> {
-    Ok(Job {
-        id: r.get(0),
-        name: r.get(1),
-        status: r.try_get(2)?,
-        progress: r.get(3),
-        error: r.get(4),
-        attempts: r.get(5),
-        created_ms: r.get(6),
-        started_ms: r.get(7),
-        finished_ms: r.get(8),
-        sweep_id: r.get(9),
-    })
 }
 
 impl PgStore {
@@ -97,6 +75,11 @@ impl PgStore {
             notified,
             listener: Arc::new(task),
         })
+    }
+
+    /// The statements both back-ends share.
+    fn sql(&self) -> Sql<'_, sqlx::Postgres> {
+        Sql(&self.pool)
     }
 
     /// Queued jobs that count against the queue limit (parts do not: their sweep was
@@ -154,30 +137,6 @@ impl PgStore {
             .await?;
         Ok(())
     }
-
-    async fn job_by_id(&self, id: &str) -> Result<Option<Job>, sqlx::Error> {
-        sqlx::query(concat!(
-            "SELECT ",
-            job_columns!(),
-            " FROM jobs j JOIN scenarios s ON s.id = j.id WHERE j.id = $1"
-        ))
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await
-        .and_then(|r| r.as_ref().map(job_from_row).transpose())
-    }
-}
-
-/// The question a part job belongs to (never changes once queued, so it may be read
-/// outside the transaction that uses it).
-async fn parent_of(pool: &PgPool, id: &str) -> Result<Option<String>, sqlx::Error> {
-    Ok(
-        sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = $1")
-            .bind(id)
-            .fetch_optional(pool)
-            .await?
-            .flatten(),
-    )
 }
 
 /// Lock a part's question row before the part's own row is written. Two parts ending
@@ -223,6 +182,22 @@ async fn settle_parent(tx: &mut PgConnection, parent: &str) -> Result<(), sqlx::
     Ok(())
 }
 
+/// After the attempt of `id` ended with `outcome` (same transaction, its question
+/// locked if it is a part): record it, and when `id` is a part, settle its question.
+async fn end_run(
+    tx: &mut PgConnection,
+    id: &str,
+    attempt: i64,
+    outcome: &str,
+    parent: Option<&str>,
+) -> Result<(), sqlx::Error> {
+    end_attempt(tx, id, attempt, outcome).await?;
+    if let Some(p) = parent {
+        settle_parent(tx, p).await?;
+    }
+    Ok(())
+}
+
 async fn end_attempt(
     tx: &mut PgConnection,
     id: &str,
@@ -257,7 +232,7 @@ impl Store for PgStore {
                 if body != s.body {
                     return Err(StoreError::IdempotencyMismatch(key.to_string()));
                 }
-                let job = self.job_by_id(&id).await?.ok_or(sqlx::Error::RowNotFound)?;
+                let job = self.sql().job(&id).await?.ok_or(sqlx::Error::RowNotFound)?;
                 return Ok((job, false));
             }
         }
@@ -274,7 +249,8 @@ impl Store for PgStore {
         Self::notify(&mut tx).await?;
         tx.commit().await?;
         let job = self
-            .job_by_id(s.id)
+            .sql()
+            .job(s.id)
             .await?
             .ok_or(sqlx::Error::RowNotFound)?;
         Ok((job, true))
@@ -331,15 +307,11 @@ impl Store for PgStore {
     }
 
     async fn job(&self, id: &str) -> Result<Option<Job>, StoreError> {
-        Ok(self.job_by_id(id).await?)
+        Ok(self.sql().job(id).await?)
     }
 
     async fn scenario(&self, id: &str) -> Result<Option<String>, StoreError> {
-        Ok(sqlx::query("SELECT body FROM scenarios WHERE id = $1")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| r.get(0)))
+        Ok(self.sql().scenario(id).await?)
     }
 
     async fn claim_limited(
@@ -399,7 +371,6 @@ impl Store for PgStore {
             .bind(attempt)
             .execute(&mut *tx)
             .await?;
-                end_attempt(&mut tx, &id, attempt, "failed").await?;
                 let parent: Option<String> =
                     sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = $1")
                         .bind(&id)
@@ -410,8 +381,8 @@ impl Store for PgStore {
                     // deadlock with a cancel of the question at this very moment is
                     // broken by PostgreSQL (one transaction fails and is retried).
                     lock_parent(&mut tx, p).await?;
-                    settle_parent(&mut tx, p).await?;
                 }
+                end_run(&mut tx, &id, attempt, "failed", parent.as_deref()).await?;
                 tx.commit().await?;
                 tracing::error!(job = %id, lost, "poison job failed");
                 continue;
@@ -454,7 +425,7 @@ impl Store for PgStore {
         attempt: i64,
         report: &ReportParts,
     ) -> Result<bool, StoreError> {
-        let parent = parent_of(&self.pool, id).await?;
+        let parent = self.sql().parent_of(id).await?;
         let mut tx = self.pool.begin().await?;
         if let Some(p) = &parent {
             lock_parent(&mut tx, p).await?;
@@ -488,10 +459,7 @@ impl Store for PgStore {
         .bind(now)
         .execute(&mut *tx)
         .await?;
-        end_attempt(&mut tx, id, attempt, "done").await?;
-        if let Some(p) = &parent {
-            settle_parent(&mut tx, p).await?;
-        }
+        end_run(&mut tx, id, attempt, "done", parent.as_deref()).await?;
         tx.commit().await?;
         Ok(true)
     }
@@ -502,7 +470,7 @@ impl Store for PgStore {
         attempt: i64,
         message: &str,
     ) -> Result<bool, StoreError> {
-        let parent = parent_of(&self.pool, id).await?;
+        let parent = self.sql().parent_of(id).await?;
         let mut tx = self.pool.begin().await?;
         if let Some(p) = &parent {
             lock_parent(&mut tx, p).await?;
@@ -520,10 +488,7 @@ impl Store for PgStore {
         .await?
         .rows_affected();
         if n == 1 {
-            end_attempt(&mut tx, id, attempt, "failed").await?;
-            if let Some(p) = &parent {
-                settle_parent(&mut tx, p).await?;
-            }
+            end_run(&mut tx, id, attempt, "failed", parent.as_deref()).await?;
         }
         tx.commit().await?;
         Ok(n == 1)
@@ -590,16 +555,8 @@ impl Store for PgStore {
         .fetch_all(&self.pool)
         .await?
         .iter()
-        .map(|r| {
-            Ok(StoredPart {
-                id: r.get(0),
-                status: r.try_get(1)?,
-                error: r.get(2),
-                body: r.get(3),
-                report: r.get(4),
-            })
-        })
-        .collect::<Result<_, sqlx::Error>>()?)
+        .map(rows::stored_part)
+        .collect::<Result<_, _>>()?)
     }
 
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError> {
@@ -624,10 +581,10 @@ impl Store for PgStore {
     }
 
     async fn cancel(&self, id: &str) -> Result<Option<Job>, StoreError> {
-        let Some(before) = self.job_by_id(id).await? else {
+        let Some(before) = self.sql().job(id).await? else {
             return Ok(None);
         };
-        let parent = parent_of(&self.pool, id).await?;
+        let parent = self.sql().parent_of(id).await?;
         let mut tx = self.pool.begin().await?;
         if let Some(p) = &parent {
             lock_parent(&mut tx, p).await?;
@@ -687,22 +644,7 @@ impl Store for PgStore {
     }
 
     async fn attempts(&self, id: &str) -> Result<Vec<Attempt>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT attempt, worker, started_ms, finished_ms, outcome FROM job_attempts \
-             WHERE job_id = $1 ORDER BY attempt",
-        )
-        .bind(id)
-        .fetch_all(&self.pool)
-        .await?
-        .iter()
-        .map(|r| Attempt {
-            attempt: r.get(0),
-            worker: r.get(1),
-            started_ms: r.get(2),
-            finished_ms: r.get(3),
-            outcome: r.get(4),
-        })
-        .collect())
+        Ok(self.sql().attempts(id).await?)
     }
 
     fn queue_signal(&self) -> Option<watch::Receiver<u64>> {
@@ -710,122 +652,31 @@ impl Store for PgStore {
     }
 
     async fn result(&self, id: &str, part: Part) -> Result<Option<Option<String>>, StoreError> {
-        let sql = match part {
-            Part::Report => "SELECT report FROM results WHERE job_id = $1",
-            Part::Bottlenecks => "SELECT bottlenecks FROM results WHERE job_id = $1",
-            Part::Trajectories => "SELECT trajectories FROM results WHERE job_id = $1",
-        };
-        Ok(sqlx::query(sql)
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| r.get(0)))
+        Ok(self.sql().result(id, part).await?)
     }
 
     async fn insert_ship(&self, ship: &StoredShip) -> Result<(), StoreError> {
-        sqlx::query("INSERT INTO ships (id, name, body, created_ms) VALUES ($1, $2, $3, $4)")
-            .bind(&ship.id)
-            .bind(&ship.name)
-            .bind(&ship.body)
-            .bind(now_ms())
-            .execute(&self.pool)
-            .await?;
-        Ok(())
+        Ok(self.sql().insert_ship(ship).await?)
     }
 
     async fn ship(&self, id: &str) -> Result<Option<StoredShip>, StoreError> {
-        Ok(
-            sqlx::query("SELECT id, name, body FROM ships WHERE id = $1")
-                .bind(id)
-                .fetch_optional(&self.pool)
-                .await?
-                .map(|r| StoredShip {
-                    id: r.get(0),
-                    name: r.get(1),
-                    body: r.get(2),
-                }),
-        )
+        Ok(self.sql().ship(id).await?)
     }
 
     async fn ships(&self) -> Result<Vec<(String, String)>, StoreError> {
-        Ok(
-            sqlx::query("SELECT id, name FROM ships ORDER BY created_ms, id")
-                .fetch_all(&self.pool)
-                .await?
-                .iter()
-                .map(|r| (r.get(0), r.get(1)))
-                .collect(),
-        )
+        Ok(self.sql().ships().await?)
     }
 
     async fn sweep(&self, id: &str) -> Result<Option<(String, Vec<SweepPoint>)>, StoreError> {
-        let Some(body) = sqlx::query("SELECT body FROM sweeps WHERE id = $1")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| r.get::<String, _>(0))
-        else {
-            return Ok(None);
-        };
-        let rows = sqlx::query(concat!(
-            "SELECT ",
-            job_columns!(),
-            ", s.sweep_index, r.report, \
-                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id), \
-                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id AND p.status = 'done') \
-             FROM scenarios s JOIN jobs j ON j.id = s.id LEFT JOIN results r ON r.job_id = j.id \
-             WHERE s.sweep_id = $1 ORDER BY s.sweep_index"
-        ))
-        .bind(id)
-        .fetch_all(&self.pool)
-        .await?;
-        let points = rows
-            .iter()
-            .map(|r| {
-                Ok(SweepPoint {
-                    index: r.get(10),
-                    job: job_from_row(r)?,
-                    report: r.get(11),
-                    parts_known: r.get(12),
-                    parts_done: r.get(13),
-                })
-            })
-            .collect::<Result<_, sqlx::Error>>()?;
-        Ok(Some((body, points)))
+        Ok(self.sql().sweep(id).await?)
     }
 
     async fn counts(&self) -> Result<Vec<(JobStatus, i64)>, StoreError> {
-        let rows = sqlx::query("SELECT status, COUNT(*) FROM jobs GROUP BY status")
-            .fetch_all(&self.pool)
-            .await?;
-        Ok(JobStatus::ALL
-            .iter()
-            .map(|&s| {
-                let n = rows
-                    .iter()
-                    .find(|r| r.get::<&str, _>(0) == s.as_str())
-                    .map_or(0, |r| r.get(1));
-                (s, n)
-            })
-            .collect())
+        Ok(self.sql().counts().await?)
     }
 
     async fn durations(&self) -> Result<Durations, StoreError> {
-        let rows = sqlx::query(
-            "SELECT (finished_ms - started_ms)::DOUBLE PRECISION / 1000.0 FROM jobs \
-             WHERE status = 'done' AND started_ms IS NOT NULL AND finished_ms IS NOT NULL",
-        )
-        .fetch_all(&self.pool)
-        .await?;
-        let d: Vec<f64> = rows.iter().map(|r| r.get(0)).collect();
-        Ok(Durations {
-            buckets: DURATION_BUCKETS
-                .iter()
-                .map(|&b| (b, d.iter().filter(|&&x| x <= b).count() as i64))
-                .collect(),
-            count: d.len() as i64,
-            sum_s: d.iter().sum(),
-        })
+        Ok(self.sql().durations().await?)
     }
 
     async fn ping(&self) -> Result<(), StoreError> {
@@ -835,89 +686,23 @@ impl Store for PgStore {
     }
 
     async fn insert_motion_record(&self, r: &StoredMotionRecord) -> Result<bool, StoreError> {
-        let m = &r.meta;
-        let done = sqlx::query(
-            "INSERT INTO motion_records (id, name, sha256, bytes, summary, csv, created_ms) VALUES ($1, $2, $3, $4, $5, $6, $7) ON CONFLICT (id) DO NOTHING",
-        )
-        .bind(&m.id)
-        .bind(&m.name)
-        .bind(&m.sha256)
-        .bind(m.bytes)
-        .bind(&m.summary)
-        .bind(&r.csv)
-        .bind(m.created_ms)
-        .execute(&self.pool)
-        .await?;
-        Ok(done.rows_affected() == 1)
+        Ok(self.sql().insert_motion_record(r).await?)
     }
 
     async fn motion_record(&self, id: &str) -> Result<Option<StoredMotionRecord>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT id, name, sha256, bytes, summary, created_ms, csv FROM motion_records WHERE id = $1",
-        )
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(|r| StoredMotionRecord {
-            meta: record_meta(&r),
-            csv: r.get(6),
-        }))
+        Ok(self.sql().motion_record(id).await?)
     }
 
     async fn motion_record_meta(&self, id: &str) -> Result<Option<MotionRecordMeta>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT id, name, sha256, bytes, summary, created_ms FROM motion_records WHERE id = $1",
-        )
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(|r| record_meta(&r)))
+        Ok(self.sql().motion_record_meta(id).await?)
     }
 
     async fn motion_records(&self) -> Result<Vec<MotionRecordMeta>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT id, name, sha256, bytes, summary, created_ms FROM motion_records \
-             ORDER BY created_ms, id",
-        )
-        .fetch_all(&self.pool)
-        .await?
-        .iter()
-        .map(record_meta)
-        .collect())
+        Ok(self.sql().motion_records().await?)
     }
 
     async fn history(&self, q: &HistoryQuery) -> Result<Vec<HistoryEntry>, StoreError> {
-        let (before_ms, before_id) = match &q.before {
-            Some((ms, id)) => (Some(*ms), Some(id.as_str())),
-            None => (None, None),
-        };
-        let rows = sqlx::query(HISTORY_SQL)
-            .bind(before_ms)
-            .bind(before_id)
-            .bind(q.ship.as_deref())
-            .bind(q.status.map(JobStatus::as_str))
-            .bind(q.limit)
-            .fetch_all(&self.pool)
-            .await?;
-        Ok(rows
-            .iter()
-            .map(history_from_row)
-            .collect::<Result<_, _>>()?)
-    }
-}
-
-// Motion records (`records.rs`): kept apart from the rest of the store's types.
-use super::store::{MotionRecordMeta, StoredMotionRecord};
-
-/// A `motion_records` row's columns but the CSV, in the order the queries select them.
-fn record_meta(r: &sqlx::postgres::PgRow) -> MotionRecordMeta {
-    MotionRecordMeta {
-        id: r.get(0),
-        name: r.get(1),
-        sha256: r.get(2),
-        bytes: r.get(3),
-        summary: r.get(4),
-        created_ms: r.get(5),
+        Ok(self.sql().history(HISTORY_SQL, q).await?)
     }
 }
 
@@ -992,33 +777,3 @@ SELECT * FROM (
   WHERE $4::TEXT IS NULL OR g.status = $4
   ORDER BY g.created_ms DESC, g.id DESC LIMIT $5) b
 ORDER BY created_ms DESC, id DESC LIMIT $5";
-
-fn history_from_row(r: &PgRow) -> Result<HistoryEntry, sqlx::Error> {
-    Ok(HistoryEntry {
-        kind: if r.get::<&str, _>(0) == "sweep" {
-            HistoryKind::Sweep
-        } else {
-            HistoryKind::Scenario
-        },
-        id: r.get(1),
-        name: r.get(2),
-        status: r.try_get(3)?,
-        progress: r.get(4),
-        created_ms: r.get(5),
-        finished_ms: r.get(6),
-        ship: r.get(7),
-        ship_name: r.get(8),
-        sea_points: r.get(9),
-        hs_m: r.get(10),
-        tp_s: r.get(11),
-        record: r.get(12),
-        speed_kn: r.get(13),
-        heading_deg: r.get(14),
-        sea_list: r.get(15),
-        speed_list: r.get(16),
-        heading_list: r.get(17),
-        p95_s: r.get(18),
-        jobs: r.get(19),
-        jobs_final: r.get(20),
-    })
-}

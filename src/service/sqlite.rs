@@ -11,32 +11,19 @@ use sqlx::sqlite::{
 };
 use sqlx::{Row, SqlitePool as Pool};
 
+use super::store::lease::lease_until;
+use super::store::rows;
+use super::store::shared::Sql;
 use super::store::{
-    Attempt, Claimed, DURATION_BUCKETS, Durations, Job, JobStatus, NewScenario, Part, ReportParts,
-    Store, StoreError, StoredShip, SweepPoint, now_ms,
+    Attempt, Claimed, Durations, HistoryEntry, HistoryQuery, Job, JobStatus, MotionRecordMeta,
+    NewPart, NewScenario, Part, ReportParts, Store, StoreError, StoredMotionRecord, StoredPart,
+    StoredShip, SweepPoint, now_ms,
 };
-use super::store::{HistoryEntry, HistoryKind, HistoryQuery};
-use super::store::{NewPart, StoredPart};
 
 /// The embedded SQLite store (WAL, foreign keys on).
 #[derive(Clone)]
 pub struct SqliteStore {
     pool: Pool,
-}
-
-fn job_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<Job, sqlx::Error> {
-    Ok(Job {
-        id: r.get(0),
-        name: r.get(1),
-        status: r.try_get(2)?,
-        progress: r.get(3),
-        error: r.get(4),
-        attempts: r.get(5),
-        created_ms: r.get(6),
-        started_ms: r.get(7),
-        finished_ms: r.get(8),
-        sweep_id: r.get(9),
-    })
 }
 
 impl SqliteStore {
@@ -75,6 +62,11 @@ impl SqliteStore {
         Ok(SqliteStore { pool })
     }
 
+    /// The statements both back-ends share.
+    fn sql(&self) -> Sql<'_, sqlx::Sqlite> {
+        Sql(&self.pool)
+    }
+
     /// Queued jobs that count against the queue limit (parts do not: their sweep was
     /// admitted whole).
     async fn queued(tx: &mut sqlx::SqliteConnection) -> Result<i64, sqlx::Error> {
@@ -83,11 +75,6 @@ impl SqliteStore {
             .await
             .map(|r| r.get(0))
     }
-}
-
-/// A lease as stored: whole milliseconds.
-pub(super) fn lease_ms(lease: Duration) -> i64 {
-    i64::try_from(lease.as_millis()).unwrap_or(i64::MAX / 2)
 }
 
 async fn end_attempt(
@@ -107,18 +94,6 @@ async fn end_attempt(
     .execute(tx)
     .await?;
     Ok(())
-}
-
-/// The question a part job belongs to (never changes once queued, so it may be read
-/// outside the transaction that uses it).
-async fn parent_of(pool: &Pool, id: &str) -> Result<Option<String>, sqlx::Error> {
-    Ok(
-        sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = ?")
-            .bind(id)
-            .fetch_optional(pool)
-            .await?
-            .flatten(),
-    )
 }
 
 /// After a part of `parent` ended (in the same transaction): record the parent's
@@ -146,16 +121,21 @@ async fn settle_parent(tx: &mut sqlx::SqliteConnection, parent: &str) -> Result<
     Ok(())
 }
 
-async fn job_by_id(pool: &Pool, id: &str) -> Result<Option<Job>, sqlx::Error> {
-    sqlx::query(
-        "SELECT j.id, s.name, j.status, j.progress, j.error, j.attempts, \
-         j.created_ms, j.started_ms, j.finished_ms, s.sweep_id \
-         FROM jobs j JOIN scenarios s ON s.id = j.id WHERE j.id = ?",
-    )
-    .bind(id)
-    .fetch_optional(pool)
-    .await
-    .and_then(|r| r.as_ref().map(job_from_row).transpose())
+/// After the attempt of `id` ended with `outcome` (same transaction): record it, and
+/// when `id` is a part, settle its question.
+async fn end_run(
+    tx: &mut sqlx::SqliteConnection,
+    id: &str,
+    attempt: i64,
+    outcome: &str,
+    now: i64,
+    parent: Option<&str>,
+) -> Result<(), sqlx::Error> {
+    end_attempt(tx, id, attempt, outcome, now).await?;
+    if let Some(p) = parent {
+        settle_parent(tx, p).await?;
+    }
+    Ok(())
 }
 
 #[async_trait]
@@ -212,9 +192,7 @@ impl Store for SqliteStore {
                 // Give the connection back before taking another: holding one while
                 // waiting for a second can exhaust the pool under concurrent submissions.
                 drop(conn);
-                let job = job_by_id(&self.pool, &id)
-                    .await?
-                    .ok_or(sqlx::Error::RowNotFound)?;
+                let job = self.sql().job(&id).await?.ok_or(sqlx::Error::RowNotFound)?;
                 Ok((job, created))
             }
             Err(e) => {
@@ -300,15 +278,11 @@ impl Store for SqliteStore {
     }
 
     async fn job(&self, id: &str) -> Result<Option<Job>, StoreError> {
-        Ok(job_by_id(&self.pool, id).await?)
+        Ok(self.sql().job(id).await?)
     }
 
     async fn scenario(&self, id: &str) -> Result<Option<String>, StoreError> {
-        Ok(sqlx::query("SELECT body FROM scenarios WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| r.get(0)))
+        Ok(self.sql().scenario(id).await?)
     }
 
     async fn claim_limited(
@@ -331,7 +305,7 @@ impl Store for SqliteStore {
             )
             .bind(now)
             .bind(worker)
-            .bind(now + lease_ms(lease))
+            .bind(lease_until(now, lease))
             .fetch_optional(&mut *tx)
             .await?;
             let Some(row) = row else {
@@ -369,15 +343,12 @@ impl Store for SqliteStore {
             .bind(attempt)
             .execute(&mut *tx)
             .await?;
-                end_attempt(&mut tx, &id, attempt, "failed", now).await?;
                 let parent: Option<String> =
                     sqlx::query_scalar("SELECT parent_id FROM jobs WHERE id = ?")
                         .bind(&id)
                         .fetch_one(&mut *tx)
                         .await?;
-                if let Some(p) = &parent {
-                    settle_parent(&mut tx, p).await?;
-                }
+                end_run(&mut tx, &id, attempt, "failed", now, parent.as_deref()).await?;
                 tx.commit().await?;
                 tracing::error!(job = %id, lost, "poison job failed");
                 continue;
@@ -404,7 +375,7 @@ impl Store for SqliteStore {
              WHERE id = ? AND attempts = ? AND status = 'running' \
                AND lease_until_ms IS NOT NULL",
         )
-        .bind(now_ms() + lease_ms(lease))
+        .bind(lease_until(now_ms(), lease))
         .bind(progress)
         .bind(id)
         .bind(attempt)
@@ -420,7 +391,7 @@ impl Store for SqliteStore {
         attempt: i64,
         report: &ReportParts,
     ) -> Result<bool, StoreError> {
-        let parent = parent_of(&self.pool, id).await?;
+        let parent = self.sql().parent_of(id).await?;
         let mut tx = self.pool.begin().await?;
         let now = now_ms();
         let n = sqlx::query(
@@ -449,10 +420,7 @@ impl Store for SqliteStore {
         .bind(now)
         .execute(&mut *tx)
         .await?;
-        end_attempt(&mut tx, id, attempt, "done", now).await?;
-        if let Some(p) = &parent {
-            settle_parent(&mut tx, p).await?;
-        }
+        end_run(&mut tx, id, attempt, "done", now, parent.as_deref()).await?;
         tx.commit().await?;
         Ok(true)
     }
@@ -463,7 +431,7 @@ impl Store for SqliteStore {
         attempt: i64,
         message: &str,
     ) -> Result<bool, StoreError> {
-        let parent = parent_of(&self.pool, id).await?;
+        let parent = self.sql().parent_of(id).await?;
         let mut tx = self.pool.begin().await?;
         let now = now_ms();
         let n = sqlx::query(
@@ -479,10 +447,7 @@ impl Store for SqliteStore {
         .await?
         .rows_affected();
         if n == 1 {
-            end_attempt(&mut tx, id, attempt, "failed", now).await?;
-            if let Some(p) = &parent {
-                settle_parent(&mut tx, p).await?;
-            }
+            end_run(&mut tx, id, attempt, "failed", now, parent.as_deref()).await?;
         }
         tx.commit().await?;
         Ok(n == 1)
@@ -545,16 +510,8 @@ impl Store for SqliteStore {
         .fetch_all(&self.pool)
         .await?
         .iter()
-        .map(|r| {
-            Ok(StoredPart {
-                id: r.get(0),
-                status: r.try_get(1)?,
-                error: r.get(2),
-                body: r.get(3),
-                report: r.get(4),
-            })
-        })
-        .collect::<Result<_, sqlx::Error>>()?)
+        .map(rows::stored_part)
+        .collect::<Result<_, _>>()?)
     }
 
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError> {
@@ -578,10 +535,10 @@ impl Store for SqliteStore {
     }
 
     async fn cancel(&self, id: &str) -> Result<Option<Job>, StoreError> {
-        let Some(before) = job_by_id(&self.pool, id).await? else {
+        let Some(before) = self.sql().job(id).await? else {
             return Ok(None);
         };
-        let parent = parent_of(&self.pool, id).await?;
+        let parent = self.sql().parent_of(id).await?;
         let mut tx = self.pool.begin().await?;
         // The attempts that were running end as cancelled (not as a lost worker's).
         sqlx::query(
@@ -624,138 +581,35 @@ impl Store for SqliteStore {
     }
 
     async fn attempts(&self, id: &str) -> Result<Vec<Attempt>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT attempt, worker, started_ms, finished_ms, outcome FROM job_attempts \
-             WHERE job_id = ? ORDER BY attempt",
-        )
-        .bind(id)
-        .fetch_all(&self.pool)
-        .await?
-        .iter()
-        .map(|r| Attempt {
-            attempt: r.get(0),
-            worker: r.get(1),
-            started_ms: r.get(2),
-            finished_ms: r.get(3),
-            outcome: r.get(4),
-        })
-        .collect())
+        Ok(self.sql().attempts(id).await?)
     }
 
     async fn result(&self, id: &str, part: Part) -> Result<Option<Option<String>>, StoreError> {
-        let sql = match part {
-            Part::Report => "SELECT report FROM results WHERE job_id = ?",
-            Part::Bottlenecks => "SELECT bottlenecks FROM results WHERE job_id = ?",
-            Part::Trajectories => "SELECT trajectories FROM results WHERE job_id = ?",
-        };
-        Ok(sqlx::query(sql)
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| r.get(0)))
+        Ok(self.sql().result(id, part).await?)
     }
 
     async fn insert_ship(&self, ship: &StoredShip) -> Result<(), StoreError> {
-        sqlx::query("INSERT INTO ships (id, name, body, created_ms) VALUES (?, ?, ?, ?)")
-            .bind(&ship.id)
-            .bind(&ship.name)
-            .bind(&ship.body)
-            .bind(now_ms())
-            .execute(&self.pool)
-            .await?;
-        Ok(())
+        Ok(self.sql().insert_ship(ship).await?)
     }
 
     async fn ship(&self, id: &str) -> Result<Option<StoredShip>, StoreError> {
-        Ok(sqlx::query("SELECT id, name, body FROM ships WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| StoredShip {
-                id: r.get(0),
-                name: r.get(1),
-                body: r.get(2),
-            }))
+        Ok(self.sql().ship(id).await?)
     }
 
     async fn ships(&self) -> Result<Vec<(String, String)>, StoreError> {
-        Ok(
-            sqlx::query("SELECT id, name FROM ships ORDER BY created_ms, id")
-                .fetch_all(&self.pool)
-                .await?
-                .iter()
-                .map(|r| (r.get(0), r.get(1)))
-                .collect(),
-        )
+        Ok(self.sql().ships().await?)
     }
 
     async fn sweep(&self, id: &str) -> Result<Option<(String, Vec<SweepPoint>)>, StoreError> {
-        let Some(body) = sqlx::query("SELECT body FROM sweeps WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?
-            .map(|r| r.get::<String, _>(0))
-        else {
-            return Ok(None);
-        };
-        let rows = sqlx::query(
-            "SELECT j.id, s.name, j.status, j.progress, j.error, j.attempts, \
-                 j.created_ms, j.started_ms, j.finished_ms, s.sweep_id, s.sweep_index, r.report, \
-                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id), \
-                 (SELECT COUNT(*) FROM jobs p WHERE p.parent_id = j.id AND p.status = 'done') \
-             FROM scenarios s JOIN jobs j ON j.id = s.id LEFT JOIN results r ON r.job_id = j.id \
-             WHERE s.sweep_id = ? ORDER BY s.sweep_index",
-        )
-        .bind(id)
-        .fetch_all(&self.pool)
-        .await?;
-        let points = rows
-            .iter()
-            .map(|r| {
-                Ok(SweepPoint {
-                    index: r.get(10),
-                    job: job_from_row(r)?,
-                    report: r.get(11),
-                    parts_known: r.get(12),
-                    parts_done: r.get(13),
-                })
-            })
-            .collect::<Result<_, sqlx::Error>>()?;
-        Ok(Some((body, points)))
+        Ok(self.sql().sweep(id).await?)
     }
 
     async fn counts(&self) -> Result<Vec<(JobStatus, i64)>, StoreError> {
-        let rows = sqlx::query("SELECT status, COUNT(*) FROM jobs GROUP BY status")
-            .fetch_all(&self.pool)
-            .await?;
-        Ok(JobStatus::ALL
-            .iter()
-            .map(|&s| {
-                let n = rows
-                    .iter()
-                    .find(|r| r.get::<&str, _>(0) == s.as_str())
-                    .map_or(0, |r| r.get(1));
-                (s, n)
-            })
-            .collect())
+        Ok(self.sql().counts().await?)
     }
 
     async fn durations(&self) -> Result<Durations, StoreError> {
-        let rows = sqlx::query(
-            "SELECT (finished_ms - started_ms) / 1000.0 FROM jobs \
-             WHERE status = 'done' AND started_ms IS NOT NULL AND finished_ms IS NOT NULL",
-        )
-        .fetch_all(&self.pool)
-        .await?;
-        let d: Vec<f64> = rows.iter().map(|r| r.get(0)).collect();
-        Ok(Durations {
-            buckets: DURATION_BUCKETS
-                .iter()
-                .map(|&b| (b, d.iter().filter(|&&x| x <= b).count() as i64))
-                .collect(),
-            count: d.len() as i64,
-            sum_s: d.iter().sum(),
-        })
+        Ok(self.sql().durations().await?)
     }
 
     async fn ping(&self) -> Result<(), StoreError> {
@@ -764,89 +618,23 @@ impl Store for SqliteStore {
     }
 
     async fn insert_motion_record(&self, r: &StoredMotionRecord) -> Result<bool, StoreError> {
-        let m = &r.meta;
-        let done = sqlx::query(
-            "INSERT INTO motion_records (id, name, sha256, bytes, summary, csv, created_ms) VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (id) DO NOTHING",
-        )
-        .bind(&m.id)
-        .bind(&m.name)
-        .bind(&m.sha256)
-        .bind(m.bytes)
-        .bind(&m.summary)
-        .bind(&r.csv)
-        .bind(m.created_ms)
-        .execute(&self.pool)
-        .await?;
-        Ok(done.rows_affected() == 1)
+        Ok(self.sql().insert_motion_record(r).await?)
     }
 
     async fn motion_record(&self, id: &str) -> Result<Option<StoredMotionRecord>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT id, name, sha256, bytes, summary, created_ms, csv FROM motion_records WHERE id = ?",
-        )
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(|r| StoredMotionRecord {
-            meta: record_meta(&r),
-            csv: r.get(6),
-        }))
+        Ok(self.sql().motion_record(id).await?)
     }
 
     async fn motion_record_meta(&self, id: &str) -> Result<Option<MotionRecordMeta>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT id, name, sha256, bytes, summary, created_ms FROM motion_records WHERE id = ?",
-        )
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await?
-        .map(|r| record_meta(&r)))
+        Ok(self.sql().motion_record_meta(id).await?)
     }
 
     async fn motion_records(&self) -> Result<Vec<MotionRecordMeta>, StoreError> {
-        Ok(sqlx::query(
-            "SELECT id, name, sha256, bytes, summary, created_ms FROM motion_records \
-             ORDER BY created_ms, id",
-        )
-        .fetch_all(&self.pool)
-        .await?
-        .iter()
-        .map(record_meta)
-        .collect())
+        Ok(self.sql().motion_records().await?)
     }
 
     async fn history(&self, q: &HistoryQuery) -> Result<Vec<HistoryEntry>, StoreError> {
-        let (before_ms, before_id) = match &q.before {
-            Some((ms, id)) => (Some(*ms), Some(id.as_str())),
-            None => (None, None),
-        };
-        let rows = sqlx::query(HISTORY_SQL)
-            .bind(before_ms)
-            .bind(before_id)
-            .bind(q.ship.as_deref())
-            .bind(q.status.map(JobStatus::as_str))
-            .bind(q.limit)
-            .fetch_all(&self.pool)
-            .await?;
-        Ok(rows
-            .iter()
-            .map(history_from_row)
-            .collect::<Result<_, _>>()?)
-    }
-}
-
-// Motion records (`records.rs`): kept apart from the rest of the store's types.
-use super::store::{MotionRecordMeta, StoredMotionRecord};
-
-/// A `motion_records` row's columns but the CSV, in the order the queries select them.
-fn record_meta(r: &sqlx::sqlite::SqliteRow) -> MotionRecordMeta {
-    MotionRecordMeta {
-        id: r.get(0),
-        name: r.get(1),
-        sha256: r.get(2),
-        bytes: r.get(3),
-        summary: r.get(4),
-        created_ms: r.get(5),
+        Ok(self.sql().history(HISTORY_SQL, q).await?)
     }
 }
 
@@ -916,36 +704,6 @@ SELECT * FROM (
   HAVING ?4 IS NULL OR status = ?4
   ORDER BY w.created_ms DESC, w.id DESC LIMIT ?5)
 ORDER BY created_ms DESC, id DESC LIMIT ?5";
-
-fn history_from_row(r: &sqlx::sqlite::SqliteRow) -> Result<HistoryEntry, sqlx::Error> {
-    Ok(HistoryEntry {
-        kind: if r.get::<&str, _>(0) == "sweep" {
-            HistoryKind::Sweep
-        } else {
-            HistoryKind::Scenario
-        },
-        id: r.get(1),
-        name: r.get(2),
-        status: r.try_get(3)?,
-        progress: r.get(4),
-        created_ms: r.get(5),
-        finished_ms: r.get(6),
-        ship: r.get(7),
-        ship_name: r.get(8),
-        sea_points: r.get(9),
-        hs_m: r.get(10),
-        tp_s: r.get(11),
-        record: r.get(12),
-        speed_kn: r.get(13),
-        heading_deg: r.get(14),
-        sea_list: r.get(15),
-        speed_list: r.get(16),
-        heading_list: r.get(17),
-        p95_s: r.get(18),
-        jobs: r.get(19),
-        jobs_final: r.get(20),
-    })
-}
 
 #[cfg(test)]
 mod tests {

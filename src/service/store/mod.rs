@@ -2,7 +2,9 @@
 //! trait (`Store`) so that both back-ends pass the same tests (`tests/store_contract.rs`).
 //! This file holds the trait, the records it speaks in, and `open`, which picks the
 //! back-end from a database URL; `sqlite.rs` is the embedded default, `postgres.rs` the
-//! shared one for many worker machines.
+//! shared one for many worker machines. What both back-ends do alike is written once
+//! here: `rows.rs` (rows to records), `shared.rs` (the statements with no dialect in
+//! them: reads, ships, motion records, the history's parameters), `lease.rs`.
 //!
 //! Leases: `claim` gives the job to one worker until its lease ends; `heartbeat` renews
 //! it. A job whose lease ran out (its worker died) is claimable again. Every write of a
@@ -28,6 +30,10 @@ use serde::Serialize;
 
 use super::postgres::PgStore;
 use super::sqlite::SqliteStore;
+
+pub mod lease;
+pub mod rows;
+pub mod shared;
 
 /// Attempts lost with their worker (the process died mid-job: SIGKILL, OOM, power) after
 /// which a job is failed rather than claimed again, so a job that crashes every process
