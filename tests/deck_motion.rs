@@ -2,6 +2,7 @@
 //! comparison of sea states and decks. Physics: `crowd::inertial`.
 
 use shipevac::crowd::World;
+use shipevac::crowd::footing::Surfaces;
 use shipevac::crowd::outcome::{FailureReason, Outcome};
 use shipevac::files::parse_json;
 use shipevac::scenario::{Scenario, ShipRef, run_replications};
@@ -74,55 +75,60 @@ fn calm_level_water_gives_the_crowd_core_outcome_bit_for_bit() {
 }
 
 #[test]
-fn a_heel_steeper_than_the_friction_angle_stops_everyone() {
+fn past_the_crawl_limit_without_rails_people_are_isolated_where_they_are() {
+    // A floor of μ 0.2 (ice, oil): on all fours people hold to tan θ = 0.5 (26.6°).
     let (mut sc, ship) = shipevac::verification::scenario(4);
-    let mu: f64 = sc.motion.friction;
-    sc.heel_deg = mu.atan().to_degrees() + 3.0;
+    sc.surfaces = Surfaces::uniform(0.2);
+    sc.heel_deg = 28.0;
     sc.time_limit_s = Some(20.0);
     let o = &run(&sc, &ship, 1)[0];
-    assert_eq!(
-        o.evacuated, 0,
-        "nobody walks out on a {}° heel",
-        sc.heel_deg
-    );
+    assert_eq!(o.evacuated, 0, "nobody moves on a 28° heel of μ 0.2");
     for a in &o.agents {
-        assert!(a.slip_events >= 1, "everyone loses footing");
-        assert_eq!(a.failure, Some(FailureReason::NoFooting));
+        assert_eq!(a.failure, Some(FailureReason::Isolated));
+        let at = a.isolated_at.expect("where");
         assert!(
-            a.hold_time_s > 19.0,
-            "and holds on for the whole time: {}",
-            a.hold_time_s
+            (at.at[0] - a.start[0]).hypot(at.at[1] - a.start[1]) < 0.05,
+            "isolated where they stood (no handrail in this room): {at:?} from {:?}",
+            a.start
         );
-        assert!(
-            a.distance_m < 0.05,
-            "nobody walks (no handrail in this room): {} m",
-            a.distance_m
-        );
+        assert_eq!(a.slip_events, 0, "isolation is not a slip");
     }
+    // Two degrees less and they crawl out, slowly.
+    sc.heel_deg = 26.0;
+    sc.time_limit_s = Some(900.0);
+    let o = &run(&sc, &ship, 1)[0];
+    assert_eq!(o.evacuated, 100, "on all fours at 26°");
 }
 
 #[test]
-fn a_heel_just_below_the_friction_angle_lets_people_walk() {
+fn between_the_walking_and_the_standing_limit_people_walk_braced_and_all_get_out() {
+    // Interior floors (μ 0.6): unaided to 21.8°, braced from there to 31°.
     let (mut sc, ship) = shipevac::verification::scenario(4);
-    sc.heel_deg = sc.motion.friction.atan().to_degrees() - 3.0;
+    sc.heel_deg = 20.0;
+    let at_20 = run(&sc, &ship, 1)[0].evacuation_time_s.unwrap();
+    sc.heel_deg = 26.0;
     let o = &run(&sc, &ship, 1)[0];
     assert!(
         o.agents.iter().all(|a| a.slip_events == 0),
-        "nobody loses footing"
+        "nobody loses footing at 26° on a dry floor"
     );
-    // The slowest IMO group may not manage the climb to the door at this list.
-    assert!(o.evacuated >= 95, "{} of 100 out", o.evacuated);
+    assert_eq!(o.evacuated, 100);
+    let at_26 = o.evacuation_time_s.unwrap();
+    assert!(
+        at_26 > 1.05 * at_20 && at_26 < 1.8 * at_20,
+        "braced walking is slower, not a stop: {at_26:.1} s vs {at_20:.1} s at 20°"
+    );
 }
 
 #[test]
-fn a_slipping_person_reaches_the_nearest_handrail_and_follows_it_towards_the_door() {
+fn an_isolated_person_reaches_the_nearest_handrail_and_follows_it_towards_the_door() {
     let (sc, ship) = scenario(
         r#"{"ship": {"name": "room with a rail", "decks": [{"id": "d", "z": 0,
               "walkable": [{"outer": [[0,0],[10,0],[10,6],[0,6]]}],
               "exits": [{"id": "door", "segment": [[10,2],[10,3]]}],
               "handrails": [[[1,5.9],[9,5.9]]]}]},
             "population": {"groups": [{"count": 1, "placement": {"points": [{"deck": "d", "at": [5,2]}]}}]},
-            "heel_deg": -26, "time_limit_s": 60}"#,
+            "heel_deg": -26, "surfaces": {"interior": {"mu": 0.15}}, "time_limit_s": 60}"#,
     );
     let mut sc = sc;
     sc.sim.trajectory_dt = Some(1.0);
@@ -147,7 +153,7 @@ fn a_slipping_person_reaches_the_nearest_handrail_and_follows_it_towards_the_doo
         "{last:?}"
     );
     assert_eq!(o.evacuated, 0);
-    assert_eq!(o.agents[0].failure, Some(FailureReason::NoFooting));
+    assert_eq!(o.agents[0].failure, Some(FailureReason::Isolated));
     assert!(o.agents[0].hold_time_s > 59.0);
 }
 

@@ -3,6 +3,7 @@
 //! Fang et al. +32.6 % at 20°). Beyond the friction angle people move hand over hand
 //! where handrails lead out.
 
+use shipevac::crowd::footing::CRAWL_MARGIN;
 use shipevac::crowd::outcome::{FailureReason, Outcome};
 use shipevac::files::{load_ship, parse_json};
 use shipevac::scenario::{Scenario, ShipRef, run_replications};
@@ -99,21 +100,22 @@ fn railed_corridor(heel_deg: f64, rails: bool) -> (Scenario, Ship) {
               "exits": [{{"id": "end", "segment": [[30,-1],[30,1]]}}]}}]}},
             "population": {{"groups": [{{"count": 8, "placement": {{"region": {{"deck": "d",
               "polygon": [[1,-0.8],[6,-0.8],[6,0.8],[1,0.8]]}}}}}}]}},
-            "heel_deg": {heel_deg}, "time_limit_s": 900, "seed": 2}}"#
+            "heel_deg": {heel_deg}, "surfaces": {{"interior": {{"mu": 0.15}}}},
+            "time_limit_s": 900, "seed": 2}}"#
     ))
 }
 
 #[test]
-fn a_deck_steeper_than_the_friction_angle_empties_hand_over_hand_where_rails_lead_out() {
+fn a_deck_past_the_crawl_limit_empties_hand_over_hand_where_rails_lead_out() {
     let (sc, ship) = railed_corridor(25.0, true);
     assert!(
-        25f64.to_radians().tan() > sc.motion.friction,
-        "beyond atan μ"
+        25f64.to_radians().tan() > sc.surfaces.interior.mu + CRAWL_MARGIN,
+        "beyond what anyone holds on all fours"
     );
     let o = &run_replications(&sc.world(ship).unwrap(), sc.seed, 1)[0];
     assert_eq!(o.evacuated, 8, "everyone out along the rails");
     for a in &o.agents {
-        assert!(a.slip_events >= 1, "nobody can stand at 25°");
+        assert!(a.hold_time_s > 0.0, "nobody can stand at 25° on μ 0.15");
         // Hand over hand at a quarter of the walking speed: 24–29 m at 0.1–0.5 m/s.
         let t = a.exit_time_s.unwrap();
         assert!(t > 24.0 / (0.25 * a.speed_flat) * 0.8, "{t} s");
@@ -124,7 +126,7 @@ fn a_deck_steeper_than_the_friction_angle_empties_hand_over_hand_where_rails_lea
     assert!(
         o.agents
             .iter()
-            .all(|a| a.failure == Some(FailureReason::NoFooting)),
+            .all(|a| a.failure == Some(FailureReason::Isolated)),
         "and the reason says so"
     );
 }

@@ -704,7 +704,7 @@ async function loadResult(id) {
   const intro = document.createElement('p');
   intro.textContent = f.total > 0 ? `${f.total.toFixed(1)} people per run did not reach safety.` : 'Everyone reached safety in every run.';
   fb.append(intro);
-  for (const [k, v] of [['No route', f.no_route], ['Could not stand, no handrail on the route', f.no_footing ?? 0], ['Time limit', f.time_limit], ['Total', f.total]]) {
+  for (const [k, v] of [['No route', f.no_route], ['Lost footing, still holding on', f.no_footing ?? 0], ['Isolated by the list', f.isolated ?? 0], ['Time limit', f.time_limit], ['Total', f.total]]) {
     const row = document.createElement('div'); row.className = 'bar';
     const lab = document.createElement('span'); lab.textContent = k;
     const tr = document.createElement('span'); tr.className = 'track';

@@ -4,7 +4,7 @@
 
 use crate::analysis::summary::LastOut;
 use crate::crowd::World;
-use crate::crowd::outcome::{DeckMii, FailureReason, Frame, MotionStats, Outcome};
+use crate::crowd::outcome::{DeckMii, FailureReason, Frame, MotionStats, Outcome, Place};
 
 /// One replication as the report reads it.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,8 +23,10 @@ pub struct RunDigest {
     pub max_stuck_s: f64,
     /// Time without footing of each person who lost it, in person order [s].
     pub held_s: Vec<f64>,
-    /// People who failed: no route, time limit, no footing.
-    pub failures: [usize; 3],
+    /// People who failed: no route, time limit, no footing, isolated.
+    pub failures: [usize; 4],
+    /// Where each isolated person was at the time limit: (deck index, x, y).
+    pub isolated_at: Vec<Place>,
     pub motion: Option<MotionStats>,
     pub mii: Vec<DeckMii>,
     /// Frames for replay (only of the replication asked for).
@@ -55,7 +57,9 @@ impl RunDigest {
                 failed_by(FailureReason::NoRoute),
                 failed_by(FailureReason::TimeLimit),
                 failed_by(FailureReason::NoFooting),
+                failed_by(FailureReason::Isolated),
             ],
+            isolated_at: o.agents.iter().filter_map(|a| a.isolated_at).collect(),
             motion: o.motion,
             mii: o.mii.clone(),
             frames: o.frames.clone(),

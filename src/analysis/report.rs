@@ -26,14 +26,35 @@ pub struct ShareCurve {
 }
 
 /// Mean number per run of people who failed, by reason.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Failures {
     pub no_route: f64,
     pub time_limit: f64,
-    /// Could not stand and no handrail led on along their route.
+    /// Lost footing in a sudden motion and still holding on.
     pub no_footing: f64,
+    /// The list past what anyone moves on, even on all fours, with no handrail leading on.
+    pub isolated: f64,
     pub total: f64,
+    /// Where people were isolated, most first: 5 m squares of each deck with the mean
+    /// number of people isolated there per run.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub isolated_where: Vec<IsolatedPlace>,
 }
+
+/// A 5 m square of a deck where people were isolated.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IsolatedPlace {
+    pub deck: String,
+    /// Centre of the square, ship frame [m].
+    pub at: [f64; 2],
+    /// Mean people isolated there per run.
+    pub people: f64,
+}
+
+/// Side of the squares `isolated_where` counts people in [m].
+const ISOLATED_CELL_M: f64 = 5.0;
+/// Most squares listed.
+const ISOLATED_PLACES: usize = 20;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Bottlenecks {
@@ -104,15 +125,38 @@ fn share_curve(outcomes: &[RunDigest]) -> ShareCurve {
     }
 }
 
-fn failures(outcomes: &[RunDigest]) -> Failures {
+fn failures(world: &World, outcomes: &[RunDigest]) -> Failures {
     let n = outcomes.len().max(1) as f64;
     let count = |k: usize| outcomes.iter().map(|o| o.failures[k]).sum::<usize>() as f64 / n;
-    let (no_route, time_limit, no_footing) = (count(0), count(1), count(2));
+    let (no_route, time_limit, no_footing, isolated) = (count(0), count(1), count(2), count(3));
+    let mut cells: std::collections::BTreeMap<(usize, i64, i64), usize> = Default::default();
+    for p in outcomes.iter().flat_map(|o| &o.isolated_at) {
+        let cell = |v: f64| (v / ISOLATED_CELL_M).floor() as i64;
+        *cells
+            .entry((p.deck, cell(p.at[0]), cell(p.at[1])))
+            .or_default() += 1;
+    }
+    let mut isolated_where: Vec<IsolatedPlace> = cells
+        .into_iter()
+        .map(|((d, x, y), k)| IsolatedPlace {
+            deck: world.ship.decks[d].id.clone(),
+            at: [
+                (x as f64 + 0.5) * ISOLATED_CELL_M,
+                (y as f64 + 0.5) * ISOLATED_CELL_M,
+            ],
+            people: k as f64 / n,
+        })
+        .collect();
+    // Most first; ties keep deck and position order (the map's), so the list is stable.
+    isolated_where.sort_by(|a, b| b.people.total_cmp(&a.people));
+    isolated_where.truncate(ISOLATED_PLACES);
     Failures {
         no_route,
         time_limit,
         no_footing,
-        total: no_route + time_limit + no_footing,
+        isolated,
+        total: no_route + time_limit + no_footing + isolated,
+        isolated_where,
     }
 }
 
@@ -184,7 +228,7 @@ pub fn build(
         evacuation_time_kde: kde(&times, KDE_POINTS),
         evacuated_share_kde: kde(&shares, KDE_POINTS),
         evacuated_share: share_curve(outcomes),
-        failures: failures(outcomes),
+        failures: failures(world, outcomes),
         imo,
         bottlenecks: bottleneck_maps(world, density, assembly_s),
         trajectories,

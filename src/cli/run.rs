@@ -9,7 +9,9 @@ use shipevac::analysis::summary::RunSummary;
 use shipevac::analysis::trajectories::pedpy_text;
 use shipevac::files;
 use shipevac::scenario::budget::Budgets;
-use shipevac::scenario::{self, Evaluation, RecordSource, Scenario, SeaInput, TrajectoryRequest};
+use shipevac::scenario::{
+    self, Evaluation, ListInput, RecordSource, Scenario, SeaInput, TrajectoryRequest,
+};
 
 use super::bad_input;
 
@@ -72,14 +74,60 @@ struct Overrides {
     /// Static trim, positive bow down [deg].
     #[arg(long, allow_negative_numbers = true)]
     trim_deg: Option<f64>,
+    /// A list that changes over time: a CSV with the columns t_s, heel_deg, trim_deg
+    /// (trim_deg may be left out), piecewise linear and held after the last row.
+    #[arg(long, conflicts_with_all = ["heel_deg", "trim_deg"])]
+    list_csv: Option<PathBuf>,
     /// The ship's measured motion instead of a sea: a CSV of t, roll, pitch, heave
     /// (docs/sea-and-motion.md, "Measured motion").
     #[arg(long, conflicts_with_all = ["sea_state", "hs", "tp"])]
     record: Option<PathBuf>,
 }
 
+/// A list CSV's rows as scenario points [[t_s, heel_deg, trim_deg], …]; errors name the
+/// line.
+fn read_list_csv(path: &std::path::Path) -> Result<Vec<[f64; 3]>, String> {
+    let mut r = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_path(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let header = r
+        .headers()
+        .map_err(|e| format!("{}: {e}", path.display()))?
+        .clone();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let (Some(t), Some(h)) = (col("t_s"), col("heel_deg")) else {
+        return Err(format!(
+            "{}: the header must name t_s and heel_deg (and trim_deg if any), got {:?}",
+            path.display(),
+            header.iter().collect::<Vec<_>>()
+        ));
+    };
+    let trim = col("trim_deg");
+    r.records()
+        .enumerate()
+        .map(|(k, row)| {
+            let line = k + 2;
+            let row = row.map_err(|e| format!("{}: {e}", path.display()))?;
+            let num = |c: usize| -> Result<f64, String> {
+                row.get(c).unwrap_or("").parse::<f64>().map_err(|e| {
+                    format!("{} line {line} column {}: {e}", path.display(), &header[c])
+                })
+            };
+            Ok([num(t)?, num(h)?, trim.map_or(Ok(0.0), num)?])
+        })
+        .collect()
+}
+
 impl Overrides {
-    fn apply(&self, sc: &mut Scenario) {
+    fn apply(&self, sc: &mut Scenario) -> Result<(), String> {
+        if let Some(p) = &self.list_csv {
+            sc.list = Some(ListInput {
+                points: Some(read_list_csv(p)?),
+                ..Default::default()
+            });
+        }
         if let Some(points) = self.sea_state {
             sc.sea = SeaInput::Points { points };
         }
@@ -111,6 +159,7 @@ impl Overrides {
         if let Some(v) = self.trim_deg {
             sc.trim_deg = v;
         }
+        Ok(())
     }
 }
 
@@ -127,7 +176,9 @@ pub fn run(a: &Args) -> ExitCode {
         Ok(r) => r,
         Err(e) => return bad_input(e),
     };
-    a.overrides.apply(&mut sc);
+    if let Err(e) = a.overrides.apply(&mut sc) {
+        return bad_input(e);
+    }
     sc.name = name(&sc, path);
     let base = path.parent().unwrap_or(Path::new("."));
     sc.external = match files::load_external(&sc, base) {

@@ -4,6 +4,7 @@
 
 use nalgebra::Vector3;
 
+use crate::crowd::footing::{self, Stance, Surface};
 use crate::crowd::gait;
 use crate::crowd::inertial::{DeckState, Footing, tipping_ratio};
 use crate::crowd::sim::{GRIP_REACH, RAIL_MIN_ALIGNMENT, Sim, State};
@@ -60,12 +61,15 @@ impl Sim<'_> {
             let longer = (2.0 * series.duration()).min(self.w.settings.max_time_s + 1.0);
             self.series = Some(motion_series(m, self.seed, longer));
         }
+        // The list curve's heel and trim now; a record's samples carry their own list.
+        let (curve_heel, curve_trim) = m.list.at(t);
         let state = match &self.series {
-            Some(series) => DeckState::from_sample(m.heel_rad, m.trim_rad, &series.at(t)),
-            None => DeckState::still(m.heel_rad, m.trim_rad),
+            Some(series) => DeckState::from_sample(curve_heel, curve_trim, &series.at(t)),
+            None => DeckState::still(curve_heel, curve_trim),
         };
-        // The static list the gait table and the tipping estimator take as level ground.
-        let (heel, trim) = m.list();
+        // The list of the moment, which the gait table and the tipping estimator take as
+        // the ground: the curve's, with a record's slow part.
+        let (heel, trim) = m.list_at(t);
         let mp = m.params;
         let dt = self.w.settings.dt;
         // The still, listed deck pulls everyone alike: no rates, so no term depends on where
@@ -77,6 +81,16 @@ impl Sim<'_> {
         );
         let steady_pull = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
         let slope = steady_pull * (1.0 / steady.normal.max(1e-9));
+        // What each kind of floor leaves people at this list (`crowd::footing`).
+        let floor = |kind: Surface| {
+            let mu = m.surfaces.mu(kind);
+            (mu, footing::stance(slope.norm(), mu))
+        };
+        let floors = [
+            floor(Surface::Interior),
+            floor(Surface::OpenDeck),
+            floor(Surface::Stair),
+        ];
         // Roll and pitch accelerate the body's centre at h/3 more than the feet.
         let at_body = state.shift(Vector3::new(0.0, 0.0, mp.cg_height_m / 3.0));
         for i in 0..self.specs.len() {
@@ -85,19 +99,64 @@ impl Sim<'_> {
             }
             let d = self.deck[i] as usize;
             let (p, v) = (self.pos[i], self.vel[i]);
+            let (mu, (stance, stance_factor)) = floors[self.w.floors[d].at(p) as usize];
             let r = Vector3::new(p.x, p.y, self.w.ship.decks[d].z);
             let v3 = Vector3::new(v.x, v.y, 0.0);
             let footing = Footing::at(&state, r, v3);
             let pull = Vec2::new(footing.in_plane[0], footing.in_plane[1]);
-            // The static list: its slope slows the gait as measured (crowd::gait); what the
-            // motion adds shortens steps and widens the stance (k_gait).
+            // The static list: its slope slows the gait as measured (crowd::gait), and near
+            // or past the floor's limits the stance does (crowd::footing); what the motion
+            // adds shortens steps and widens the stance (k_gait).
             let dir = (self.target[i] - p).normalized();
             self.gait_dyn[i] =
                 (1.0 - mp.gait_slowdown * (pull - steady_pull).norm() / G).max(MIN_GAIT);
-            self.gait[i] =
-                gait::slope_factor(slope, dir, self.specs[i].slope_sensitivity) * self.gait_dyn[i];
+            self.gait[i] = gait::slope_factor(slope, dir, self.specs[i].slope_sensitivity)
+                * self.gait_dyn[i]
+                * stance_factor;
+            if stance >= Stance::Crawl {
+                // Nobody stands: on all fours, knees and hands hold (no slip, no tipping);
+                // past that only a handrail leading on moves anyone: they make for the
+                // nearest at hand-over-hand speed, slid by what all fours cannot hold.
+                self.mii[d].person_s += dt;
+                let isolated = stance == Stance::Isolated;
+                self.slide[i] = if isolated {
+                    let hold = (mu + footing::CRAWL_MARGIN) * footing.normal.max(0.0);
+                    pull.normalized() * (pull.norm() - hold).max(0.0)
+                } else {
+                    Vec2::ZERO
+                };
+                if isolated {
+                    self.gait[i] = gait::slope_factor(slope, dir, self.specs[i].slope_sensitivity)
+                        * self.gait_dyn[i]
+                        * mp.rail_speed_factor;
+                }
+                if isolated != self.isolated[i] || (!isolated && self.slipping[i]) {
+                    self.isolated[i] = isolated;
+                    self.slipping[i] = isolated;
+                    self.calm_for[i] = 0.0;
+                    self.rail_point[i] = if isolated {
+                        self.nearest_rail(d, p)
+                    } else {
+                        None
+                    };
+                    if !isolated {
+                        self.replan(i, route_every);
+                    }
+                }
+                if isolated {
+                    self.out[i].hold_time_s += dt;
+                }
+                continue;
+            }
+            if self.isolated[i] {
+                // The list eased: back on one's feet.
+                self.isolated[i] = false;
+                self.slipping[i] = false;
+                self.rail_point[i] = None;
+                self.replan(i, route_every);
+            }
             // Friction carries the pull up to μ N; only the excess moves the person.
-            let limit = mp.friction * footing.normal.max(0.0);
+            let limit = mu * footing.normal.max(0.0);
             let pull_norm = pull.norm();
             let excess = pull_norm - limit;
             self.slide[i] = if excess > 0.0 {
@@ -107,7 +166,7 @@ impl Sim<'_> {
             };
             // The stage runs only on a moving deck, which has an MII record per deck.
             self.mii[d].person_s += dt;
-            let ratio = footing.demand_ratio(mp.friction);
+            let ratio = footing.demand_ratio(mu);
             let uncomfortable =
                 |share: f64| mp.comfort_threshold.is_some_and(|a| pull_norm > share * a);
             if !self.slipping[i] {

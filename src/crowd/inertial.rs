@@ -16,10 +16,10 @@ use crate::sea::sea_state::G;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MotionParams {
-    /// μ [-]: friction coefficient of shoe on deck, the seed's k. 0.4: a wet painted steel
-    /// deck (dry rubber soles on steel reach 0.6–0.8); people lose their footing on a
-    /// static list above atan(0.4) ≈ 22°.
-    pub friction: f64,
+    /// μ [-]: one friction coefficient of shoe on every floor, the seed's k, in place of
+    /// the surfaces' own (`crowd::footing::Surfaces`: interior 0.6, open deck 0.4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
     /// k_gait [-]: slowing of walkers per unit of deck acceleration beyond the static
     /// pull, in g: v0' = v0 (1 − k_gait |a_dyn| / g). 1.5 gives 15 % slower walking at
     /// 0.1 g — the top of the TNO dynamic range ("up to 15 %"); the Dalian training ship's
@@ -53,7 +53,7 @@ pub struct MotionParams {
 impl Default for MotionParams {
     fn default() -> Self {
         MotionParams {
-            friction: 0.4,
+            friction: None,
             gait_slowdown: 1.5,
             tip_lateral: 0.25,
             tip_longitudinal: 0.17,
@@ -70,7 +70,7 @@ impl Default for MotionParams {
 impl MotionParams {
     pub fn validate(&self) -> Result<(), FieldError> {
         let checks = [
-            ("friction", self.friction, 0.05, 2.0),
+            ("friction", self.friction.unwrap_or(0.5), 0.05, 2.0),
             ("gait_slowdown", self.gait_slowdown, 0.0, 5.0),
             ("tip_lateral", self.tip_lateral, 0.05, 2.0),
             ("tip_longitudinal", self.tip_longitudinal, 0.05, 2.0),

@@ -3,9 +3,11 @@
 pub mod corridor;
 pub mod deck_motion;
 pub mod density;
+pub mod footing;
 pub mod forces;
 pub mod gait;
 pub mod inertial;
+pub mod list;
 mod neighbours;
 mod openings;
 pub mod outcome;

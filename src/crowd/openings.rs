@@ -4,6 +4,7 @@
 
 use nalgebra::Vector3;
 
+use crate::crowd::footing::{self, Stance, Surface};
 use crate::crowd::gait;
 use crate::crowd::inertial::{DeckState, Footing};
 use crate::crowd::sim::{Sim, State};
@@ -67,7 +68,7 @@ impl Sim<'_> {
                     self.specs[i].v_up
                 } else {
                     self.specs[i].v_down
-                } * self.stair_factor(s, up, i);
+                } * self.stair_factor(s, up, i, t);
                 let arrives =
                     (t + stair.length() / v).max(self.stair_last_arrival[s][dir] + headway);
                 self.stair_last_arrival[s][dir] = arrives;
@@ -94,8 +95,10 @@ impl Sim<'_> {
     /// a stair and ease the other by the static pull along it; that extra slope slows or
     /// speeds the climb by the measured slope factors (SHEBA: walking up a trimmed stair is
     /// slowest; TNO: stairs up to 40 % slower up and 30 % down at list), and the motion
-    /// slows it as on the flat.
-    pub(super) fn stair_factor(&self, s: usize, up: bool, i: usize) -> f64 {
+    /// slows it as on the flat. The list tilts the treads too: near the stair's footing
+    /// limits people climb braced, past them hand over hand on the stair's handrails
+    /// (`crowd::footing`), from the list when they step on (t [s]).
+    pub(super) fn stair_factor(&self, s: usize, up: bool, i: usize, t: f64) -> f64 {
         let Some(m) = &self.w.motion else {
             return 1.0;
         };
@@ -110,12 +113,18 @@ impl Sim<'_> {
         let z = 0.5
             * (decks[self.deck_index(&stair.from.deck)].z
                 + decks[self.deck_index(&stair.to.deck)].z);
-        let level = DeckState::still(m.heel_rad, m.trim_rad);
+        let (heel, trim) = m.list_at(t);
+        let level = DeckState::still(heel, trim);
         let f = Footing::at(&level, Vector3::new(mid.x, mid.y, z), Vector3::zeros());
         let pull_along = f.in_plane[0] * along.x + f.in_plane[1] * along.y;
         // The pull points downhill: against the way of travel it is an extra climb.
         let extra = (-pull_along / f.normal.max(1e-9)).atan();
-        gait::along_factor(extra, self.specs[i].slope_sensitivity) * self.gait_dyn[i]
+        let tilt = f.in_plane[0].hypot(f.in_plane[1]) / f.normal.max(1e-9);
+        let footing = match footing::stance(tilt, m.surfaces.mu(Surface::Stair)) {
+            (Stance::Walk | Stance::Braced, k) => k,
+            _ => m.params.rail_speed_factor,
+        };
+        gait::along_factor(extra, self.specs[i].slope_sensitivity) * self.gait_dyn[i] * footing
     }
 
     pub(super) fn deck_index(&self, id: &str) -> usize {

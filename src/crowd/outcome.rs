@@ -12,9 +12,21 @@ pub enum FailureReason {
     NoRoute,
     /// Still on board at the time limit.
     TimeLimit,
-    /// Could not stand (the deck's pull beyond what friction holds) and no handrail led on
-    /// along the route: still holding on at the time limit.
+    /// Lost footing in a sudden motion (the deck's pull beyond what friction holds) and
+    /// still holding on at the time limit.
     NoFooting,
+    /// The list beyond what anyone can move on, even on all fours, and no handrail leading
+    /// on (`crowd::footing`): isolated where they were at the time limit.
+    Isolated,
+}
+
+/// A point on a deck.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Place {
+    /// Deck index.
+    pub deck: usize,
+    /// Ship frame [m].
+    pub at: [f64; 2],
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -34,6 +46,9 @@ pub struct AgentOutcome {
     /// Id of the exit used.
     pub exit: Option<String>,
     pub failure: Option<FailureReason>,
+    /// Where an isolated person was at the time limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub isolated_at: Option<Place>,
     /// Walked on decks [m] (stairs excluded).
     pub distance_m: f64,
     /// Time spent on stairs [s].

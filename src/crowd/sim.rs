@@ -20,7 +20,7 @@ use crate::crowd::forces;
 use crate::crowd::neighbours::{Neighbour, NeighbourGrid};
 use crate::crowd::openings::OnStair;
 use crate::crowd::outcome::{
-    AgentOutcome, DeckMii, Delay, FailureReason, FlowStats, Frame, MotionStats, Outcome,
+    AgentOutcome, DeckMii, Delay, FailureReason, FlowStats, Frame, MotionStats, Outcome, Place,
 };
 use crate::crowd::pairs::{self, Me, Rules};
 use crate::crowd::population::{AgentSpec, MASS};
@@ -96,6 +96,9 @@ pub(super) struct Sim<'w> {
     pub(super) density: Vec<DeckDensity>,
     pub(super) density_scratch: DensityScratch,
     pub(super) slipping: Vec<bool>,
+    /// Past every footing, crawling included (`crowd::footing::Stance::Isolated`): only a
+    /// handrail leading on moves the person.
+    pub(super) isolated: Vec<bool>,
     pub(super) rail_point: Vec<Option<Vec2>>,
     pub(super) calm_for: Vec<f64>,
     pub(super) out: Vec<AgentOutcome>,
@@ -190,6 +193,7 @@ impl<'w> Sim<'w> {
                 exit_time_s: None,
                 exit: None,
                 failure: None,
+                isolated_at: None,
                 distance_m: 0.0,
                 stair_time_s: 0.0,
                 hold_time_s: 0.0,
@@ -271,6 +275,7 @@ impl<'w> Sim<'w> {
                 .collect(),
             density_scratch: DensityScratch::default(),
             slipping: vec![false; n],
+            isolated: vec![false; n],
             rail_point: vec![None; n],
             calm_for: vec![0.0; n],
             out,
@@ -425,7 +430,13 @@ impl<'w> Sim<'w> {
         for i in 0..self.specs.len() {
             if !matches!(self.state[i], State::Done | State::Failed) {
                 self.state[i] = State::Failed;
-                self.out[i].failure = Some(if self.slipping[i] {
+                self.out[i].failure = Some(if self.isolated[i] {
+                    self.out[i].isolated_at = Some(Place {
+                        deck: self.deck[i] as usize,
+                        at: [self.pos[i].x, self.pos[i].y],
+                    });
+                    FailureReason::Isolated
+                } else if self.slipping[i] {
                     FailureReason::NoFooting
                 } else {
                     FailureReason::TimeLimit

@@ -6,7 +6,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::crowd::footing::{DeckFloors, Surfaces};
 use crate::crowd::inertial::MotionParams;
+use crate::crowd::list::ListCurve;
 use crate::crowd::params::SocialForceParams;
 use crate::crowd::population::{self, AgentSpec, GroupSpec};
 use crate::error::FieldError;
@@ -111,12 +113,14 @@ pub struct World {
     pub motion: Option<DeckMotion>,
     /// Handrail segments of each deck.
     pub(super) handrails: Arc<Vec<Vec<Segment>>>,
+    /// Where each deck's floor is not interior (open decks), for its friction.
+    pub(super) floors: Arc<Vec<DeckFloors>>,
 }
 
-/// How the ship moves: a sea, the hull, speed and heading, static heel and trim. Each
-/// replication draws its own sea from its seed, unless the motion is a measured record
-/// (the same for every replication, on top of heel and trim, its mean roll and pitch
-/// counted as list).
+/// How the ship moves: a sea, the hull, speed and heading, the list over time, and the
+/// floors' friction. Each replication draws its own sea from its seed, unless the motion
+/// is a measured record (the same for every replication, on top of the list, its slow
+/// part counted as list: `MotionRecord::list_at`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeckMotion {
     pub sea: SeaSpec,
@@ -127,16 +131,17 @@ pub struct DeckMotion {
     pub speed_m_s: f64,
     /// Where the waves come from, off the bow [rad].
     pub heading_rad: f64,
-    /// Static heel (> 0 starboard down) and trim (> 0 bow down) [rad].
-    pub heel_rad: f64,
-    pub trim_rad: f64,
+    /// Heel (> 0 starboard down) and trim (> 0 bow down) over time [rad].
+    pub list: ListCurve,
+    /// Static friction of each kind of floor.
+    pub surfaces: Surfaces,
     pub params: MotionParams,
 }
 
-/// Steepest static heel a scenario may ask for [deg]: what the API has always promised,
-/// and beyond what the measured slope factors cover (`crowd::gait`).
-pub const MAX_HEEL_DEG: f64 = 30.0;
-/// Steepest static trim [deg].
+/// Steepest heel a list may reach [deg]: the slope tables' last row (`crowd::gait`); a
+/// sinking ship passes 30° (the Sewol reached 45°), where people are isolated.
+pub const MAX_LIST_HEEL_DEG: f64 = 45.0;
+/// Steepest trim [deg].
 pub const MAX_TRIM_DEG: f64 = 20.0;
 impl DeckMotion {
     /// The one check of a moving deck, whichever door the scenario came in by. Angles are
@@ -150,16 +155,19 @@ impl DeckMotion {
             .hull()
             .validate()
             .map_err(|e| FieldError::from(e).under("hull"))?;
-        // Radians back to the degrees the user gave (rounded off the conversion's noise).
-        let deg = |v: f64| (v.to_degrees() * 1e9).round() / 1e9;
+        self.surfaces.validate()?;
+        let (heel, trim) = self.list.max_abs();
         for (name, v, lim) in [
-            ("heel_deg", self.heel_rad, MAX_HEEL_DEG),
-            ("trim_deg", self.trim_rad, MAX_TRIM_DEG),
+            ("heel", heel, MAX_LIST_HEEL_DEG),
+            ("trim", trim, MAX_TRIM_DEG),
         ] {
-            if !(v.is_finite() && v.abs() <= lim.to_radians() * (1.0 + 1e-12)) {
+            if v > lim.to_radians() * (1.0 + 1e-12) {
                 return Err(FieldError::new(
-                    name,
-                    format!("must be between -{lim} and {lim} degrees, got {}", deg(v)),
+                    "list",
+                    format!(
+                        "the {name} must stay within ±{lim} degrees, got {}",
+                        (v.to_degrees() * 1e9).round() / 1e9
+                    ),
                 ));
             }
         }
@@ -179,13 +187,14 @@ impl DeckMotion {
 
     /// Whether this is no motion at all (calm, upright): the crowd core alone.
     pub fn is_still_and_level(&self) -> bool {
-        self.sea.is_calm() && self.record.is_none() && self.heel_rad == 0.0 && self.trim_rad == 0.0
+        self.sea.is_calm() && self.record.is_none() && self.list.is_level()
     }
 
-    /// Static heel and trim, with a record's list [rad].
-    pub fn list(&self) -> (f64, f64) {
-        let [r, p] = self.record.as_ref().map_or([0.0; 2], |m| m.list_rad);
-        (self.heel_rad + r, self.trim_rad + p)
+    /// The list at time t: the list curve's, with a record's slow part [rad].
+    pub fn list_at(&self, t: f64) -> (f64, f64) {
+        let (h, p) = self.list.at(t);
+        let [r, q] = self.record.as_ref().map_or([0.0; 2], |m| m.list_at(t));
+        (h + r, p + q)
     }
 }
 
@@ -276,6 +285,7 @@ impl World {
                 [n(&s.from), n(&s.to)]
             })
             .collect();
+        let floors = ship.decks.iter().map(DeckFloors::of).collect();
         World {
             ship: Arc::new(ship),
             routes: Arc::new(routes),
@@ -287,6 +297,7 @@ impl World {
             landing_normals: Arc::new(landing_normals),
             motion,
             handrails: Arc::new(handrails),
+            floors: Arc::new(floors),
         }
     }
 

@@ -5,17 +5,18 @@
 
 use std::sync::Arc;
 
+use crate::crowd::footing::Surfaces;
 use crate::crowd::population::GroupSpec;
 use crate::crowd::world::MAX_SIM_TIME_S;
 use crate::crowd::{DeckMotion, SimSettings, World};
 use crate::error::FieldError;
 use crate::sea::hydro::HydroError;
-use crate::sea::{HullModel, KNOT_M_S};
+use crate::sea::{HullModel, KNOT_M_S, natural_periods};
 use crate::ship::layout::Ship;
 
 use super::budget::{Budgets, Frames, Horizon, ScenarioCost};
 use super::document::{Scenario, check_name};
-use super::handling::{check_heading_deg, check_speed_kn};
+use super::handling::{check_heading_deg, check_speed_kn, list_curve};
 
 /// What the checks made of a scenario: everything its world is built from, and its cost.
 #[derive(Clone, Debug)]
@@ -46,14 +47,28 @@ impl Scenario {
                 ));
             }
         };
+        let list = list_curve(self.heel_deg, self.trim_deg, self.list.as_ref())?;
+        let surfaces = match self.motion.friction {
+            None => self.surfaces,
+            Some(_) if self.surfaces != Surfaces::default() => {
+                return Err(FieldError::new(
+                    "surfaces",
+                    "give motion.friction (one μ on every floor) or surfaces, not both",
+                ));
+            }
+            Some(mu) => Surfaces::uniform(mu),
+        };
+        // A record's list is its slow part, below the roll of this hull.
+        let roll_period = natural_periods(&hull).roll;
+        let record = self.sea.record(external)?;
         let motion = DeckMotion {
             sea: self.sea.spec()?,
+            record: record.map(|r| Arc::new(r.with_list(roll_period))),
             hull,
-            record: self.sea.record(external)?.map(Arc::new),
             speed_m_s: self.speed_kn * KNOT_M_S,
             heading_rad: self.heading_deg.to_radians(),
-            heel_rad: self.heel_deg.to_radians(),
-            trim_rad: self.trim_deg.to_radians(),
+            list,
+            surfaces,
             params: self.motion,
         };
         motion.validate()?;

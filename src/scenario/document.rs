@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::adaptive::Replications;
 use crate::analysis::imo::AssessmentInput;
+use crate::crowd::footing::Surfaces;
 use crate::crowd::inertial::MotionParams;
 use crate::crowd::population::{Demographic, GroupSpec, Placement, ResponseTime};
 use crate::crowd::{SimSettings, SocialForceParams};
@@ -187,6 +188,13 @@ pub struct Scenario {
     /// Static trim, positive bow down [deg].
     #[serde(default)]
     pub trim_deg: f64,
+    /// A list that changes over time (a flooding ship), instead of `heel_deg` and
+    /// `trim_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub list: Option<ListInput>,
+    /// Static friction of each kind of floor (`crowd::footing`); defaults documented there.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub surfaces: Surfaces,
     /// The hull (a hull file's fields, docs/sea-and-motion.md); the Costa Allegra default
     /// when absent. `hydrodynamics` (a WAMIT database) is read by the CLI.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -217,6 +225,26 @@ pub struct Scenario {
     /// the document.
     #[serde(skip)]
     pub external: External,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+/// The list over time: `points` [[t_s, heel_deg, trim_deg], …], piecewise linear and
+/// held after the last; or a heel growing from `initial_heel_deg` at
+/// `heel_rate_deg_per_min` until `final_heel_deg` (trim 0), the master's way of saying it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListInput {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 3]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_heel_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heel_rate_deg_per_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_heel_deg: Option<f64>,
 }
 
 fn default_ship() -> ShipRef {

@@ -3,7 +3,10 @@
 //! (`Scenario::deck_motion` calls them too). Knots and degrees, as at the edge; the
 //! scenario converts them once.
 
+use crate::crowd::list::ListCurve;
 use crate::error::FieldError;
+
+use super::document::ListInput;
 
 /// Fastest ship speed accepted [kn] (the seed paper sweeps up to 25 kn).
 pub const MAX_SPEED_KN: f64 = 30.0;
@@ -40,6 +43,95 @@ pub fn check_heading_deg(h: f64) -> Result<(), FieldError> {
             ),
         ))
     }
+}
+
+/// Steepest static heel accepted [deg]: what the API has always promised. A list that
+/// grows may go on to `MAX_LIST_HEEL_DEG`, where people are isolated.
+pub const MAX_HEEL_DEG: f64 = 30.0;
+pub use crate::crowd::world::{MAX_LIST_HEEL_DEG, MAX_TRIM_DEG};
+
+/// `v` [deg] within ±`lim`, or the error (no path: the caller puts it `under` the field).
+pub fn check_angle_deg(v: f64, lim: f64) -> Result<(), FieldError> {
+    if v.is_finite() && v.abs() <= lim {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            "",
+            format!(
+                "must be between -{lim} and {lim} degrees, got {}",
+                crate::error::short(v)
+            ),
+        ))
+    }
+}
+
+/// The list over time [rad] from the scenario's `heel_deg` / `trim_deg` or its `list`
+/// (never both); errors name the field (`list.points[2]`).
+pub fn list_curve(
+    heel_deg: f64,
+    trim_deg: f64,
+    list: Option<&ListInput>,
+) -> Result<ListCurve, FieldError> {
+    check_angle_deg(heel_deg, MAX_HEEL_DEG).map_err(|e| e.under("heel_deg"))?;
+    check_angle_deg(trim_deg, MAX_TRIM_DEG).map_err(|e| e.under("trim_deg"))?;
+    let Some(list) = list else {
+        return Ok(ListCurve::constant(
+            heel_deg.to_radians(),
+            trim_deg.to_radians(),
+        ));
+    };
+    if heel_deg != 0.0 || trim_deg != 0.0 {
+        return Err(FieldError::new(
+            "list",
+            "give heel_deg and trim_deg (a constant list) or list, not both",
+        ));
+    }
+    let points = match (
+        &list.points,
+        list.initial_heel_deg,
+        list.heel_rate_deg_per_min,
+        list.final_heel_deg,
+    ) {
+        (Some(p), None, None, None) => p.clone(),
+        (None, Some(h0), Some(rate), Some(h1)) => {
+            check_angle_deg(h0, MAX_LIST_HEEL_DEG).map_err(|e| e.under("list.initial_heel_deg"))?;
+            check_angle_deg(h1, MAX_LIST_HEEL_DEG).map_err(|e| e.under("list.final_heel_deg"))?;
+            if !(rate.is_finite() && rate > 0.0 && rate <= 60.0) {
+                return Err(FieldError::new(
+                    "list.heel_rate_deg_per_min",
+                    format!(
+                        "must be above 0 and at most 60 °/min, got {}",
+                        crate::error::short(rate)
+                    ),
+                ));
+            }
+            let t1 = (h1 - h0).abs() / rate * 60.0;
+            if t1 > 0.0 {
+                vec![[0.0, h0, 0.0], [t1, h1, 0.0]]
+            } else {
+                vec![[0.0, h0, 0.0]]
+            }
+        }
+        _ => {
+            return Err(FieldError::new(
+                "list",
+                "give points ([[t_s, heel_deg, trim_deg], …]) or initial_heel_deg, \
+                 heel_rate_deg_per_min and final_heel_deg",
+            ));
+        }
+    };
+    for (k, p) in points.iter().enumerate() {
+        check_angle_deg(p[1], MAX_LIST_HEEL_DEG)
+            .and(check_angle_deg(p[2], MAX_TRIM_DEG))
+            .map_err(|e| e.under(&format!("list.points[{k}]")))?;
+    }
+    ListCurve::new(
+        points
+            .iter()
+            .map(|p| [p[0], p[1].to_radians(), p[2].to_radians()])
+            .collect(),
+        "list.points",
+    )
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@ pub mod hull;
 pub mod hydro;
 pub mod motion;
 pub mod record;
+pub mod record_list;
 pub mod sea_state;
 pub mod spectral;
 pub mod spectrum;

@@ -99,8 +99,12 @@ pub struct RecordInfo {
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotionRecord {
     pub series: MotionSeries,
-    /// Mean roll and pitch [rad]: the list the crowd walks on.
+    /// Mean roll and pitch [rad] (the report's `list_deg`).
     pub list_rad: [f64; 2],
+    /// The slow part of roll and pitch [rad] on a grid of `list_dt` from t = 0: the list
+    /// the crowd walks on (`with_list`); empty until computed (the mean stands in).
+    pub(super) list: Vec<[f64; 2]>,
+    pub(super) list_dt: f64,
     pub info: RecordInfo,
 }
 
@@ -563,6 +567,8 @@ fn clean(
     Ok(MotionRecord {
         series,
         list_rad,
+        list: Vec::new(),
+        list_dt: 0.0,
         info,
     })
 }

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::FieldError;
 use crate::geometry::{Segment, Vec2, ring_area};
 use crate::ship::layout::{
-    Area, Deck, Exit, Poi, PoiKind, Polygon, Ship, Stair, StairEnd, VerticalZone,
+    Area, Deck, Exit, Poi, PoiKind, Polygon, Ship, Stair, StairEnd, Surface, VerticalZone,
 };
 
 /// What a deck holds.
@@ -367,6 +367,7 @@ impl DeckBuilder {
         self.deck.walkable.push(Area {
             outer: ring,
             holes: Vec::new(),
+            surface: Surface::Interior,
         });
     }
     fn poi(&mut self, id: String, kind: PoiKind, polygon: Polygon, berths: u32, capacity: u32) {
@@ -745,9 +746,12 @@ fn public(
         let mut area = Area {
             outer: room.clone(),
             holes: Vec::new(),
+            surface: Surface::Interior,
         };
         let cap = (ring_area(&room).abs() / M2_PER_SEAT).floor() as u32;
         if name == "Pool deck" {
+            // The open deck round the pool: wet painted steel (`crowd::footing`).
+            area.surface = Surface::OpenDeck;
             let (cx, w, h) = ((rx0 + rx1) * 0.5, (rx1 - rx0 - 6.0).min(10.0), 4.0);
             area.holes
                 .push(rect(cx - w * 0.5, -h * 0.5, cx + w * 0.5, h * 0.5));

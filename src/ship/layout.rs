@@ -82,13 +82,35 @@ impl Deck {
 /// A simple polygon (vertices in order, implicitly closed).
 pub type Polygon = Vec<Vec2>;
 
-/// An outer boundary with optional holes.
+/// An outer boundary with optional holes, and what its floor is.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Area {
     pub outer: Polygon,
     #[serde(default)]
     pub holes: Vec<Polygon>,
+    /// The floor, for its friction (`crowd::footing`): interior unless given.
+    #[serde(default, skip_serializing_if = "Surface::is_interior")]
+    pub surface: Surface,
+}
+
+/// What a floor is, for its friction (values in `crowd::footing::Surfaces`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Surface {
+    /// Dry carpet or vinyl inside the ship.
+    #[default]
+    Interior,
+    /// Wet painted steel on open decks (lido, pool deck, promenade).
+    OpenDeck,
+    /// Stair treads.
+    Stair,
+}
+
+impl Surface {
+    pub fn is_interior(&self) -> bool {
+        *self == Surface::Interior
+    }
 }
 
 /// A segment that leads to safety (a door to a muster station or the open deck).

@@ -330,10 +330,12 @@ mod tests {
                 Area {
                     outer: sq(0.0, 0.0, 10.0),
                     holes: vec![sq(2.0, 2.0, 2.0)],
+                    surface: Default::default(),
                 },
                 Area {
                     outer: sq(10.0, 0.0, 5.0),
                     holes: vec![],
+                    surface: Default::default(),
                 },
             ],
             obstacles: vec![sq(6.0, 6.0, 1.0), sq(11.0, 1.0, 1.0)],
