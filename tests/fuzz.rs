@@ -143,9 +143,28 @@ fn scenario(builtin: bool) -> impl Strategy<Value = Value> {
             prop_oneof![Just(5.0), Just(20.0), Just(0.0), Just(1e9)],
         ),
         prop::option::weighted(0.2, (0u32..3, 0.05f64..5.0)),
+        prop::option::weighted(
+            0.2,
+            (
+                prop::collection::vec((-10.0f64..900.0, -50.0f64..50.0, -25.0f64..25.0), 0..4),
+                prop::option::weighted(0.3, 0.0f64..1.0),
+            ),
+        ),
     )
         .prop_map(
-            |(ship, named, count, region, poly, sea, (speed, heading, heel), grid, reps, traj)| {
+            |(
+                ship,
+                named,
+                count,
+                region,
+                poly,
+                sea,
+                (speed, heading, heel),
+                grid,
+                reps,
+                traj,
+                list,
+            )| {
                 let (dt, min_cell, max_cell) = grid;
                 let (replications, time_limit) = reps;
                 let population = if region {
@@ -167,6 +186,16 @@ fn scenario(builtin: bool) -> impl Strategy<Value = Value> {
                 });
                 if let Some((k, dt_s)) = traj {
                     sc["trajectories"] = json!({"replication": k, "dt_s": dt_s});
+                }
+                if let Some((points, mu)) = list {
+                    // A list over time (often with a heel too: refused together), and a
+                    // floor's friction, in and out of their ranges.
+                    let points: Vec<[f64; 3]> =
+                        points.into_iter().map(|(t, h, r)| [t, h, r]).collect();
+                    sc["list"] = json!({"points": points});
+                    if let Some(mu) = mu {
+                        sc["surfaces"] = json!({"open_deck": {"mu": mu}});
+                    }
                 }
                 sc
             },
