@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 use shipevac::scenario::EvalError;
-use shipevac::service::jobs::{self, Ran, Runner};
+use shipevac::service::state::Runner;
+use shipevac::service::worker::{self, Ran};
 use shipevac::service::{self, AppState, Config, Server};
 
 /// The IMO test-4 room (8 m × 5 m, one 1 m door) with its 100 people.
@@ -47,7 +48,7 @@ impl Default for Opts {
             workers: 2,
             max_queue: 1000,
             tokens: None,
-            runner: jobs::evaluate_runner(),
+            runner: worker::evaluate_runner(),
         }
     }
 }
@@ -162,7 +163,7 @@ impl TestApp {
     /// Run queued jobs in this task until the queue is empty (for workers = 0).
     async fn drain(&self) -> usize {
         let mut n = 0;
-        while let Ran::Job(..) = jobs::run_one(&self.state).await.unwrap() {
+        while let Ran::Job(..) = worker::run_one(&self.state).await.unwrap() {
             n += 1;
         }
         n
@@ -785,7 +786,7 @@ async fn cancel_a_queued_job_and_a_running_one() {
     // Running: a worker task runs it; cancel it while it runs.
     let id = app.submit(&tiny(1)).await;
     let st = app.state.clone();
-    let worker = tokio::spawn(async move { jobs::run_one(&st).await.unwrap() });
+    let worker = tokio::spawn(async move { worker::run_one(&st).await.unwrap() });
     let start = Instant::now();
     while app.get(&format!("/api/v1/jobs/{id}")).await.1["status"] != "running" {
         assert!(start.elapsed() < Duration::from_secs(20));
@@ -805,7 +806,7 @@ async fn cancel_a_queued_job_and_a_running_one() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_panicking_simulation_fails_its_job_and_the_worker_lives_on() {
-    let real = jobs::evaluate_runner();
+    let real = worker::evaluate_runner();
     let runner: Runner = Arc::new(move |sc, ship, progress, cancel| {
         if sc.name == "boom" {
             panic!("boom");
@@ -1018,12 +1019,12 @@ async fn jobs_stored_in_the_old_shapes_still_run() {
         .unwrap();
 
     // Oldest first: the scenario, then the question's first join, which queues parts.
-    let ran = jobs::run_one(&app.state).await.unwrap();
+    let ran = worker::run_one(&app.state).await.unwrap();
     assert_eq!(
         ran,
         Ran::Job("old-scenario".into(), service::store::JobStatus::Done)
     );
-    let ran = jobs::run_one(&app.state).await.unwrap();
+    let ran = worker::run_one(&app.state).await.unwrap();
     assert_eq!(
         ran,
         Ran::Job("old-q".into(), service::store::JobStatus::Running)
@@ -1123,7 +1124,7 @@ async fn the_served_openapi_is_the_checked_in_one_and_lists_every_route() {
     assert_eq!(served, file);
     assert_eq!(file["openapi"], "3.1.0");
     let paths = file["paths"].as_object().unwrap();
-    for (method, path) in shipevac::service::routes::ROUTES {
+    for (method, path) in shipevac::service::api::ROUTES {
         let op = &paths
             .get(*path)
             .unwrap_or_else(|| panic!("{path} missing from openapi.json"))[method.to_lowercase()];
@@ -1184,7 +1185,7 @@ async fn the_served_openapi_is_the_checked_in_one_and_lists_every_route() {
     keys_match(&page["items"][0], &schemas["HistoryEntry"], "HistoryEntry");
     app.stop().await;
 }
-const ROUTES_COUNT: usize = shipevac::service::routes::ROUTES.len();
+const ROUTES_COUNT: usize = shipevac::service::api::ROUTES.len();
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn health_metrics_and_the_dashboard_are_served() {
@@ -1947,7 +1948,7 @@ async fn bad_motion_records_are_refused_naming_the_line_and_the_column() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn motion_records_have_their_own_32_mib_limit() {
-    use shipevac::service::records::MAX_RECORD_BYTES;
+    use shipevac::service::api::records::MAX_RECORD_BYTES;
     let app = spawn_with(Opts {
         workers: 0,
         ..Opts::default()

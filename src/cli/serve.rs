@@ -86,10 +86,10 @@ impl LimitArgs {
 pub struct LeaseArgs {
     /// Seconds a claim holds a job without a heartbeat; a dead worker's job is taken
     /// again this long after its last beat. Use the same value in every process.
-    #[arg(long, default_value_t = service::jobs::DEFAULT_LEASE.as_secs_f64())]
+    #[arg(long, default_value_t = service::config::DEFAULT_LEASE.as_secs_f64())]
     pub lease_secs: f64,
     /// Seconds between looks at the queue by an idle worker that was not woken.
-    #[arg(long, default_value_t = service::jobs::DEFAULT_POLL.as_secs_f64())]
+    #[arg(long, default_value_t = service::config::DEFAULT_POLL.as_secs_f64())]
     pub poll_secs: f64,
 }
 
@@ -193,7 +193,7 @@ pub fn run(a: Args) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let outcome: Result<(), service::ServiceError> = rt.block_on(async move {
-        let runner = service::jobs::budgeted_runner(config.budgets);
+        let runner = service::worker::budgeted_runner(config.budgets);
         let state = service::state(config, runner).await?;
         let server = service::start(state, true).await?;
         // A line scripts (and the restart test) can wait for.

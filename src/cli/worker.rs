@@ -62,7 +62,7 @@ pub fn run(a: Args) -> ExitCode {
         let name = config.worker_name.clone();
         let state = service::state(
             config.clone(),
-            service::jobs::budgeted_runner(config.budgets),
+            service::worker::budgeted_runner(config.budgets),
         )
         .await?;
         // A line scripts (and the tests) can wait for.

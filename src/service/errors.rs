@@ -169,7 +169,10 @@ pub async fn json_errors(resp: Response) -> Response {
     let (code, message) = match status {
         StatusCode::PAYLOAD_TOO_LARGE => (
             "too_large",
-            format!("request body larger than {} bytes", super::MAX_BODY_BYTES),
+            format!(
+                "request body larger than {} bytes",
+                super::config::MAX_BODY_BYTES
+            ),
         ),
         StatusCode::REQUEST_TIMEOUT => ("timeout", "the request took too long".into()),
         StatusCode::UNSUPPORTED_MEDIA_TYPE => (

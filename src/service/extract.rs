@@ -10,8 +10,9 @@ use axum::response::{IntoResponse, Response};
 use serde::de::DeserializeOwned;
 use serde_json::error::Category;
 
-use super::AppState;
+use super::config::MAX_BODY_BYTES;
 use super::errors::ApiError;
+use super::state::AppState;
 
 /// A JSON body. Syntax errors are 400 `malformed`; a value of the wrong type, a missing
 /// or unknown field are 422 `invalid`; both name the field's path.
@@ -30,7 +31,7 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
                 declared.map_or_else(|| "none".to_string(), |d| format!("{d:?}"))
             )));
         }
-        let limit = super::MAX_BODY_BYTES;
+        let limit = MAX_BODY_BYTES;
         let bytes = Bytes::from_request(req, state).await.map_err(|e| {
             if e.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
                 ApiError::TooLarge(limit)

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::AppState;
+use super::state::AppState;
 use super::store::{JobStatus, StoreError};
 
 /// The metrics document, read from the store so it survives restarts.

@@ -1,27 +1,26 @@
 //! The PostgreSQL store, for one API and many worker processes on many machines:
 //! claims with `FOR UPDATE SKIP LOCKED`, lease times on the database's clock
-//! (`now_ms()` in the migration), and `LISTEN/NOTIFY` to wake workers in other processes
-//! when a job is queued. Migrations from `migrations/postgres/` compiled in.
+//! (`now_ms()` in the migration), and `LISTEN/NOTIFY` (`pg_notify.rs`) to wake workers in
+//! other processes when a job is queued. Migrations from `migrations/postgres/` compiled
+//! in.
 
-use std::sync::Arc;
 use std::time::Duration;
 
 use async_trait::async_trait;
-use sqlx::postgres::{PgConnection, PgListener, PgPool, PgPoolOptions};
+use sqlx::postgres::{PgConnection, PgPool, PgPoolOptions};
 use sqlx::{Connection, Row};
 use tokio::sync::watch;
 
+use super::pg_notify::{Listener, notify};
 use super::store::lease::lease_ms;
-use super::store::rows;
-use super::store::shared::Sql;
-use super::store::{
+use super::store::model::{
     Attempt, Claimed, Durations, HistoryEntry, HistoryQuery, Job, JobStatus, MotionRecordMeta,
     NewPart, NewScenario, Part, ReportParts, Store, StoreError, StoredMotionRecord, StoredPart,
     StoredShip, SweepPoint, now_ms,
 };
+use super::store::rows;
+use super::store::shared::Sql;
 
-/// The channel submissions `NOTIFY` and workers `LISTEN` on.
-const CHANNEL: &str = "shipevac_jobs";
 /// Serialises submissions (queue-length check and idempotency key) without blocking claims.
 const SUBMIT_LOCK: i64 = 0x5e1_7e7a;
 
@@ -29,18 +28,8 @@ const SUBMIT_LOCK: i64 = 0x5e1_7e7a;
 #[derive(Clone)]
 pub struct PgStore {
     pool: PgPool,
-    /// Counts `NOTIFY`s on `CHANNEL` (from any process).
-    notified: watch::Sender<u64>,
-    listener: Arc<tokio::task::JoinHandle<()>>,
-}
-
-impl Drop for PgStore {
-    fn drop(&mut self) {
-        // The last clone stops the listener, which would otherwise keep a connection.
-        if Arc::strong_count(&self.listener) == 1 {
-            self.listener.abort();
-        }
-    }
+    /// Wakes this process's idle workers when any process queues a job.
+    listener: Listener,
 }
 
 impl PgStore {
@@ -52,29 +41,8 @@ impl PgStore {
             .connect(url)
             .await?;
         sqlx::migrate!("./migrations/postgres").run(&pool).await?;
-        let notified = watch::Sender::new(0u64);
-        let mut listener = PgListener::connect_with(&pool).await?;
-        listener.listen(CHANNEL).await?;
-        let task = {
-            let notified = notified.clone();
-            tokio::spawn(async move {
-                loop {
-                    match listener.recv().await {
-                        Ok(_) => notified.send_modify(|n| *n = n.wrapping_add(1)),
-                        Err(e) => {
-                            // recv reconnects on the next call; polling covers the gap.
-                            tracing::warn!(error = %e, "LISTEN connection lost; retrying");
-                            tokio::time::sleep(Duration::from_secs(1)).await;
-                        }
-                    }
-                }
-            })
-        };
-        Ok(PgStore {
-            pool,
-            notified,
-            listener: Arc::new(task),
-        })
+        let listener = Listener::start(&pool).await?;
+        Ok(PgStore { pool, listener })
     }
 
     /// The statements both back-ends share.
@@ -128,15 +96,6 @@ impl PgStore {
             .await?;
         Ok(())
     }
-
-    async fn notify(tx: &mut PgConnection) -> Result<(), sqlx::Error> {
-        // Delivered at commit, so a woken worker finds the job.
-        sqlx::query("SELECT pg_notify($1, '')")
-            .bind(CHANNEL)
-            .execute(&mut *tx)
-            .await?;
-        Ok(())
-    }
 }
 
 /// Lock a part's question row before the part's own row is written. Two parts ending
@@ -177,7 +136,7 @@ async fn settle_parent(tx: &mut PgConnection, parent: &str) -> Result<(), sqlx::
     .await?
     .rows_affected();
     if n == 1 {
-        PgStore::notify(tx).await?;
+        notify(tx).await?;
     }
     Ok(())
 }
@@ -246,7 +205,7 @@ impl Store for PgStore {
         }
         let now = now_ms();
         Self::insert_job(&mut tx, s.id, s.name, s.body, s.idempotency_key, None, now).await?;
-        Self::notify(&mut tx).await?;
+        notify(&mut tx).await?;
         tx.commit().await?;
         let job = self
             .sql()
@@ -301,7 +260,7 @@ impl Store for PgStore {
         for (i, (pid, name, pbody)) in points.iter().enumerate() {
             Self::insert_job(&mut tx, pid, name, pbody, None, Some((id, i as i64)), now).await?;
         }
-        Self::notify(&mut tx).await?;
+        notify(&mut tx).await?;
         tx.commit().await?;
         Ok((id.to_string(), true))
     }
@@ -540,7 +499,7 @@ impl Store for PgStore {
         end_attempt(&mut tx, parent, attempt, "parts").await?;
         // Records the progress; queues the parent again only if `parts` was empty.
         settle_parent(&mut tx, parent).await?;
-        Self::notify(&mut tx).await?;
+        notify(&mut tx).await?;
         tx.commit().await?;
         Ok(true)
     }
@@ -574,7 +533,7 @@ impl Store for PgStore {
         .rows_affected();
         if n == 1 {
             end_attempt(&mut tx, id, attempt, "requeued").await?;
-            Self::notify(&mut tx).await?;
+            notify(&mut tx).await?;
         }
         tx.commit().await?;
         Ok(())
@@ -648,7 +607,7 @@ impl Store for PgStore {
     }
 
     fn queue_signal(&self) -> Option<watch::Receiver<u64>> {
-        Some(self.notified.subscribe())
+        Some(self.listener.subscribe())
     }
 
     async fn result(&self, id: &str, part: Part) -> Result<Option<Option<String>>, StoreError> {
@@ -712,68 +671,4 @@ impl Store for PgStore {
 /// a document that is not JSON, or a value of another type, as NULL instead of failing
 /// the page. Parameters: $1 $2 the cursor (`created_ms`, `id`), $3 ship, $4 status,
 /// $5 limit.
-const HISTORY_SQL: &str = "\
-SELECT * FROM (
-  SELECT 'scenario'::TEXT AS kind, s.id, s.name, j.status, j.progress, s.created_ms,
-    j.finished_ms,
-    shipevac_str(s.b->'ship') AS ship,
-    CASE WHEN jsonb_typeof(s.b->'ship') = 'object'
-      THEN shipevac_str(s.b->'ship'->'name') END AS ship_name,
-    shipevac_num(s.b->'sea'->'points') AS sea_points,
-    shipevac_num(s.b->'sea'->'hs_m') AS hs_m,
-    shipevac_num(s.b->'sea'->'tp_s') AS tp_s,
-    CASE jsonb_typeof(s.b->'sea'->'record') WHEN 'string' THEN s.b->'sea'->>'record'
-      WHEN 'object' THEN COALESCE(shipevac_str(s.b->'sea'->'record'->'name'),
-        shipevac_str(s.b->'sea'->'record'->'id'), 'inline') END AS record,
-    shipevac_num(s.b->'speed_kn') AS speed_kn,
-    shipevac_num(s.b->'heading_deg') AS heading_deg,
-    NULL::TEXT AS sea_list, NULL::TEXT AS speed_list, NULL::TEXT AS heading_list,
-    shipevac_num(shipevac_jsonb(r.report) #> '{summary,evacuation_time_s,p95}') AS p95,
-    1::BIGINT AS jobs,
-    (CASE WHEN j.status IN ('done', 'failed', 'cancelled') THEN 1 ELSE 0 END)::BIGINT
-      AS jobs_final
-  FROM (SELECT id, name, created_ms, COALESCE(shipevac_jsonb(body), '{}'::JSONB) AS b
-        FROM scenarios
-        WHERE sweep_id IS NULL
-          AND ($1::BIGINT IS NULL OR created_ms < $1 OR (created_ms = $1 AND id < $2::TEXT))) s
-  JOIN jobs j ON j.id = s.id
-  LEFT JOIN results r ON r.job_id = s.id
-  WHERE ($3::TEXT IS NULL OR shipevac_str(s.b->'ship') = $3)
-    AND ($4::TEXT IS NULL OR j.status = $4)
-    AND j.parent_id IS NULL
-  ORDER BY s.created_ms DESC, s.id DESC LIMIT $5) a
-UNION ALL
-SELECT * FROM (
-  SELECT * FROM (
-    SELECT 'sweep'::TEXT AS kind, w.id, COALESCE(shipevac_str(w.b->'name'), '') AS name,
-      CASE WHEN COUNT(*) FILTER (WHERE j.status = 'queued') = COUNT(*) THEN 'queued'
-        WHEN COUNT(*) FILTER (WHERE j.status IN ('queued', 'running')) > 0 THEN 'running'
-        WHEN COUNT(*) FILTER (WHERE j.status = 'done') = COUNT(*) THEN 'done'
-        WHEN COUNT(*) FILTER (WHERE j.status = 'failed') > 0 THEN 'failed'
-        ELSE 'cancelled' END AS status,
-      AVG(j.progress) AS progress, w.created_ms,
-      CASE WHEN COUNT(*) FILTER (WHERE j.status IN ('queued', 'running')) = 0
-        THEN MAX(j.finished_ms) END AS finished_ms,
-      shipevac_str(w.b->'scenario'->'ship') AS ship,
-      CASE WHEN jsonb_typeof(w.b->'scenario'->'ship') = 'object'
-        THEN shipevac_str(w.b->'scenario'->'ship'->'name') END AS ship_name,
-      NULL::DOUBLE PRECISION AS sea_points, NULL::DOUBLE PRECISION AS hs_m,
-      NULL::DOUBLE PRECISION AS tp_s, NULL::TEXT AS record,
-      shipevac_num(w.b->'scenario'->'speed_kn') AS speed_kn,
-      shipevac_num(w.b->'scenario'->'heading_deg') AS heading_deg,
-      (w.b->'sea_points')::TEXT AS sea_list, (w.b->'speeds_kn')::TEXT AS speed_list,
-      (w.b->'headings_deg')::TEXT AS heading_list,
-      MIN(shipevac_num(shipevac_jsonb(r.report)->'advice'->'best_p95_s')) AS p95,
-      COUNT(*) AS jobs,
-      COUNT(*) FILTER (WHERE j.status IN ('done', 'failed', 'cancelled')) AS jobs_final
-    FROM (SELECT id, created_ms, COALESCE(shipevac_jsonb(body), '{}'::JSONB) AS b
-          FROM sweeps
-          WHERE $1::BIGINT IS NULL OR created_ms < $1 OR (created_ms = $1 AND id < $2::TEXT)) w
-    JOIN scenarios s ON s.sweep_id = w.id
-    JOIN jobs j ON j.id = s.id
-    LEFT JOIN results r ON r.job_id = j.id
-    WHERE $3::TEXT IS NULL OR shipevac_str(w.b->'scenario'->'ship') = $3
-    GROUP BY w.id, w.created_ms, w.b) g
-  WHERE $4::TEXT IS NULL OR g.status = $4
-  ORDER BY g.created_ms DESC, g.id DESC LIMIT $5) b
-ORDER BY created_ms DESC, id DESC LIMIT $5";
+const HISTORY_SQL: &str = include_str!("postgres_history.sql");

@@ -30,11 +30,11 @@ use crate::sweep::{
     Grid, PART_RUNS, PartResult, PartSpec, QuestionPlan, parse_option_like, run_part,
 };
 
+use super::config::{MAX_SWEEP_POINTS, MAX_SWEEP_REPLICATIONS};
 use super::errors::ApiError;
 use super::job_body::JobBody;
 pub use super::job_body::{PartRef, Question};
 use super::store::{JobStatus, NewPart, StoredPart, SweepPoint};
-use super::{MAX_SWEEP_POINTS, MAX_SWEEP_REPLICATIONS};
 
 /// The body of `POST /api/v1/sweeps`.
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -4,7 +4,7 @@
 
 use sqlx::{ColumnIndex, Decode, Row, Type};
 
-use super::{
+use super::model::{
     Attempt, HistoryEntry, HistoryKind, Job, JobStatus, MotionRecordMeta, StoredPart, StoredShip,
     SweepPoint,
 };

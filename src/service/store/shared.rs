@@ -7,11 +7,11 @@
 
 use sqlx::{Database, Encode, Executor, IntoArguments, Pool, Type};
 
-use super::rows::{self, StoreRow, job_columns, record_columns};
-use super::{
+use super::model::{
     Attempt, DURATION_BUCKETS, Durations, HistoryEntry, HistoryQuery, Job, JobStatus,
     MotionRecordMeta, Part, StoredMotionRecord, StoredShip, SweepPoint, now_ms,
 };
+use super::rows::{self, StoreRow, job_columns, record_columns};
 
 /// The shared statements on one back-end's pool.
 pub struct Sql<'p, DB: Database>(pub &'p Pool<DB>);

@@ -7,7 +7,6 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
-use serde::Serialize;
 use serde_json::Value;
 
 use crate::budget::Budgets;
@@ -15,18 +14,12 @@ use crate::scenario::{EvalError, Scenario, ShipRef, evaluate_within};
 use crate::ship::builtin;
 use crate::ship::layout::Ship;
 
-use super::AppState;
 use super::errors::ApiError;
 use super::job_body::{BodyError, JobBody, PartRef, Question};
-use super::store::{Job, JobStatus, NewPart, ReportParts, Store, StoreError, StoredPart};
+use super::records;
+use super::state::{AppState, JobEvent, Runner};
+use super::store::{JobStatus, NewPart, ReportParts, Store, StoreError, StoredPart};
 use super::sweeps::Join;
-
-/// Runs a scenario: `evaluate` in production, a stand-in in tests (to make a job panic).
-pub type Runner = Arc<
-    dyn Fn(&Scenario, Ship, &(dyn Fn(f64) + Sync), &AtomicBool) -> Result<Value, EvalError>
-        + Send
-        + Sync,
->;
 
 /// The production runner within the default budgets.
 pub fn evaluate_runner() -> Runner {
@@ -45,38 +38,6 @@ pub fn budgeted_runner(budgets: Budgets) -> Runner {
 /// How often progress is written to the store and sent to listeners (and the lease
 /// renewed: at most a third of the lease, so two missed beats do not lose it).
 pub const PROGRESS_INTERVAL: Duration = Duration::from_secs(1);
-
-/// How long a claim holds a job without a heartbeat: a worker that dies (SIGKILL, power,
-/// network) loses its job this long after its last beat, and another worker takes it.
-/// Long enough that a busy database or a GC-free but loaded machine does not lose
-/// leases spuriously; short enough that a lost machine costs half a minute.
-pub const DEFAULT_LEASE: Duration = Duration::from_secs(30);
-
-/// How often an idle worker looks at the queue without being woken: covers jobs queued
-/// by processes that cannot wake it (SQLite, a lost `LISTEN` connection) and leases that
-/// run out.
-pub const DEFAULT_POLL: Duration = Duration::from_secs(2);
-
-/// A change of a job, sent to server-sent-event listeners.
-#[derive(Clone, Debug, Serialize)]
-pub struct JobEvent {
-    pub id: String,
-    pub status: JobStatus,
-    pub progress: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub error: Option<String>,
-}
-
-impl From<&Job> for JobEvent {
-    fn from(j: &Job) -> JobEvent {
-        JobEvent {
-            id: j.id.clone(),
-            status: j.status,
-            progress: j.progress,
-            error: j.error.clone(),
-        }
-    }
-}
 
 /// Split a report into what `GET …/result` serves and the parts served on their own.
 pub fn split_report(mut report: Value) -> ReportParts {
@@ -256,7 +217,7 @@ async fn run_claimed(
     };
     // A motion record named by id: exactly the stored text, checked against its digest.
     if let Task::Scenario(sc) = &mut job
-        && let Err(e) = super::records::attach(state.store.as_ref(), sc).await
+        && let Err(e) = records::attach(state.store.as_ref(), sc).await
     {
         state
             .store
