@@ -14,9 +14,9 @@ use serde_json::Value;
 use shipevac::analysis::advice::AdviceSettings;
 use shipevac::scenario::{AutoReplications, Replications, Scenario};
 use shipevac::service::job_body::JobBody;
-use shipevac::service::jobs::split_report;
 use shipevac::service::store::{Job, JobStatus, StoredPart, SweepPoint};
 use shipevac::service::sweeps::{Join, SweepRequest, SweepView, view};
+use shipevac::service::worker::split_report;
 use shipevac::ship::Ship;
 
 fn room(replications: Replications) -> (Scenario, Ship) {
