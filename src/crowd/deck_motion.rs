@@ -81,7 +81,8 @@ impl Sim<'_> {
         );
         let steady_pull = Vec2::new(steady.in_plane[0], steady.in_plane[1]);
         let slope = steady_pull * (1.0 / steady.normal.max(1e-9));
-        // What each kind of floor leaves people at this list (`crowd::footing`).
+        // What each kind of floor leaves people at this list (`crowd::footing`), indexed by
+        // `Surface as usize` (the enum's declaration order).
         let floor = |kind: Surface| {
             let mu = m.surfaces.mu(kind);
             (mu, footing::stance(slope.norm(), mu))

@@ -70,7 +70,6 @@ impl Default for MotionParams {
 impl MotionParams {
     pub fn validate(&self) -> Result<(), FieldError> {
         let checks = [
-            ("friction", self.friction.unwrap_or(0.5), 0.05, 2.0),
             ("gait_slowdown", self.gait_slowdown, 0.0, 5.0),
             ("tip_lateral", self.tip_lateral, 0.05, 2.0),
             ("tip_longitudinal", self.tip_longitudinal, 0.05, 2.0),
@@ -87,6 +86,9 @@ impl MotionParams {
                     format!("must be between {lo} and {hi}, got {v}"),
                 ));
             }
+        }
+        if let Some(mu) = self.friction {
+            crate::error::check_between("motion.friction", mu, 0.05, 2.0)?;
         }
         if let Some(a) = self.comfort_threshold
             && !(a.is_finite() && a > 0.0 && a <= 10.0)
