@@ -111,6 +111,12 @@ impl Sim<'_> {
             let dir = (self.target[i] - p).normalized();
             self.gait_dyn[i] =
                 (1.0 - mp.gait_slowdown * (pull - steady_pull).norm() / G).max(MIN_GAIT);
+            // The isolated move only towards and along a rail, at hand-over-hand speed.
+            let stance_factor = if stance == Stance::Isolated {
+                mp.rail_speed_factor
+            } else {
+                stance_factor
+            };
             self.gait[i] = gait::slope_factor(slope, dir, self.specs[i].slope_sensitivity)
                 * self.gait_dyn[i]
                 * stance_factor;
@@ -126,11 +132,6 @@ impl Sim<'_> {
                 } else {
                     Vec2::ZERO
                 };
-                if isolated {
-                    self.gait[i] = gait::slope_factor(slope, dir, self.specs[i].slope_sensitivity)
-                        * self.gait_dyn[i]
-                        * mp.rail_speed_factor;
-                }
                 if isolated != self.isolated[i] || (!isolated && self.slipping[i]) {
                     self.isolated[i] = isolated;
                     self.slipping[i] = isolated;

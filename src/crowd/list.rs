@@ -62,10 +62,6 @@ impl ListCurve {
         Ok(ListCurve { points })
     }
 
-    pub fn points(&self) -> &[[f64; 3]] {
-        &self.points
-    }
-
     /// (heel, trim) at time t [rad].
     pub fn at(&self, t: f64) -> (f64, f64) {
         let p = &self.points;
@@ -101,26 +97,6 @@ impl ListCurve {
             (h.max(p[1].abs()), t.max(p[2].abs()))
         })
     }
-
-    /// The first time |heel| reaches `heel` [rad] (≥ 0), if it ever does.
-    pub fn first_reaches(&self, heel: f64) -> Option<f64> {
-        let p = &self.points;
-        if p[0][1].abs() >= heel {
-            // Before the first point the list is the first point's.
-            return Some(0.0);
-        }
-        p.windows(2).find_map(|w| {
-            let (a, b) = (w[0][1].abs(), w[1][1].abs());
-            (b >= heel && a < heel).then(|| {
-                // |heel| is linear between points unless the heel changes sign; a sign
-                // change passes 0, below any positive `heel`, so the crossing is on the
-                // side of b: solve on the signed line.
-                let (ha, hb) = (w[0][1], w[1][1]);
-                let target = heel * hb.signum();
-                w[0][0] + (target - ha) / (hb - ha) * (w[1][0] - w[0][0])
-            })
-        })
-    }
 }
 
 #[cfg(test)]
@@ -145,17 +121,6 @@ mod tests {
         assert_eq!(l.at(5000.0), (25.0 * DEG, 2.0 * DEG));
         assert_eq!(l.at(0.0), (0.0, 0.0));
         assert!(l.varies() && !l.is_level());
-    }
-
-    #[test]
-    fn the_time_a_heel_is_reached_is_read_off_the_line() {
-        let l = ramp();
-        assert!((l.first_reaches(20.0 * DEG).unwrap() - 480.0).abs() < 1e-9);
-        assert_eq!(l.first_reaches(26.0 * DEG), None);
-        let port =
-            ListCurve::new(vec![[0.0, 5.0 * DEG, 0.0], [100.0, -15.0 * DEG, 0.0]], "p").unwrap();
-        // Through 0 at 25 s, 10° to port at 75 s.
-        assert!((port.first_reaches(10.0 * DEG).unwrap() - 75.0).abs() < 1e-9);
     }
 
     #[test]
