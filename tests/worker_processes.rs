@@ -558,12 +558,26 @@ async fn a_piped_log_has_no_colour_codes() {
         let mut lines = tokio::io::BufReader::new(child.stdout.take().unwrap()).lines();
         let line = lines.next_line().await.unwrap().unwrap_or_default();
         assert!(line.starts_with(ready), "{args:?}: {line:?}");
+        // Wait for the first INFO line on stderr (a loaded machine may be slow to write it)
+        // before stopping the process, then read its log to the end.
+        let mut err = tokio::io::BufReader::new(child.stderr.take().unwrap()).lines();
+        let mut log = String::new();
+        while let Some(l) = err.next_line().await.unwrap() {
+            log.push_str(&l);
+            log.push('\n');
+            if l.contains("INFO") {
+                break;
+            }
+        }
         std::process::Command::new("kill")
             .args(["-TERM", &child.id().unwrap().to_string()])
             .status()
             .unwrap();
-        let out = child.wait_with_output().await.unwrap();
-        let log = String::from_utf8_lossy(&out.stderr);
+        while let Some(l) = err.next_line().await.unwrap() {
+            log.push_str(&l);
+            log.push('\n');
+        }
+        child.wait().await.unwrap();
         assert!(log.contains("INFO"), "{args:?} logged: {log:?}");
         assert!(
             !log.contains('\u{1b}'),
