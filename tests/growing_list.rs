@@ -149,11 +149,139 @@ fn a_run_reports_who_was_aboard_as_the_list_passed_each_5_degrees() {
             assert!(m.aboard <= 500);
         }
         assert!(list.marks.windows(2).all(|w| w[1].aboard <= w[0].aboard));
+        // Every 5° to 30° is marked, also those the list passed after everyone was out:
+        // nobody aboard there ("everyone out before"), not a mark missing.
+        assert_eq!(
+            list.marks.iter().map(|m| m.heel_deg).collect::<Vec<_>>(),
+            [5.0, 10.0, 15.0, 20.0, 25.0, 30.0]
+        );
         let last = run.evacuation_time_s.unwrap();
+        for m in list.marks.iter().filter(|m| m.t_s > last + 1.0) {
+            assert_eq!(m.aboard, 0, "{marks:?} after the last exit at {last} s");
+        }
         let heel = list.heel_at_last_exit_deg.unwrap();
         assert!(
             (heel - (last * 0.5).min(30.0)).abs() < 0.01,
             "{heel}° at {last} s"
         );
     }
+}
+
+#[test]
+fn the_summary_answers_the_master_at_20_degrees() {
+    let layout = "costa-allegra";
+    // From 15° at 6°/min: 20° after 50 s, when a 500-person evacuation is still going.
+    let sc = scenario(
+        layout,
+        500,
+        r#", "list": {"initial_heel_deg": 15, "heel_rate_deg_per_min": 6, "final_heel_deg": 30}, "replications": 4"#,
+    );
+    let v = sc
+        .parse(load_ship("builtin:costa-allegra").unwrap())
+        .unwrap();
+    let e = shipevac::scenario::run(&v, false, &|_| {}, &Default::default()).unwrap();
+    let s = &e.report.summary;
+    let list = s.list.as_ref().expect("a changing list is summarised");
+    let at20 = list.marks.iter().find(|m| m.heel_deg == 20.0).unwrap();
+    assert!((at20.t_s - 50.0).abs() <= 1.0, "{at20:?}");
+    assert_eq!(at20.runs_reached, 4);
+    // The counts are the runs' own.
+    let aboard: Vec<usize> = s
+        .runs
+        .iter()
+        .map(|r| r.list.as_ref().unwrap().marks[3].aboard)
+        .collect();
+    assert_eq!(at20.aboard_max, *aboard.iter().max().unwrap());
+    assert_eq!(
+        at20.runs_all_out,
+        aboard.iter().filter(|&&a| a == 0).count()
+    );
+    let head = &list.headline;
+    if at20.runs_all_out == 4 {
+        assert!(
+            head.starts_with("everyone out in every run (4) before the list reaches 20°"),
+            "{head}"
+        );
+    } else {
+        assert!(
+            head.starts_with(&format!(
+                "in 95 % of runs at most {} people aboard when the list reaches 20° (0:50",
+                at20.aboard_p95
+            )),
+            "{head}"
+        );
+    }
+    // The list curve the dashboard draws: 15° at the alarm, 6°/min, held at 30°.
+    let c = &list.heel_curve;
+    assert_eq!(c[0][0], 0.0);
+    assert!(
+        c.iter()
+            .all(|&[t, h]| (h - (15.0 + t / 10.0).min(30.0)).abs() < 1e-6),
+        "{c:?}"
+    );
+    // A steady list has none of it.
+    let steady = scenario(layout, 50, r#", "heel_deg": 20"#)
+        .parse(load_ship("builtin:costa-allegra").unwrap())
+        .unwrap();
+    let e = shipevac::scenario::run(&steady, false, &|_| {}, &Default::default()).unwrap();
+    assert!(e.report.summary.list.is_none());
+}
+
+/// Kim, Kim & Han 2020's hazard map as a sweep: the evacuated share falls and the
+/// isolated grow with the initial heel and with the heel rate.
+#[test]
+fn a_hazard_sweep_maps_the_share_out_over_initial_heel_and_heel_rate() {
+    use shipevac::analysis::advice::AdviceSettings;
+    use shipevac::sweep::{Grid, hazard};
+    let ship = load_ship("builtin:costa-allegra").unwrap();
+    let mut base = scenario("costa-allegra", 200, r#", "replications": 4"#);
+    base.time_limit_s = Some(300.0);
+    let grid = Grid {
+        initial_heels_deg: vec![0.0, 25.0],
+        heel_rates_deg_per_min: vec![2.0, 20.0],
+        ..Grid::new(vec![0], vec![0.0], vec![0.0])
+    };
+    let r =
+        shipevac::sweep::run(&base, &ship, &grid, &AdviceSettings::default(), &|_, _| {}).unwrap();
+    assert_eq!(r.grid.len(), 4);
+    let cell = |h: f64, rate: f64| {
+        let p = r
+            .grid
+            .iter()
+            .find(|p| p.at.initial_heel_deg == Some(h) && p.at.heel_rate_deg_per_min == Some(rate))
+            .unwrap();
+        (p.evacuated_share.mean, p.isolated_mean)
+    };
+    // Upright and slow: 2°/min adds about 2° in a one-minute evacuation.
+    assert_eq!(cell(0.0, 2.0), (1.0, 0.0));
+    // 25° and 20°/min: past the walking and the crawling limits within a minute.
+    let (share, isolated) = cell(25.0, 20.0);
+    assert!(
+        share < 0.5 && isolated > 100.0,
+        "{share} out, {isolated} isolated"
+    );
+    for (a, b) in [
+        ((0.0, 2.0), (0.0, 20.0)),
+        ((25.0, 2.0), (25.0, 20.0)),
+        ((0.0, 20.0), (25.0, 20.0)),
+        ((0.0, 2.0), (25.0, 2.0)),
+    ] {
+        let (sa, ia) = cell(a.0, a.1);
+        let (sb, ib) = cell(b.0, b.1);
+        assert!(
+            sb <= sa && ib >= ia,
+            "{a:?}: {sa} out, {ia} isolated; {b:?}: {sb}, {ib}"
+        );
+    }
+    let svg = hazard::map_svg(&r.grid, "the built-in ship").unwrap();
+    assert_eq!(svg.matches("<rect x=").count(), 4);
+    let csv = hazard::table_csv(&r.grid);
+    assert_eq!(csv.lines().count(), 5);
+    assert!(
+        csv.lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("0,0,0,0,2,4,1.0000,1.0000,0.00"),
+        "{csv}"
+    );
 }

@@ -15,11 +15,7 @@ fn in_a_calm_sea_every_speed_gives_the_same_runs_and_no_clear_difference() {
     base.population.groups[0].count = 10;
     base.replications = 20.into();
     base.seed = 5;
-    let grid = Grid {
-        sea_points: vec![0],
-        speeds_kn: vec![0.0, 10.0, 20.0],
-        headings_deg: vec![0.0],
-    };
+    let grid = Grid::new(vec![0], vec![0.0, 10.0, 20.0], vec![0.0]);
     let r = run(&base, &ship, &grid, &AdviceSettings::default(), &|_, _| {}).unwrap();
     let times = |speed: f64| -> Vec<Option<f64>> {
         r.rows

@@ -40,11 +40,7 @@ fn an_auto_replication_sweep_is_bit_identical_for_one_and_three_threads() {
     sc.population.groups[0].count = 10;
     sc.replications =
         shipevac::files::parse_json(r#"{"auto": {"half_width_s": 0.5, "max": 100}}"#).unwrap();
-    let grid = Grid {
-        sea_points: vec![5],
-        speeds_kn: vec![0.0, 20.0],
-        headings_deg: vec![90.0],
-    };
+    let grid = Grid::new(vec![5], vec![0.0, 20.0], vec![90.0]);
     let json = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

@@ -217,6 +217,28 @@ function seaFromForm() {
   return { record, extend: $('f-record-extend').value };
 }
 
+function listMode() {
+  return document.querySelector('input[name="list_mode"]:checked').value;
+}
+
+/** The list: a steady heel and trim, or a heel growing at a rate (a flooding ship). */
+function listFromForm() {
+  if (listMode() === 'steady') return { heel_deg: num($('f-heel')), trim_deg: num($('f-trim')) };
+  return {
+    list: {
+      initial_heel_deg: num($('f-heel0')),
+      heel_rate_deg_per_min: num($('f-heel-rate')),
+      final_heel_deg: num($('f-heel1')),
+    },
+  };
+}
+
+function setListMode(mode) {
+  const radio = document.querySelector(`input[name="list_mode"][value="${mode}"]`);
+  radio.checked = true;
+  radio.dispatchEvent(new Event('change', { bubbles: true }));
+}
+
 function scenarioFromForm() {
   const sea = seaFromForm();
   const sc = {
@@ -224,8 +246,7 @@ function scenarioFromForm() {
     sea,
     speed_kn: num($('f-speed')),
     heading_deg: num($('f-heading')),
-    heel_deg: num($('f-heel')),
-    trim_deg: num($('f-trim')),
+    ...listFromForm(),
     population: { count: num($('f-count')), response: $('f-response').value },
     replications: num($('f-reps')),
     seed: num($('f-seed')),
@@ -270,8 +291,18 @@ function fillForm(sc, id) {
   }
   set('f-speed', sc.speed_kn);
   set('f-heading', sc.heading_deg);
-  set('f-heel', sc.heel_deg ?? 0);
-  set('f-trim', sc.trim_deg ?? 0);
+  const l = sc.list;
+  if (l?.heel_rate_deg_per_min != null) {
+    setListMode('growing');
+    set('f-heel0', l.initial_heel_deg);
+    set('f-heel-rate', l.heel_rate_deg_per_min);
+    set('f-heel1', l.final_heel_deg);
+  } else {
+    setListMode('steady');
+    if (l?.points) kept.push('list points');
+    set('f-heel', sc.heel_deg ?? 0);
+    set('f-trim', sc.trim_deg ?? 0);
+  }
   if (sc.population?.count != null) {
     set('f-count', sc.population.count);
     if (sc.population.response) $('f-response').value = sc.population.response;
@@ -356,6 +387,12 @@ function initAsk() {
       $('sea-points-box').hidden = m !== 'points';
       $('sea-hs-box').hidden = m !== 'hs';
       $('sea-record-box').hidden = m !== 'record';
+    });
+  }
+  for (const r of document.querySelectorAll('input[name="list_mode"]')) {
+    r.addEventListener('change', () => {
+      $('list-steady-box').hidden = listMode() !== 'steady';
+      $('list-growing-box').hidden = listMode() !== 'growing';
     });
   }
   initRecord();
@@ -630,7 +667,10 @@ function renderInputs(sc, rep, id, job) {
     ['Sea', seaWords(sc.sea)],
     ['Speed', sc.speed_kn != null ? `${sc.speed_kn} kn` : '–'],
     ['Waves from', h != null ? `${h}° off the bow (${headingWords(h)})` : '–'],
-    ['Heel / trim', `${sc.heel_deg ?? 0}° / ${sc.trim_deg ?? 0}°`],
+    sc.list?.heel_rate_deg_per_min != null
+      ? ['List', `${sc.list.initial_heel_deg}° growing ${sc.list.heel_rate_deg_per_min}°/min to ${sc.list.final_heel_deg}°`]
+      : sc.list?.points ? ['List', `${sc.list.points.length} points over ${sc.list.points.at(-1)[0]} s`]
+        : ['Heel / trim', `${sc.heel_deg ?? 0}° / ${sc.trim_deg ?? 0}°`],
     ['People', populationWords(sc.population) + (rep.summary?.agents != null ? ` (${rep.summary.agents} placed)` : '')],
     ['Replications', typeof sc.replications === 'number' ? repsWords(sc.replications)
       : `${repsWords(sc.replications)}; ${rep.summary?.replications ?? '?'} run`],
@@ -681,10 +721,14 @@ async function loadResult(id) {
   } else {
     kdeBox.textContent = 'Not enough finished runs for a density.';
   }
+  const list = rep.summary?.list;
+  $('list-headline').hidden = !list;
+  $('list-headline').textContent = list ? `As the list grows: ${list.headline}.` : '';
+  $('share-list-caption').hidden = !list;
   const shareBox = $('plot-share');
   shareBox.replaceChildren();
   if (rep.evacuated_share?.mean?.length) {
-    shareBox.append(shareChart(rep.evacuated_share, e ? [{ x: e.p95, label: 'p95' }] : []));
+    shareBox.append(shareChart(rep.evacuated_share, e ? [{ x: e.p95, label: 'p95' }] : [], rep.summary?.list));
   } else {
     shareBox.textContent = 'No evacuated-share curve in this result.';
   }

@@ -60,7 +60,7 @@ function timeTicks(lo, hi, n = 6) {
  */
 export function frame(opts) {
   const W = opts.width ?? 600, H = opts.height ?? 300;
-  const m = { l: 62, r: 16, t: 14, b: 46 };
+  const m = { l: 62, r: opts.right ?? 16, t: 14, b: 46 };
   const [x0, x1] = opts.xDomain, [y0, y1] = opts.yDomain;
   const x = (v) => m.l + ((v - x0) / (x1 - x0 || 1)) * (W - m.l - m.r);
   const y = (v) => H - m.b - ((v - y0) / (y1 - y0 || 1)) * (H - m.t - m.b);
@@ -112,13 +112,27 @@ export function densityChart(kde, marks = []) {
   return f.svg;
 }
 
-/** Mean share evacuated (0–1) against time with a 5–95 % band. */
-export function shareChart(share, marks = []) {
+/** Mean share evacuated (0–1) against time with a 5–95 % band; with `list` (the
+ * summary's list: `heel_curve` [[t_s, heel_deg]] and the 5° marks) the heel drawn over
+ * it, dashed, on a right axis in degrees. */
+export function shareChart(share, marks = [], list = null) {
   const n = share.mean.length, dt = share.dt_s;
   const tmax = Math.max(dt * (n - 1), dt);
   const f = frame({ xDomain: [0, tmax], yDomain: [0, 1], xTime: true,
     xLabel: 'time since alarm (min:s)', yLabel: 'evacuated',
-    yFormat: (t) => `${Math.round(t * 100)} %` });
+    yFormat: (t) => `${Math.round(t * 100)} %`, right: list ? 48 : 16 });
+  if (list?.heel_curve?.length) {
+    const top = Math.max(5, Math.ceil(Math.max(...list.heel_curve.map((p) => p[1])) / 5) * 5);
+    const yh = (deg) => f.y(deg / top);
+    const xr = f.W - f.m.r;
+    for (const t of ticks(0, top, 4)) {
+      f.plot.append(el('text', { class: 'list-label', x: xr + 6, y: yh(t) + 4 }, `${t}°`));
+    }
+    f.plot.append(el('line', { class: 'axis', x1: xr, x2: xr, y1: f.m.t, y2: f.H - f.m.b }));
+    const pts = list.heel_curve.filter((p) => p[0] <= tmax).map(([t, h]) => [f.x(t), yh(h)]);
+    if (pts.length > 1) f.plot.append(el('path', { class: 'list-line', d: path(pts) }));
+    f.plot.append(el('text', { class: 'list-label', x: xr - 4, y: f.m.t + 12, 'text-anchor': 'end' }, 'list (°)'));
+  }
   const lo = share.p05 ?? share.mean, hi = share.p95 ?? share.mean;
   const up = hi.map((v, i) => [f.x(i * dt), f.y(v)]);
   const down = lo.map((v, i) => [f.x(i * dt), f.y(v)]).reverse();

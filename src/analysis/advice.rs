@@ -30,12 +30,50 @@ use crate::analysis::stats::{percentile_sorted, summarize};
 use crate::error::FieldError;
 
 /// Where on a sweep's grid: sea state [points, 0–9], speed [kn], wave heading off the
-/// bow [deg] (the crew's units, as the grid is given).
+/// bow [deg] (the crew's units, as the grid is given); on a hazard sweep also the list's
+/// initial heel [deg] and heel rate [deg/min].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridPoint {
     pub sea_points: u8,
     pub speed_kn: f64,
     pub heading_deg: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_heel_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heel_rate_deg_per_min: Option<f64>,
+}
+
+impl GridPoint {
+    /// The question this point belongs to: everything but the ship handling (speed and
+    /// heading), which are a question's options.
+    pub fn condition(&self) -> Condition {
+        Condition {
+            sea_points: self.sea_points,
+            initial_heel_deg: self.initial_heel_deg,
+            heel_rate_deg_per_min: self.heel_rate_deg_per_min,
+        }
+    }
+}
+
+/// What a question of a sweep holds fixed: the sea and, on a hazard sweep, the list's
+/// growth (not the master's to choose, so never compared as options).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Condition {
+    pub sea_points: u8,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_heel_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heel_rate_deg_per_min: Option<f64>,
+}
+
+impl std::fmt::Display for Condition {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "sea state {}", self.sea_points)?;
+        if let (Some(h), Some(r)) = (self.initial_heel_deg, self.heel_rate_deg_per_min) {
+            write!(f, ", list from {h}° at {r}°/min")?;
+        }
+        Ok(())
+    }
 }
 
 /// One option's evacuation time per replication [s], replication k at index k (`None`:
@@ -445,6 +483,8 @@ mod tests {
                 sea_points: 7,
                 speed_kn: speed,
                 heading_deg: 30.0,
+                initial_heel_deg: None,
+                heel_rate_deg_per_min: None,
             },
             times_s: times.into_iter().map(Some).collect(),
         }

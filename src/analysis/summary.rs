@@ -6,6 +6,8 @@ use serde::Serialize;
 
 use crate::analysis::adaptive::Convergence;
 use crate::analysis::digest::RunDigest;
+use crate::analysis::list_runs::ListSummary;
+pub use crate::analysis::list_runs::{ListMark, RunList};
 use crate::analysis::stats::{ShareStats, Summary, share_stats, summarize};
 use crate::crowd::World;
 use crate::crowd::outcome::{MotionStats, Outcome};
@@ -27,65 +29,6 @@ pub struct RunLine {
     /// How the run went as the list grew, when it changes (a `list` or a motion record).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub list: Option<RunList>,
-}
-
-/// A run against a changing list: the people still aboard when the heel first reaches
-/// each 5°, and the heel when the last person got out.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct RunList {
-    pub marks: Vec<ListMark>,
-    /// |Heel| at the last exit [deg]; absent when nobody got out.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub heel_at_last_exit_deg: Option<f64>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ListMark {
-    pub heel_deg: f64,
-    pub t_s: f64,
-    /// People not yet out at that time.
-    pub aboard: usize,
-}
-
-/// Steps of heel the marks are taken at [deg].
-const LIST_MARK_DEG: f64 = 5.0;
-
-impl RunList {
-    /// The marks of a run with this evacuated curve (counts every `curve_dt`), if the list
-    /// of `world` changes over time; read off the list at each sample of the curve.
-    pub fn of(
-        world: &World,
-        curve: &[u32],
-        curve_dt: f64,
-        people: usize,
-        last_exit: Option<f64>,
-    ) -> Option<Self> {
-        let m = world.motion.as_ref()?;
-        if !(m.list.varies() || m.record.is_some()) {
-            return None;
-        }
-        let heel_at = |t: f64| m.list_at(t).0.abs().to_degrees();
-        let mut marks: Vec<ListMark> = Vec::new();
-        for (k, &out) in curve.iter().enumerate() {
-            let t = k as f64 * curve_dt;
-            let heel = heel_at(t);
-            let next = LIST_MARK_DEG * (marks.len() + 1) as f64;
-            // One mark per step passed; a jump past several gives each the same instant.
-            let mut passed = next;
-            while heel >= passed - 1e-9 {
-                marks.push(ListMark {
-                    heel_deg: passed,
-                    t_s: t,
-                    aboard: people - out as usize,
-                });
-                passed += LIST_MARK_DEG;
-            }
-        }
-        Some(RunList {
-            marks,
-            heel_at_last_exit_deg: last_exit.map(heel_at),
-        })
-    }
 }
 
 /// The last person out of a run and where their time went [s, m].
@@ -258,6 +201,9 @@ pub struct RunSummary {
     /// The measured motion the crowd felt, when the sea was a record.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motion_record: Option<crate::sea::RecordInfo>,
+    /// How the runs went as the list grew, when it changes (a `list` or a motion record).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub list: Option<ListSummary>,
     pub runs: Vec<RunLine>,
 }
 
@@ -266,6 +212,24 @@ impl RunSummary {
         let times: Vec<f64> = outcomes
             .iter()
             .filter_map(|o| o.evacuation_time_s)
+            .collect();
+        let runs: Vec<RunLine> = outcomes
+            .iter()
+            .map(|o| RunLine {
+                seed: o.seed,
+                evacuation_time_s: o.evacuation_time_s,
+                evacuated: o.evacuated,
+                failed: o.failed,
+                last_out: o.last_out.clone(),
+                max_stuck_s: o.max_stuck_s,
+                list: RunList::of(
+                    world,
+                    &o.evacuated_curve,
+                    o.curve_dt,
+                    o.people,
+                    o.evacuation_time_s,
+                ),
+            })
             .collect();
         let n = outcomes.len().max(1) as f64;
         RunSummary {
@@ -290,24 +254,15 @@ impl RunSummary {
                 .as_ref()
                 .and_then(|m| m.record.as_ref())
                 .map(|r| r.info.clone()),
-            runs: outcomes
-                .iter()
-                .map(|o| RunLine {
-                    seed: o.seed,
-                    evacuation_time_s: o.evacuation_time_s,
-                    evacuated: o.evacuated,
-                    failed: o.failed,
-                    last_out: o.last_out.clone(),
-                    max_stuck_s: o.max_stuck_s,
-                    list: RunList::of(
-                        world,
-                        &o.evacuated_curve,
-                        o.curve_dt,
-                        o.people,
-                        o.evacuation_time_s,
-                    ),
-                })
-                .collect(),
+            list: ListSummary::of(
+                world,
+                &runs
+                    .iter()
+                    .filter_map(|r| r.list.as_ref())
+                    .collect::<Vec<_>>(),
+                &runs.iter().map(|r| r.evacuation_time_s).collect::<Vec<_>>(),
+            ),
+            runs,
         }
     }
 }

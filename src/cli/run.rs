@@ -337,6 +337,21 @@ fn print_summary(s: &RunSummary) {
             r.gaps_bridged
         );
     }
+    if let Some(l) = &s.list {
+        println!("list: {}", l.headline);
+        for m in &l.marks {
+            println!(
+                "  {:>4.0}° at {:>6.0} s: aboard mean {:.1}, p95 {}, max {}; everyone out in {} of {} runs",
+                m.heel_deg,
+                m.t_s,
+                m.aboard_mean,
+                m.aboard_p95,
+                m.aboard_max,
+                m.runs_all_out,
+                m.runs_reached
+            );
+        }
+    }
     if let Some(m) = &s.motion {
         println!(
             "motion: roll rms {:.1}° max {:.1}°, pitch rms {:.1}° max {:.1}°, heave rms {:.2} m max {:.2} m",

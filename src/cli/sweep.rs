@@ -1,6 +1,9 @@
 //! `shipevac sweep`: sea state × speed × heading around one scenario; writes runs.csv,
 //! summary.json (with the advice), the two density figures and, with three headings or
-//! more, a polar diagram per sea state (`polar-<points>.svg`); prints the table.
+//! more, a polar diagram per sea state (`polar-<points>.svg`); prints the table. With
+//! `--initial-heels-deg` and `--heel-rates-deg-min` a hazard sweep: at each point the
+//! list grows from the initial heel at the rate, and `hazard.svg` / `hazard.csv` map the
+//! evacuated share and the people isolated (Kim, Kim & Han 2020).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -14,7 +17,7 @@ use shipevac::analysis::kde::Kde;
 use shipevac::analysis::polar::{PolarPoint, polar_svg};
 use shipevac::files;
 use shipevac::scenario::{PopulationSpec, Scenario, ShipRef};
-use shipevac::sweep::{Grid, PointSummary, SweepResult};
+use shipevac::sweep::{Grid, PointSummary, SweepResult, hazard};
 
 use super::bad_input;
 
@@ -33,6 +36,19 @@ pub struct Args {
     speeds_kn: Vec<f64>,
     #[arg(long, value_delimiter = ',', default_value = "30")]
     headings_deg: Vec<f64>,
+    /// A hazard sweep's initial heels [deg, + starboard]: the list at the alarm.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    initial_heels_deg: Vec<f64>,
+    /// A hazard sweep's heel rates [deg/min]: how fast the list grows.
+    #[arg(long, value_delimiter = ',')]
+    heel_rates_deg_min: Vec<f64>,
+    /// Where a hazard sweep's list stops growing [deg] (default 45, a capsize).
+    #[arg(long)]
+    final_heel_deg: Option<f64>,
+    /// Time limit of each run [s] (overrides the scenario's): people isolated by a list
+    /// stay aboard to it, so a hazard sweep's runs take that long.
+    #[arg(long)]
+    time_limit_s: Option<f64>,
     /// Replications per option (default 100), or auto (see --ci-s).
     #[command(flatten)]
     replications: super::ReplicationArgs,
@@ -80,10 +96,18 @@ pub fn run(a: &Args) -> ExitCode {
     };
     base.seed = a.seed;
     base.name = format!("sweep on {}", ship.name);
+    if a.time_limit_s.is_some() {
+        base.time_limit_s = a.time_limit_s;
+    }
     let grid = Grid {
-        sea_points: a.sea_states.clone(),
-        speeds_kn: a.speeds_kn.clone(),
-        headings_deg: a.headings_deg.clone(),
+        initial_heels_deg: a.initial_heels_deg.clone(),
+        heel_rates_deg_per_min: a.heel_rates_deg_min.clone(),
+        final_heel_deg: a.final_heel_deg,
+        ..Grid::new(
+            a.sea_states.clone(),
+            a.speeds_kn.clone(),
+            a.headings_deg.clone(),
+        )
     };
     let settings = AdviceSettings {
         tolerance_s: a.tolerance_s,
@@ -113,7 +137,7 @@ pub fn run(a: &Args) -> ExitCode {
         eprintln!("error: {}: {e}", a.out.display());
         return ExitCode::FAILURE;
     }
-    for (name, text) in files_out(&result, &a.speeds_kn, wall) {
+    for (name, text) in files_out(&result, &a.speeds_kn, &ship.name, wall) {
         let path = a.out.join(&name);
         if let Err(e) = std::fs::write(&path, text) {
             eprintln!("error: {}: {e}", path.display());
@@ -132,7 +156,12 @@ pub fn run(a: &Args) -> ExitCode {
 }
 
 /// The files of the output folder: name and text.
-fn files_out(result: &SweepResult, speeds_kn: &[f64], wall_s: f64) -> Vec<(String, String)> {
+fn files_out(
+    result: &SweepResult,
+    speeds_kn: &[f64],
+    ship: &str,
+    wall_s: f64,
+) -> Vec<(String, String)> {
     let summary = serde_json::json!({
         "sweep": result,
         "timing": {
@@ -153,7 +182,7 @@ fn files_out(result: &SweepResult, speeds_kn: &[f64], wall_s: f64) -> Vec<(Strin
                 .filter(|p| p.at.speed_kn == speed)
                 .filter_map(|p| {
                     pick(p).map(|k| Curve {
-                        label: format!("{} pts, {}°", p.at.sea_points, p.at.heading_deg),
+                        label: label(p),
                         kde: k,
                     })
                 })
@@ -185,8 +214,25 @@ fn files_out(result: &SweepResult, speeds_kn: &[f64], wall_s: f64) -> Vec<(Strin
             ),
         ),
     ];
-    files.extend(polars(result));
+    match hazard::map_svg(&result.grid, ship) {
+        Some(svg) => {
+            files.push(("hazard.svg".to_string(), svg));
+            files.push(("hazard.csv".to_string(), hazard::table_csv(&result.grid)));
+        }
+        None => files.extend(polars(result)),
+    }
     files
+}
+
+/// A point's name in a figure's legend.
+fn label(p: &PointSummary) -> String {
+    match (p.at.initial_heel_deg, p.at.heel_rate_deg_per_min) {
+        (Some(h), Some(r)) => format!(
+            "{} pts, {}°, list {h}° + {r}°/min",
+            p.at.sea_points, p.at.heading_deg
+        ),
+        _ => format!("{} pts, {}°", p.at.sea_points, p.at.heading_deg),
+    }
 }
 
 /// A polar diagram per sea state with at least three headings.
@@ -226,20 +272,24 @@ fn polars(result: &SweepResult) -> Vec<(String, String)> {
 
 fn runs_csv(result: &SweepResult) -> String {
     let mut csv = String::from(
-        "sea_points,speed_kn,heading_deg,replication,seed,evacuation_time_s,evacuated,failed,evacuated_share,lost_footing_share\n",
+        "sea_points,speed_kn,heading_deg,initial_heel_deg,heel_rate_deg_per_min,replication,seed,evacuation_time_s,evacuated,failed,isolated,evacuated_share,lost_footing_share\n",
     );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for r in &result.rows {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{:.4},{:.4}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4}\n",
             r.at.sea_points,
             r.at.speed_kn,
             r.at.heading_deg,
+            opt(r.at.initial_heel_deg),
+            opt(r.at.heel_rate_deg_per_min),
             r.replication,
             r.seed,
             r.evacuation_time_s
                 .map_or(String::new(), |t| format!("{t:.2}")),
             r.evacuated,
             r.failed,
+            r.isolated,
             r.evacuated_share,
             r.lost_footing_share
         ));
@@ -248,9 +298,14 @@ fn runs_csv(result: &SweepResult) -> String {
 }
 
 fn print_table(result: &SweepResult) {
+    let hazard = result.grid.iter().any(|p| p.at.initial_heel_deg.is_some());
+    print!("{:<6} {:>6} {:>8} ", "points", "kn", "heading");
+    if hazard {
+        print!("{:>7} {:>7} ", "heel0", "°/min");
+    }
     println!(
-        "{:<6} {:>6} {:>8} {:>6} {:>10} {:>10} {:>18} {:>9}",
-        "points", "kn", "heading", "runs", "p50 [s]", "p95 [s]", "p95 95 % CI [s]", "evacuated"
+        "{:>6} {:>10} {:>10} {:>18} {:>9} {:>8}",
+        "runs", "p50 [s]", "p95 [s]", "p95 95 % CI [s]", "evacuated", "isolated"
     );
     for p in &result.grid {
         let (p50, p95, ci) = p
@@ -258,19 +313,29 @@ fn print_table(result: &SweepResult) {
             .map_or((f64::NAN, f64::NAN, String::from("-")), |t| {
                 (t.p50, t.p95, super::run::ci(t.p95_ci95))
             });
+        print!(
+            "{:<6} {:>6} {:>8} ",
+            p.at.sea_points, p.at.speed_kn, p.at.heading_deg
+        );
+        if let (Some(h), Some(r)) = (p.at.initial_heel_deg, p.at.heel_rate_deg_per_min) {
+            print!("{h:>7} {r:>7} ");
+        }
         println!(
-            "{:<6} {:>6} {:>8} {:>6} {:>10.1} {:>10.1} {:>18} {:>8.1}%",
-            p.at.sea_points,
-            p.at.speed_kn,
-            p.at.heading_deg,
+            "{:>6} {:>10.1} {:>10.1} {:>18} {:>8.1}% {:>8.1}",
             p.replications,
             p50,
             p95,
             ci,
-            p.evacuated_share.mean * 100.0
+            p.evacuated_share.mean * 100.0,
+            p.isolated_mean
         );
     }
-    for adv in &result.advice {
+    // A hazard sweep's cells with one speed and heading have nothing to compare.
+    for adv in result
+        .advice
+        .iter()
+        .filter(|a| !(hazard && a.comparisons.is_empty()))
+    {
         println!("{}", adv.text);
     }
 }

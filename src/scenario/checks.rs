@@ -223,8 +223,8 @@ impl ValidScenario {
         &self.world
     }
 
-    /// Parse `other`, which may differ from this scenario only in its sea, speed and
-    /// heading (a sweep's grid point), sharing this world's ship and route graph instead
+    /// Parse `other`, which may differ from this scenario only in its sea, speed,
+    /// heading and list (a sweep's grid point), sharing this world's ship and route graph instead
     /// of building them again; any other difference is parsed in full.
     pub fn for_point(
         &self,
@@ -235,6 +235,7 @@ impl ValidScenario {
             sea: self.scenario.sea.clone(),
             speed_kn: self.scenario.speed_kn,
             heading_deg: self.scenario.heading_deg,
+            list: self.scenario.list.clone(),
             ..other.clone()
         } == self.scenario;
         if !same_but_motion {

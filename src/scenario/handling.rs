@@ -65,6 +65,24 @@ pub fn check_angle_deg(v: f64, lim: f64) -> Result<(), FieldError> {
     }
 }
 
+/// Fastest heel rate a list may grow at [deg/min]: 1° a second, a capsize in under a
+/// minute, beyond which an evacuation is not the question.
+pub const MAX_HEEL_RATE_DEG_MIN: f64 = 60.0;
+
+/// A heel rate above 0 and at most `MAX_HEEL_RATE_DEG_MIN` [deg/min].
+pub fn check_heel_rate(rate: f64) -> Result<(), FieldError> {
+    if rate.is_finite() && rate > 0.0 && rate <= MAX_HEEL_RATE_DEG_MIN {
+        return Ok(());
+    }
+    Err(FieldError::new(
+        "",
+        format!(
+            "must be above 0 and at most {MAX_HEEL_RATE_DEG_MIN} °/min, got {}",
+            crate::error::short(rate)
+        ),
+    ))
+}
+
 /// The list over time [rad] from the scenario's `heel_deg` / `trim_deg` or its `list`
 /// (never both); errors name the field (`list.points[2]`).
 pub fn list_curve(
@@ -96,15 +114,7 @@ pub fn list_curve(
         (None, Some(h0), Some(rate), Some(h1)) => {
             check_angle_deg(h0, MAX_LIST_HEEL_DEG).map_err(|e| e.under("list.initial_heel_deg"))?;
             check_angle_deg(h1, MAX_LIST_HEEL_DEG).map_err(|e| e.under("list.final_heel_deg"))?;
-            if !(rate.is_finite() && rate > 0.0 && rate <= 60.0) {
-                return Err(FieldError::new(
-                    "list.heel_rate_deg_per_min",
-                    format!(
-                        "must be above 0 and at most 60 °/min, got {}",
-                        crate::error::short(rate)
-                    ),
-                ));
-            }
+            check_heel_rate(rate).map_err(|e| e.under("list.heel_rate_deg_per_min"))?;
             let t1 = (h1 - h0).abs() / rate * 60.0;
             if t1 > 0.0 {
                 vec![[0.0, h0, 0.0], [t1, h1, 0.0]]

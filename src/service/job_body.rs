@@ -37,6 +37,14 @@ pub struct Question {
     pub sea_points: u8,
     pub speeds_kn: Vec<f64>,
     pub headings_deg: Vec<f64>,
+    /// A hazard sweep's list at this question: from `initial_heel_deg` at
+    /// `heel_rate_deg_per_min` to `final_heel_deg` (absent: no list axes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_heel_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heel_rate_deg_per_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_heel_deg: Option<f64>,
     pub advice: AdviceSettings,
     /// Most runs per part, fixed when the sweep is queued so that every join of the
     /// question (in whatever version of the service) replays the same parts.
@@ -127,6 +135,9 @@ mod tests {
             sea_points: 4,
             speeds_kn: vec![0.0, 10.0],
             headings_deg: vec![90.0],
+            initial_heel_deg: None,
+            heel_rate_deg_per_min: None,
+            final_heel_deg: None,
             advice: AdviceSettings::default(),
             part_runs: 7,
         }

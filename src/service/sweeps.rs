@@ -22,7 +22,7 @@ use std::sync::{Arc, Mutex};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::analysis::advice::{Advice, AdviceSettings, GridPoint};
+use crate::analysis::advice::{Advice, AdviceSettings, Condition, GridPoint};
 use crate::analysis::ci::Ci;
 use crate::scenario::{EvalError, Scenario, ValidScenario};
 use crate::ship::Ship;
@@ -51,18 +51,30 @@ pub struct SweepRequest {
     pub speeds_kn: Vec<f64>,
     /// Wave headings off the bow [deg].
     pub headings_deg: Vec<f64>,
+    /// A hazard sweep (Kim, Kim & Han 2020's map): the list at the alarm [deg], growing
+    /// at each of `heel_rates_deg_per_min` until `final_heel_deg` (default 45°); one
+    /// question per sea state × initial heel × heel rate.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub initial_heels_deg: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub heel_rates_deg_per_min: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_heel_deg: Option<f64>,
     /// How margins are judged (`tolerance_s`, default 10 s).
     #[serde(default)]
     pub advice: AdviceSettings,
 }
 
 impl SweepRequest {
-    /// The grid (kept as three flat lists in the body, as the dashboard sends them).
+    /// The grid (kept as flat lists in the body, as the dashboard sends them).
     pub fn grid(&self) -> Grid {
         Grid {
             sea_points: self.sea_points.clone(),
             speeds_kn: self.speeds_kn.clone(),
             headings_deg: self.headings_deg.clone(),
+            initial_heels_deg: self.initial_heels_deg.clone(),
+            heel_rates_deg_per_min: self.heel_rates_deg_per_min.clone(),
+            final_heel_deg: self.final_heel_deg,
         }
     }
 
@@ -77,13 +89,13 @@ impl SweepRequest {
         crate::scenario::check_name("name", &self.name)?;
         crate::scenario::check_name("scenario.name", &self.scenario.name)?;
         self.grid().validate()?;
-        crate::sweep::check_base(&self.scenario)?;
+        crate::sweep::check_base(&self.scenario, &self.grid())?;
         self.advice.check()?;
         self.scenario
             .replications
             .check()
             .map_err(|e| e.under("scenario"))?;
-        let n = self.sea_points.len() * self.speeds_kn.len() * self.headings_deg.len();
+        let n = self.points().len();
         if n > MAX_SWEEP_POINTS {
             return Err(ApiError::invalid(
                 "sea_points",
@@ -103,25 +115,35 @@ impl SweepRequest {
         Ok(())
     }
 
-    /// The questions, one per sea state in the order given: job `i` is question `i`.
+    /// The questions, one per sea state (× initial heel × heel rate on a hazard sweep)
+    /// in the grid's order: job `i` is question `i`.
     pub fn questions(&self) -> Vec<Question> {
-        self.sea_points
-            .iter()
-            .map(|&sea_points| {
+        self.grid()
+            .conditions()
+            .into_iter()
+            .map(|c| {
                 let mut scenario = self.scenario.clone();
+                let list = match (c.initial_heel_deg, c.heel_rate_deg_per_min) {
+                    (Some(h), Some(r)) => format!(", list {h}° + {r}°/min"),
+                    _ => String::new(),
+                };
                 scenario.name = format!(
-                    "{} [{sea_points} pts]",
+                    "{} [{} pts{list}]",
                     if self.name.is_empty() {
                         &self.scenario.name
                     } else {
                         &self.name
-                    }
+                    },
+                    c.sea_points
                 );
                 Question {
                     scenario,
-                    sea_points,
+                    sea_points: c.sea_points,
                     speeds_kn: self.speeds_kn.clone(),
                     headings_deg: self.headings_deg.clone(),
+                    initial_heel_deg: c.initial_heel_deg,
+                    heel_rate_deg_per_min: c.heel_rate_deg_per_min,
+                    final_heel_deg: c.initial_heel_deg.and(self.final_heel_deg),
                     advice: self.advice,
                     part_runs: PART_RUNS,
                 }
@@ -148,6 +170,18 @@ impl Question {
             sea_points: vec![self.sea_points],
             speeds_kn: self.speeds_kn.clone(),
             headings_deg: self.headings_deg.clone(),
+            initial_heels_deg: self.initial_heel_deg.into_iter().collect(),
+            heel_rates_deg_per_min: self.heel_rate_deg_per_min.into_iter().collect(),
+            final_heel_deg: self.final_heel_deg,
+        }
+    }
+
+    /// What this question holds fixed: its sea state and list.
+    pub fn condition(&self) -> Condition {
+        Condition {
+            sea_points: self.sea_points,
+            initial_heel_deg: self.initial_heel_deg,
+            heel_rate_deg_per_min: self.heel_rate_deg_per_min,
         }
     }
 
@@ -155,7 +189,7 @@ impl Question {
     pub fn plan(&self) -> Result<QuestionPlan, EvalError> {
         QuestionPlan::new(
             &self.scenario,
-            self.sea_points,
+            self.condition(),
             &self.grid(),
             &self.advice,
             self.part_runs,
@@ -296,6 +330,7 @@ impl PartRef {
             .and_then(|g| g.as_ref().filter(|(q, _)| *q == self.question).cloned());
         let option = Arc::new(parse_option_like(
             &question.scenario,
+            &question.grid(),
             ship,
             at,
             like.as_ref().map(|(_, v)| v.as_ref()),
@@ -335,6 +370,10 @@ pub struct PointResult {
     pub p95_s: Option<f64>,
     pub p95_ci95: Option<Ci>,
     pub mean_s: Option<f64>,
+    /// Mean share of people evacuated per run [0–1], and of people isolated by the
+    /// list (a hazard sweep's map).
+    pub evacuated_share_mean: Option<f64>,
+    pub isolated_mean: Option<f64>,
 }
 
 /// Advice for one sea state: the core's advice (best option, every margin with its
@@ -411,6 +450,16 @@ struct StoredQuestion {
 struct StoredPoint {
     replications: u32,
     evacuation_time_s: Option<StoredTimes>,
+    evacuated_share: Option<StoredShare>,
+    /// Absent in results stored before it was counted.
+    #[serde(default)]
+    isolated_mean: f64,
+}
+
+/// What `view` reads of a stored `crate::analysis::stats::ShareStats`.
+#[derive(Deserialize)]
+struct StoredShare {
+    mean: f64,
 }
 
 /// What `view` reads of a stored `crate::analysis::stats::Summary` [s].
@@ -461,6 +510,8 @@ pub fn view(id: &str, req: &SweepRequest, stored: &[SweepPoint]) -> SweepView {
                 p95_s: t.map(|t| t.p95),
                 p95_ci95: t.map(|t| t.p95_ci95),
                 mean_s: t.map(|t| t.mean),
+                evacuated_share_mean: p.and_then(|p| p.evacuated_share.as_ref().map(|s| s.mean)),
+                isolated_mean: p.map(|p| p.isolated_mean),
             });
         }
         if let Some(a) = report.and_then(|r| r.advice) {

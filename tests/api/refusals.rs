@@ -394,6 +394,37 @@ async fn a_sweep_grid_or_base_scenario_out_of_range_is_422_naming_the_field() {
                 "invalid",
                 Some("headings_deg[0]"),
             ),
+            // A hazard sweep: both lists or neither, rates in range, no list of its own.
+            (
+                SWEEPS,
+                sweep(&|w| w["initial_heels_deg"] = json!([0, 10])).to_string(),
+                422,
+                "invalid",
+                Some("heel_rates_deg_per_min"),
+            ),
+            (
+                SWEEPS,
+                sweep(&|w| {
+                    w["initial_heels_deg"] = json!([0]);
+                    w["heel_rates_deg_per_min"] = json!([1, 0]);
+                })
+                .to_string(),
+                422,
+                "invalid",
+                Some("heel_rates_deg_per_min[1]"),
+            ),
+            (
+                SWEEPS,
+                sweep(&|w| {
+                    w["initial_heels_deg"] = json!([0]);
+                    w["heel_rates_deg_per_min"] = json!([1]);
+                    w["scenario"]["heel_deg"] = json!(5);
+                })
+                .to_string(),
+                422,
+                "invalid",
+                Some("scenario.list"),
+            ),
         ],
     )
     .await;

@@ -133,6 +133,9 @@ fn cli_and_api_sweeps_give_the_same_advice_for_the_same_grid_and_seed() {
         sea_points: vec![3, 6],
         speeds_kn: vec![0.0, 10.0],
         headings_deg: vec![0.0, 90.0],
+        initial_heels_deg: vec![],
+        heel_rates_deg_per_min: vec![],
+        final_heel_deg: None,
         advice: AdviceSettings::default(),
     };
     let (_, cli) = same_by_both(&req, &ship);
@@ -155,6 +158,9 @@ fn auto_replications_give_the_same_runs_and_advice_by_both_doors_and_stop_within
         sea_points: vec![6],
         speeds_kn: vec![0.0, 15.0],
         headings_deg: vec![90.0],
+        initial_heels_deg: vec![],
+        heel_rates_deg_per_min: vec![],
+        final_heel_deg: None,
         advice: AdviceSettings { tolerance_s: 2.0 },
     };
     let (_, cli) = same_by_both(&req, &ship);
@@ -238,8 +244,55 @@ fn a_bad_auto_setting_is_refused_naming_its_field() {
         sea_points: vec![3],
         speeds_kn: vec![0.0],
         headings_deg: vec![0.0],
+        initial_heels_deg: vec![],
+        heel_rates_deg_per_min: vec![],
+        final_heel_deg: None,
         advice: AdviceSettings::default(),
     };
     let e = req.validate().unwrap_err().to_string();
     assert!(e.contains("scenario.replications.auto.half_width_s"), "{e}");
+}
+
+/// A hazard sweep (the list's initial heel × heel rate) runs as one question per cell by
+/// both doors, each point naming its list, with the same numbers.
+#[test]
+fn a_hazard_sweep_gives_the_same_map_by_both_doors() {
+    let (base, ship) = room(4.into());
+    let req = SweepRequest {
+        name: "hazard".into(),
+        scenario: base,
+        sea_points: vec![0],
+        speeds_kn: vec![0.0],
+        headings_deg: vec![0.0],
+        initial_heels_deg: vec![0.0, 20.0],
+        heel_rates_deg_per_min: vec![5.0, 30.0],
+        final_heel_deg: Some(40.0),
+        advice: AdviceSettings::default(),
+    };
+    assert_eq!(req.job_bodies().len(), 4, "one question per cell");
+    let (api, cli) = same_by_both(&req, &ship);
+    let lists: Vec<_> = api
+        .points
+        .iter()
+        .map(|p| (p.at.initial_heel_deg, p.at.heel_rate_deg_per_min))
+        .collect();
+    assert_eq!(
+        lists,
+        [
+            (Some(0.0), Some(5.0)),
+            (Some(0.0), Some(30.0)),
+            (Some(20.0), Some(5.0)),
+            (Some(20.0), Some(30.0))
+        ]
+    );
+    let shares: Vec<_> = api.points.iter().map(|p| p.evacuated_share_mean).collect();
+    let cli_shares: Vec<_> = cli
+        .grid
+        .iter()
+        .map(|p| Some(p.evacuated_share.mean))
+        .collect();
+    assert_eq!(shares, cli_shares);
+    let isolated: Vec<_> = api.points.iter().map(|p| p.isolated_mean).collect();
+    let cli_isolated: Vec<_> = cli.grid.iter().map(|p| Some(p.isolated_mean)).collect();
+    assert_eq!(isolated, cli_isolated);
 }

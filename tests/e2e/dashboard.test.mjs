@@ -185,6 +185,34 @@ test('submit a small scenario: live progress, headline, density plot, deck heat 
   await page.close();
 });
 
+test('growing list: the officer gives heel, rate and end; the answer says who is aboard at 20° and draws the list', async () => {
+  const page = await open();
+  await smallScenario(page);
+  await page.check('input[name="list_mode"][value="growing"]');
+  assert.equal(await page.isVisible('#f-heel'), false, 'the steady heel is hidden');
+  await page.fill('#f-heel0', '12');
+  await page.fill('#f-heel-rate', '61');
+  await page.click('#submit');
+  await until(page, 'the rate refused by its field', () => /heel_rate_deg_per_min: must be above 0 and at most 60/
+    .test(document.querySelector('[id="e-list.heel_rate_deg_per_min"]')?.textContent ?? ''));
+  await page.fill('#f-heel-rate', '10');
+  await page.fill('#f-heel1', '30');
+  await page.click('#submit');
+  await until(page, 'the list headline', () => /As the list grows: .*(everyone out|aboard when the list reaches) \d+°/
+    .test(document.querySelector('#list-headline')?.textContent ?? '')
+    && document.querySelector('#job-status')?.textContent === 'done', null, 90000);
+  await until(page, 'the list drawn over the share', () => document.querySelector('#plot-share path.list-line') !== null
+    && !document.querySelector('#share-list-caption').hidden);
+  assert.match(await page.textContent('#inputs'), /12° growing 10°\/min to 30°/);
+  await page.locator('#plot-share').screenshot({ path: path.join(SHOTS, '03b-share-over-list.png') });
+  // Asking again puts the growing list back in the form.
+  await page.click('#ask-again');
+  await until(page, 'the list back in the form', () => document.querySelector('#f-heel-rate').value === '10'
+    && document.querySelector('input[name="list_mode"][value="growing"]').checked);
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
 test('bad values: the server message appears by the field it names', async () => {
   const page = await open();
   await smallScenario(page);

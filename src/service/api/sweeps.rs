@@ -36,10 +36,11 @@ pub(super) async fn submit_sweep(
     let grid = req.points();
     // The base scenario once (the world does not depend on sea, speed or heading), then
     // each point's sea, speed and heading (checked by `validate`).
-    let first = crate::sweep::point_scenario(&req.scenario, grid[0]);
+    let first = crate::sweep::point_scenario(&req.scenario, &req.grid(), grid[0]);
     validate(&state, &first, "scenario").await?;
     let id = new_id();
-    // One job per sea state (a question's options share random numbers and runs).
+    // One job per question (sea state, and list on a hazard sweep): a question's
+    // options share random numbers and runs.
     let points: Vec<(String, String, String)> = req
         .job_bodies()
         .into_iter()
@@ -50,7 +51,7 @@ pub(super) async fn submit_sweep(
         return Err(ApiError::invalid(
             "sea_points",
             format!(
-                "the sweep needs {} jobs (one per sea state) but the queue holds at most {} \
+                "the sweep needs {} jobs (one per sea state and list) but the queue holds at most {} \
                  (--max-queue); split the sweep",
                 points.len(),
                 state.config.max_queue
