@@ -127,6 +127,63 @@ fn a_list_ramp_is_felt_as_it_comes_and_a_record_of_it_gives_the_same_time() {
     );
 }
 
+/// A sea state 7 roll in beam seas at rest, as `shipevac motion --csv` logs it, over
+/// `secs` at 20 Hz, with `ramp_deg` of list growing linearly over it added to the roll
+/// [deg] (a flooding ship rolling in a storm, as her MRU would log it).
+fn rolling_record(ramp_deg: f64, secs: f64) -> String {
+    use shipevac::sea::{FieldConfig, HullModel, SeaSpec, simulate_model};
+    let sea = SeaSpec::from_points(7).unwrap();
+    let run = simulate_model(
+        &HullModel::default(),
+        &sea,
+        &FieldConfig::default(),
+        0.0,
+        90f64.to_radians(),
+        secs,
+        0.05,
+        7,
+    )
+    .unwrap();
+    let mut csv = String::from("t,roll_deg,pitch_deg,heave\n");
+    for m in &run.series.samples {
+        csv.push_str(&format!(
+            "{},{},{},{}\n",
+            m.t,
+            m.roll.to_degrees() + ramp_deg * m.t / secs,
+            m.pitch.to_degrees(),
+            m.heave
+        ));
+    }
+    csv
+}
+
+/// The list of a record is its slow part, whatever rolls on top: the same sea state 7
+/// roll with the ramp in the record, or as a `list` over the record of the roll alone,
+/// gives the same evacuation (the same roll both times, so only the split differs).
+#[test]
+fn a_rolling_record_with_a_growing_list_gives_the_time_of_its_roll_plus_the_list() {
+    let layout = "costa-allegra";
+    let mean = |extra: String| {
+        let sc = scenario(layout, 500, &extra);
+        mean_all_out(&runs(&sc, layout), "rolling record")
+    };
+    let sea = |csv: String| {
+        format!(
+            r#", "sea": {{"record": {{"csv": {}}}}}"#,
+            serde_json::to_string(&csv).unwrap()
+        )
+    };
+    let in_record = mean(sea(rolling_record(25.0, 600.0)));
+    let as_list = mean(
+        sea(rolling_record(0.0, 600.0)) + r#", "list": {"points": [[0, 0, 0], [600, 25, 0]]}"#,
+    );
+    eprintln!("SS7 roll + ramp in the record {in_record:.1} s, as a list {as_list:.1} s");
+    assert!(
+        (in_record / as_list - 1.0).abs() < 0.05,
+        "the ramp in the rolling record {in_record:.1} s, as a list over its roll {as_list:.1} s"
+    );
+}
+
 #[test]
 fn a_run_reports_who_was_aboard_as_the_list_passed_each_5_degrees() {
     let layout = "costa-allegra";

@@ -120,7 +120,7 @@ export function shareChart(share, marks = [], list = null) {
   const tmax = Math.max(dt * (n - 1), dt);
   const f = frame({ xDomain: [0, tmax], yDomain: [0, 1], xTime: true,
     xLabel: 'time since alarm (min:s)', yLabel: 'evacuated',
-    yFormat: (t) => `${Math.round(t * 100)} %`, right: list ? 48 : 16 });
+    yFormat: (t) => `${Math.round(t * 100)} %`, right: list ? 56 : 16 });
   if (list?.heel_curve?.length) {
     const top = Math.max(5, Math.ceil(Math.max(...list.heel_curve.map((p) => p[1])) / 5) * 5);
     const yh = (deg) => f.y(deg / top);
@@ -131,7 +131,9 @@ export function shareChart(share, marks = [], list = null) {
     f.plot.append(el('line', { class: 'axis', x1: xr, x2: xr, y1: f.m.t, y2: f.H - f.m.b }));
     const pts = list.heel_curve.filter((p) => p[0] <= tmax).map(([t, h]) => [f.x(t), yh(h)]);
     if (pts.length > 1) f.plot.append(el('path', { class: 'list-line', d: path(pts) }));
-    f.plot.append(el('text', { class: 'list-label', x: xr - 4, y: f.m.t + 12, 'text-anchor': 'end' }, 'list (°)'));
+    const ym = (f.m.t + f.H - f.m.b) / 2;
+    f.plot.append(el('text', { class: 'list-label', x: f.W - 4, y: ym, 'text-anchor': 'middle',
+      transform: `rotate(-90 ${f.W - 4} ${ym})` }, 'list'));
   }
   const lo = share.p05 ?? share.mean, hi = share.p95 ?? share.mean;
   const up = hi.map((v, i) => [f.x(i * dt), f.y(v)]);

@@ -58,8 +58,9 @@ pub fn hazard_svg(title: &str, panels: &[(String, Vec<HazardCell>)]) -> String {
         .collect();
     let pw = |k: usize| sizes[k].1.len() as f64 * cw;
     let rows = sizes.iter().map(|s| s.0.len()).max().unwrap_or(0) as f64;
-    let width = left + (0..panels.len()).map(|k| pw(k) + margin).sum::<f64>() + margin;
-    let height = 70.0 + rows * ch + 80.0;
+    // Wide enough for the title and the note under the map.
+    let width = (left + (0..panels.len()).map(|k| pw(k) + margin).sum::<f64>() + margin).max(660.0);
+    let height = 60.0 + rows * ch + 60.0;
     let mut s = String::new();
     let _ = write!(
         s,
@@ -83,6 +84,13 @@ pub fn hazard_svg(title: &str, panels: &[(String, Vec<HazardCell>)]) -> String {
                 y0 - 6.0
             );
         }
+        let mid = y0 + heels.len() as f64 * ch / 2.0;
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{mid}" text-anchor="middle" transform="rotate(-90 {} {mid})">initial heel</text>"#,
+            x0 - 48.0,
+            x0 - 48.0
+        );
         for (i, h) in heels.iter().enumerate() {
             let _ = write!(
                 s,
@@ -101,7 +109,7 @@ pub fn hazard_svg(title: &str, panels: &[(String, Vec<HazardCell>)]) -> String {
             let (x, y) = (x0 + j as f64 * cw, y0 + i as f64 * ch);
             let _ = write!(
                 s,
-                r##"<rect x="{x}" y="{y}" width="{cw}" height="{ch}" fill="{}" stroke="white"><title>initial heel {}°, {} °/min: {:.1} % evacuated, {:.1} isolated per run, everyone out in {:.0} % of runs</title></rect><text x="{}" y="{}" text-anchor="middle">{:.0} %</text>"##,
+                r##"<rect x="{x}" y="{y}" width="{cw}" height="{ch}" fill="{}" stroke="white"><title>initial heel {}°, {} °/min: {:.1} % evacuated, {:.1} isolated per run, everyone out in {:.0} % of runs</title></rect><text x="{}" y="{}" text-anchor="middle">{} %</text>"##,
                 share_colour(c.evacuated_pct),
                 c.initial_heel_deg,
                 c.heel_rate_deg_per_min,
@@ -110,7 +118,7 @@ pub fn hazard_svg(title: &str, panels: &[(String, Vec<HazardCell>)]) -> String {
                 c.all_out_pct,
                 x + cw / 2.0,
                 y + if c.isolated_mean > 0.0 { 17.0 } else { 24.0 },
-                c.evacuated_pct
+                pct(c.evacuated_pct)
             );
             if c.isolated_mean > 0.0 {
                 let _ = write!(
@@ -132,10 +140,22 @@ pub fn hazard_svg(title: &str, panels: &[(String, Vec<HazardCell>)]) -> String {
     }
     let _ = write!(
         s,
-        r#"<text x="{margin}" y="{}">rows: initial heel; cells: mean share evacuated per run, and people isolated by the list per run</text></svg>"#,
-        height - 16.0
+        r#"<text x="{margin}" y="{}">cells: mean share evacuated per run, and people isolated by the list per run</text></svg>"#,
+        height - 12.0
     );
     s
+}
+
+/// A share [%] as the map prints it: whole percent, but never "100" while someone
+/// is left (99.9).
+fn pct(p: f64) -> String {
+    if p >= 99.95 {
+        "100".into()
+    } else if p >= 99.0 {
+        format!("{p:.1}")
+    } else {
+        format!("{p:.0}")
+    }
 }
 
 #[cfg(test)]
@@ -168,6 +188,8 @@ mod tests {
         let svg = hazard_svg("map", &[("7 pts".into(), cells)]);
         assert_eq!(svg.matches("<rect x=").count(), 4);
         assert!(svg.contains(">70 %<") && svg.contains(">12.0 isol.<"));
+        assert!(svg.contains(">100 %<") && svg.contains(">99 %<"));
+        assert_eq!(pct(99.92), "99.9");
         assert!(svg.contains(">10°<") && svg.contains(">4<"));
     }
 }
