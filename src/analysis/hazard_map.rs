@@ -188,7 +188,7 @@ mod tests {
         let svg = hazard_svg("map", &[("7 pts".into(), cells)]);
         assert_eq!(svg.matches("<rect x=").count(), 4);
         assert!(svg.contains(">70 %<") && svg.contains(">12.0 isol.<"));
-        assert!(svg.contains(">100 %<") && svg.contains(">99 %<"));
+        assert!(svg.contains(">100 %<") && svg.contains(">96 %<") && svg.contains(">99.0 %<"));
         assert_eq!(pct(99.92), "99.9");
         assert!(svg.contains(">10°<") && svg.contains(">4<"));
     }

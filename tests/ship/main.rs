@@ -1,0 +1,5 @@
+//! The ship: the built-in generator, the ship checks' errors, and the deck drawings.
+
+mod builtin;
+mod check_errors;
+mod render;
