@@ -415,10 +415,10 @@ fn run_http(n: u32) {
             shipevac::service::Config::new(([127, 0, 0, 1], 0).into(), "sqlite::memory:");
         config.workers = 0;
         config.max_queue = i64::MAX;
-        let state = shipevac::service::state(config, shipevac::service::jobs::evaluate_runner())
+        let state = shipevac::service::state(config, shipevac::service::worker::evaluate_runner())
             .await
             .unwrap();
-        let app = shipevac::service::routes::app(state);
+        let app = shipevac::service::api::app(state);
         let mut strategy = runner(n);
         let handle = tokio::runtime::Handle::current();
         let outcome =

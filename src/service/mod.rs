@@ -34,9 +34,3 @@ pub use config::{
 };
 pub use startup::{Server, ServiceError, start, state, work};
 pub use state::{AppState, Shared};
-
-/// The old names of `api` (the router) and `worker`, kept for the test files outside the
-/// service's own (`tests/fuzz.rs`, `tests/worker_processes.rs`,
-/// `tests/sweep_advice_same_by_both_doors.rs`); use `api` and `worker`.
-pub use api as routes;
-pub use worker as jobs;
