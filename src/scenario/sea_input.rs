@@ -44,10 +44,35 @@ struct SeaFields {
     extend: Option<Extend>,
 }
 
-impl TryFrom<SeaFields> for SeaInput {
-    type Error = String;
+/// A wrong combination of `sea`'s fields (a wrong value in one is serde's to tell).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+enum SeaFieldsError {
+    /// Fields of more than one kind of sea, quoted.
+    #[error("give one of `points`, `hs_m` with `tp_s`, or `record`, not {}", .0.join(" and "))]
+    MoreThanOneKind(Vec<String>),
+    /// Fields, quoted, that do not belong to the kind of sea given.
+    #[error("{} does not go with `{kind}`", .extra.join(", "))]
+    DoesNotGoWith {
+        extra: Vec<String>,
+        kind: &'static str,
+    },
+    #[error("`extend` goes with `record` only")]
+    ExtendWithoutRecord,
+    /// Half of Hs / Tp. The message starts as serde's does, so that the API names
+    /// `sea.hs_m` or `sea.tp_s`.
+    #[error("missing field `{missing}` (it goes with `{given}`)")]
+    Missing {
+        missing: &'static str,
+        given: &'static str,
+    },
+    #[error("give `points` (sea state 0–9), `hs_m` with `tp_s`, or `record`")]
+    NoSea,
+}
 
-    fn try_from(f: SeaFields) -> Result<Self, String> {
+impl TryFrom<SeaFields> for SeaInput {
+    type Error = SeaFieldsError;
+
+    fn try_from(f: SeaFields) -> Result<Self, SeaFieldsError> {
         let named = |present: &[(&str, bool)]| -> Vec<String> {
             present
                 .iter()
@@ -66,10 +91,7 @@ impl TryFrom<SeaFields> for SeaInput {
             ("record", f.record.is_some()),
         ]);
         if kinds.len() > 1 {
-            return Err(format!(
-                "give one of `points`, `hs_m` with `tp_s`, or `record`, not {}",
-                kinds.join(" and ")
-            ));
+            return Err(SeaFieldsError::MoreThanOneKind(kinds));
         }
         if let Some(points) = f.points {
             let extra = named(&[
@@ -78,14 +100,20 @@ impl TryFrom<SeaFields> for SeaInput {
                 ("extend", f.extend.is_some()),
             ]);
             if !extra.is_empty() {
-                return Err(format!("{} does not go with `points`", extra.join(", ")));
+                return Err(SeaFieldsError::DoesNotGoWith {
+                    extra,
+                    kind: "points",
+                });
             }
             return Ok(SeaInput::Points { points });
         }
         if let Some(record) = f.record {
             let extra = named(&spectrum_extras);
             if !extra.is_empty() {
-                return Err(format!("{} does not go with `record`", extra.join(", ")));
+                return Err(SeaFieldsError::DoesNotGoWith {
+                    extra,
+                    kind: "record",
+                });
             }
             return Ok(SeaInput::Record {
                 record,
@@ -93,9 +121,8 @@ impl TryFrom<SeaFields> for SeaInput {
             });
         }
         if f.extend.is_some() {
-            return Err("`extend` goes with `record` only".into());
+            return Err(SeaFieldsError::ExtendWithoutRecord);
         }
-        // The message starts as serde's does, so that the API names `sea.hs_m` or `sea.tp_s`.
         match (f.hs_m, f.tp_s) {
             (Some(hs_m), Some(tp_s)) => Ok(SeaInput::Parameters {
                 hs_m,
@@ -103,11 +130,15 @@ impl TryFrom<SeaFields> for SeaInput {
                 gamma: f.gamma,
                 spreading_s: f.spreading_s,
             }),
-            (Some(_), None) => Err("missing field `tp_s` (it goes with `hs_m`)".into()),
-            (None, Some(_)) => Err("missing field `hs_m` (it goes with `tp_s`)".into()),
-            (None, None) => {
-                Err("give `points` (sea state 0–9), `hs_m` with `tp_s`, or `record`".into())
-            }
+            (Some(_), None) => Err(SeaFieldsError::Missing {
+                missing: "tp_s",
+                given: "hs_m",
+            }),
+            (None, Some(_)) => Err(SeaFieldsError::Missing {
+                missing: "hs_m",
+                given: "tp_s",
+            }),
+            (None, None) => Err(SeaFieldsError::NoSea),
         }
     }
 }
@@ -201,5 +232,50 @@ impl SeaInput {
             parsed.info.id = Some(id.clone());
         }
         Ok(Some(parsed))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SeaInput;
+
+    /// What serde says of `sea` written as `json`, before its " at line … column …".
+    fn refusal(json: &str) -> String {
+        let e = serde_json::from_str::<SeaInput>(json)
+            .unwrap_err()
+            .to_string();
+        e.split(" at line ").next().unwrap_or_default().to_string()
+    }
+
+    #[test]
+    fn wrong_combinations_are_named() {
+        assert_eq!(
+            refusal(r#"{"points": 3, "hs_m": 2, "tp_s": 8}"#),
+            "give one of `points`, `hs_m` with `tp_s`, or `record`, not `points` and `hs_m`"
+        );
+        assert_eq!(
+            refusal(r#"{"points": 3, "gamma": 2, "extend": "repeat"}"#),
+            "`gamma`, `extend` does not go with `points`"
+        );
+        assert_eq!(
+            refusal(r#"{"record": "a.csv", "spreading_s": 4}"#),
+            "`spreading_s` does not go with `record`"
+        );
+        assert_eq!(
+            refusal(r#"{"hs_m": 2, "tp_s": 8, "extend": "mirror"}"#),
+            "`extend` goes with `record` only"
+        );
+        assert_eq!(
+            refusal(r#"{"hs_m": 2}"#),
+            "missing field `tp_s` (it goes with `hs_m`)"
+        );
+        assert_eq!(
+            refusal(r#"{"tp_s": 8}"#),
+            "missing field `hs_m` (it goes with `tp_s`)"
+        );
+        assert_eq!(
+            refusal("{}"),
+            "give `points` (sea state 0–9), `hs_m` with `tp_s`, or `record`"
+        );
     }
 }
