@@ -59,7 +59,7 @@ fn capacities_must_fit_their_floor() {
 
 #[test]
 fn worked_example_of_the_format_doc_validates() {
-    let doc = include_str!("../docs/ship-format.md");
+    let doc = include_str!("../../docs/ship-format.md");
     let json = doc
         .split("## Worked example")
         .nth(1)
