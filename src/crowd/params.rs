@@ -15,7 +15,7 @@ pub struct SocialForceParams {
     /// for panic: against a walker's drive m v0/τ ≈ 100–250 N it holds a queue ≈ 0.15 m
     /// apart, and the crowd never exceeded 1.9 p/m² before a door. 165 N with the ranges
     /// below puts the periodic-corridor speed within ±15 % of Weidmann 1993 from 0.5 to
-    /// 4.5 p/m² (`tests/fundamental_diagram.rs`); Johansson, Helbing & Shukla 2007 fitted
+    /// 4.5 p/m² (`tests/physics/fundamental_diagram.rs`); Johansson, Helbing & Shukla 2007 fitted
     /// a weak, long-ranged avoidance to video data in the same way.
     pub agent_strength: f64,
     /// B [m]: range of the agent–agent avoidance of someone walking at their desired

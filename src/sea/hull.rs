@@ -94,7 +94,7 @@ impl Hull {
         check_range("loa_m", self.loa_m, self.lpp_m, 600.0)?;
         check_range_open_low("beam_m", self.beam_m, 0.0, 100.0)?;
         check_range_open_low("draught_m", self.draught_m, 0.0, 30.0)?;
-        // up to 1: a box barge (the reference case of `tests/hydro_import.rs`) is a hull too
+        // up to 1: a box barge (the reference case of `tests/physics/hydro_import.rs`) is a hull too
         check_range("block_coefficient", self.block_coefficient, 0.3, 1.0)?;
         check_range(
             "waterplane_coefficient",

@@ -2,7 +2,7 @@
 //! and angular frequency ω [rad/s], plus spectral moments on a grid.
 //!
 //! Forms as in IEC TS 62600-2 Annex C.2, coded as in MHKiT 1.1.2
-//! (`pierson_moskowitz_spectrum`, `jonswap_spectrum`); `tests/sea_motion.rs`
+//! (`pierson_moskowitz_spectrum`, `jonswap_spectrum`); `tests/physics/sea_motion.rs`
 //! checks point values against MHKiT to 1e-9 relative.
 
 use serde::{Deserialize, Serialize};
@@ -117,7 +117,7 @@ impl Spectrum {
 ///
 /// MHKiT 1.1.2 `frequency_moment` is a plain (rectangle) sum, not a trapezoid:
 /// Δfᵢ = fᵢ − fᵢ₋₁ and Δf₀ = f₁ − f₀, every point weighted fully. The test in
-/// `tests/sea_motion.rs` shows this reproduces MHKiT's m0, m1, m2 to ~1e-14 where a
+/// `tests/physics/sea_motion.rs` shows this reproduces MHKiT's m0, m1, m2 to ~1e-14 where a
 /// trapezoid is off by ~1e-6 in m2. `f` and `s` must have the same length ≥ 2.
 pub fn frequency_moment(f_hz: &[f64], s: &[f64], n: i32) -> f64 {
     assert_eq!(
