@@ -110,8 +110,9 @@ pub struct ListSummary {
     /// longest run's end (or the time limit).
     pub heel_curve: Vec<[f64; 2]>,
     pub marks: Vec<MarkStats>,
-    /// The answer in one line, at `HEADLINE_HEEL_DEG` (or the largest mark the list
-    /// reached when it stays below).
+    /// The answer in one line, at `HEADLINE_HEEL_DEG` (or, of the marks the list passes
+    /// after the alarm, the first beyond it when it starts past it, the largest when it
+    /// stops short of it).
     pub headline: String,
 }
 
@@ -161,10 +162,19 @@ impl ListSummary {
 
 /// "everyone out in every run before the list reaches 20° (at 10:00)" and the like.
 fn headline(marks: &[MarkStats], runs: usize, last_heel_deg: f64) -> String {
-    let at = marks
+    // The marks the list passes after the alarm (those at t = 0 it already had): the
+    // headline's heel if among them, else the first beyond it (a list that starts past
+    // it), else the largest (a list that stops short of it).
+    let later: Vec<&MarkStats> = marks
         .iter()
-        .rfind(|m| m.heel_deg <= HEADLINE_HEEL_DEG + 1e-9)
-        .filter(|m| m.runs_reached > 0);
+        .filter(|m| m.t_s > 0.0 && m.runs_reached > 0)
+        .collect();
+    let at = later
+        .iter()
+        .find(|m| m.heel_deg >= HEADLINE_HEEL_DEG - 1e-9)
+        .or(later.last())
+        .copied()
+        .or(marks.last());
     let Some(m) = at else {
         return format!(
             "the list stays below {LIST_MARK_DEG}° while people are aboard ({last_heel_deg:.1}° \
@@ -252,5 +262,20 @@ mod tests {
         let marks = [mark(5.0, &[9; 4]), mark(10.0, &[1, 2, 3, 12])];
         assert!(headline(&marks, 4, 12.0).starts_with("in 95 % of runs at most 12 people"));
         assert!(headline(&[], 4, 3.2).starts_with("the list stays below 5°"));
+        // A list already at 22° at the alarm: the first mark it passes after, 25°.
+        let mut marks: Vec<MarkStats> = [5.0, 10.0, 15.0, 20.0]
+            .iter()
+            .map(|&h| MarkStats {
+                t_s: 0.0,
+                ..mark(h, &[40; 4])
+            })
+            .collect();
+        marks.push(mark(25.0, &[0, 0, 0, 2]));
+        assert!(
+            headline(&marks, 4, 30.0)
+                .starts_with("in 95 % of runs at most 2 people aboard when the list reaches 25°"),
+            "{}",
+            headline(&marks, 4, 30.0)
+        );
     }
 }
