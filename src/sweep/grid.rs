@@ -31,8 +31,8 @@ pub struct Grid {
     /// A hazard sweep's heel rates [deg/min].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub heel_rates_deg_per_min: Vec<f64>,
-    /// Where a hazard sweep's list stops growing [deg, the sign of the heel]; default
-    /// `MAX_LIST_HEEL_DEG`, past where anyone can move (a capsizing ship).
+    /// Where a hazard sweep's list stops growing [deg, a magnitude: on each initial
+    /// heel's side]; default `MAX_LIST_HEEL_DEG`, past where anyone can move (a capsize).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_heel_deg: Option<f64>,
 }
@@ -114,11 +114,11 @@ impl Grid {
     /// heel (on the side of the initial heel, or starboard from upright).
     pub fn list_at(&self, at: &GridPoint) -> Option<ListInput> {
         let (h0, rate) = (at.initial_heel_deg?, at.heel_rate_deg_per_min?);
-        let end = self.final_heel_deg.unwrap_or(MAX_LIST_HEEL_DEG);
+        let end = self.final_heel_deg.unwrap_or(MAX_LIST_HEEL_DEG).abs();
         Some(ListInput {
             initial_heel_deg: Some(h0),
             heel_rate_deg_per_min: Some(rate),
-            final_heel_deg: Some(if h0 < 0.0 { -end.abs() } else { end }),
+            final_heel_deg: Some(if h0 < 0.0 { -end } else { end }),
             points: None,
         })
     }
@@ -347,6 +347,11 @@ mod tests {
         // A list to port grows to port.
         let l = g.list_at(&q.points()[0]).unwrap();
         assert_eq!(l.final_heel_deg, Some(-MAX_LIST_HEEL_DEG));
+        // The final heel is a magnitude: on the initial heel's side whatever its sign.
+        g.final_heel_deg = Some(-30.0);
+        let up = g.points()[0];
+        assert_eq!(up.initial_heel_deg, Some(0.0));
+        assert_eq!(g.list_at(&up).unwrap().final_heel_deg, Some(30.0));
         assert!(grid().list_at(&grid().points()[0]).is_none());
     }
 
