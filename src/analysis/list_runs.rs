@@ -103,6 +103,25 @@ pub struct MarkStats {
     pub aboard_max: usize,
 }
 
+impl MarkStats {
+    /// A mark's statistics from the people aboard at it in each run that reached it (at
+    /// least one).
+    fn of(heel_deg: f64, t_s: f64, mut aboard: Vec<usize>) -> Self {
+        aboard.sort_unstable();
+        let n = aboard.len();
+        let rank = (0.95 * n as f64).ceil() as usize;
+        MarkStats {
+            heel_deg,
+            t_s,
+            runs_reached: n,
+            runs_all_out: aboard.iter().filter(|&&a| a == 0).count(),
+            aboard_mean: aboard.iter().sum::<usize>() as f64 / n as f64,
+            aboard_p95: aboard[rank.max(1) - 1],
+            aboard_max: aboard[n - 1],
+        }
+    }
+}
+
 /// The runs against a changing list.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ListSummary {
@@ -137,18 +156,8 @@ impl ListSummary {
         let marks: Vec<MarkStats> = (0..most)
             .map(|i| {
                 let at: Vec<&ListMark> = runs.iter().filter_map(|r| r.marks.get(i)).collect();
-                let mut aboard: Vec<usize> = at.iter().map(|m| m.aboard).collect();
-                aboard.sort_unstable();
-                let rank = (0.95 * aboard.len() as f64).ceil() as usize;
-                MarkStats {
-                    heel_deg: at[0].heel_deg,
-                    t_s: at[0].t_s,
-                    runs_reached: at.len(),
-                    runs_all_out: aboard.iter().filter(|&&a| a == 0).count(),
-                    aboard_mean: aboard.iter().sum::<usize>() as f64 / at.len() as f64,
-                    aboard_p95: aboard[rank.max(1) - 1],
-                    aboard_max: *aboard.last().unwrap_or(&0),
-                }
+                let aboard: Vec<usize> = at.iter().map(|m| m.aboard).collect();
+                MarkStats::of(at[0].heel_deg, at[0].t_s, aboard)
             })
             .collect();
         let headline = headline(&marks, runs.len(), heel_at(longest));
@@ -223,18 +232,7 @@ mod tests {
     use super::*;
 
     fn mark(heel_deg: f64, aboard: &[usize]) -> MarkStats {
-        let mut a = aboard.to_vec();
-        a.sort_unstable();
-        let rank = (0.95 * a.len() as f64).ceil() as usize;
-        MarkStats {
-            heel_deg,
-            t_s: 60.0 * heel_deg / 2.0,
-            runs_reached: a.len(),
-            runs_all_out: a.iter().filter(|&&x| x == 0).count(),
-            aboard_mean: 0.0,
-            aboard_p95: a[rank - 1],
-            aboard_max: *a.last().unwrap(),
-        }
+        MarkStats::of(heel_deg, 60.0 * heel_deg / 2.0, aboard.to_vec())
     }
 
     #[test]
