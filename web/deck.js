@@ -11,6 +11,10 @@ const MARGIN = 3; // around the hull
 const LABEL = 5.5; // above each deck in the stacked view, for its name
 const GAP = 3; // between stacked decks
 const MAX_ZOOM = 24;
+/** Below this plan width [px] one deck is drawn folded, aft half above the forward half,
+ * at twice the scale: a 190 m ship on a 768 px tablet is otherwise an 80 px strip. */
+const FOLD_BELOW_PX = 1000;
+let clipSeq = 0;
 /** Walking speed assumed on a stair to place people along it [m/s] (the replay keeps
  * only who is on which stair, not how far along: a stair walker is drawn as if walking
  * at this speed from when they stepped on, never past 95 % of the flight). */
@@ -87,7 +91,17 @@ export class DeckView {
     this.vb0 = null;
     this.vb = null;
     this.deckOrder = [];
+    this.folded = false;
     this.bindGestures();
+    // Redraw when the plan crosses the fold width (a tablet turned, a window resized).
+    new ResizeObserver(() => {
+      if (this.svg && this.layout === 'one' && this.wantsFold() !== this.folded) this.show(this.deck);
+    }).observe(container);
+  }
+
+  wantsFold() {
+    const w = this.container.clientWidth;
+    return w > 0 && w < FOLD_BELOW_PX;
   }
 
   setShip(ship) {
@@ -208,19 +222,48 @@ export class DeckView {
     } else {
       const d = ship.decks.find((k) => k.id === deckId);
       if (!d) return;
-      vb = [lo[0] - M, -hi[1] - M - 2.5 * u, w, hi[1] - lo[1] + 2 * M + 5 * u];
-      svg = el('svg', { viewBox: vb.join(' '), 'data-deck': d.id, 'data-layout': 'one', preserveAspectRatio: 'xMidYMid meet' });
-      svg.append(el('title', {}, `${d.name}: plan view, bow to the right, port side up`));
-      svg.append(this.deckGroup(d));
+      this.stairLayer = el('g', { class: 'stair-agents' });
+      this.agentLayer = el('g', { class: 'agents' });
       const fs = 1.6 * u;
-      svg.append(el('text', { class: 'bow', x: hi[0] + u, y: 0.6 * u, 'font-size': 1.8 * u }, 'BOW ▶'));
-      svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 * u, 'font-size': fs }, 'PORT'));
-      svg.append(el('text', { class: 'lbl', x: lo[0], y: -lo[1] + 2.4 * u, 'font-size': fs }, 'STARBOARD'));
-      svg.append(el('text', { class: 'lbl', x: (lo[0] + hi[0]) / 2, y: -hi[1] - 1.2 * u, 'text-anchor': 'middle', 'font-size': fs }, d.name));
+      this.folded = this.wantsFold();
+      if (this.folded) {
+        // Folded: the deck drawn twice, each copy clipped to one half, the forward half
+        // moved under the aft one, both at double scale. (Not <use>: the page's styles do
+        // not reach into a <use> copy.) The forward copy has its own people layers.
+        const split = (lo[0] + hi[0]) / 2, half = split - lo[0];
+        const top = -hi[1] - M - 2.5 * u, h = hi[1] - lo[1] + 2 * M + 3 * u;
+        const id = `deck-fold-${++clipSeq}`;
+        const clip = (cid, x0, x1) => el('clipPath', { id: cid }, el('rect', { x: x0, y: top, width: x1 - x0, height: h }));
+        const defs = el('defs', {}, clip(`${id}-aft`, lo[0] - M, split + M), clip(`${id}-fwd`, split - M, hi[0] + 6 * u));
+        this.mirror = { agentLayer: el('g', { class: 'agents' }), stairLayer: el('g', { class: 'stair-agents' }), pool: [], stairPool: [] };
+        const aft = el('g', { 'clip-path': `url(#${id}-aft)` }, this.deckGroup(d), this.agentLayer, this.stairLayer);
+        const fwd = el('g', { transform: `translate(${-half},${h})` },
+          el('g', { 'clip-path': `url(#${id}-fwd)` }, this.deckGroup(d), this.mirror.agentLayer, this.mirror.stairLayer));
+        vb = [lo[0] - M, top, half + 2 * M + 6 * u, 2 * h];
+        svg = el('svg', { viewBox: vb.join(' '), 'data-deck': d.id, 'data-layout': 'one', 'data-folded': 'true', preserveAspectRatio: 'xMidYMid meet' });
+        svg.append(el('title', {}, `${d.name}: plan view folded in two, aft half above, forward half below, bow to the right, port side up`));
+        svg.append(defs, aft, fwd);
+        svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 * u, 'font-size': fs }, `${d.name}: aft half ▸ continues below`));
+        svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 * u + h, 'font-size': fs }, 'forward half'));
+        svg.append(el('text', { class: 'bow', x: hi[0] - half + u, y: h + 0.6 * u, 'font-size': 1.8 * u }, 'BOW ▶'));
+      } else {
+        vb = [lo[0] - M, -hi[1] - M - 2.5 * u, w, hi[1] - lo[1] + 2 * M + 5 * u];
+        svg = el('svg', { viewBox: vb.join(' '), 'data-deck': d.id, 'data-layout': 'one', preserveAspectRatio: 'xMidYMid meet' });
+        svg.append(el('title', {}, `${d.name}: plan view, bow to the right, port side up`));
+        svg.append(this.deckGroup(d));
+        svg.append(el('text', { class: 'bow', x: hi[0] + u, y: 0.6 * u, 'font-size': 1.8 * u }, 'BOW ▶'));
+        svg.append(el('text', { class: 'lbl', x: lo[0], y: -hi[1] - 1.2 * u, 'font-size': fs }, 'PORT'));
+        svg.append(el('text', { class: 'lbl', x: lo[0], y: -lo[1] + 2.4 * u, 'font-size': fs }, 'STARBOARD'));
+        svg.append(el('text', { class: 'lbl', x: (lo[0] + hi[0]) / 2, y: -hi[1] - 1.2 * u, 'text-anchor': 'middle', 'font-size': fs }, d.name));
+        svg.append(this.agentLayer, this.stairLayer);
+      }
     }
-    this.stairLayer = el('g', { class: 'stair-agents' });
-    this.agentLayer = el('g', { class: 'agents' });
-    svg.append(this.agentLayer, this.stairLayer);
+    if (this.layout === 'all') {
+      this.stairLayer = el('g', { class: 'stair-agents' });
+      this.agentLayer = el('g', { class: 'agents' });
+      svg.append(this.agentLayer, this.stairLayer);
+    }
+    if (!this.folded || this.layout === 'all') this.mirror = null;
     this.pool = [];
     this.stairPool = [];
     this.svg = svg;
@@ -243,6 +286,7 @@ export class DeckView {
       else if (id === this.deck) here.push([x, -y]);
     }
     this.place(this.agentLayer, this.pool, here, 'agent', all ? 0.75 : 0.38);
+    if (this.mirror) this.place(this.mirror.agentLayer, this.mirror.pool, here, 'agent', 0.38);
     const stairs = [];
     for (const s of f.onStair) {
       const st = this.ship.stairs?.[s.stair];
@@ -259,6 +303,7 @@ export class DeckView {
       }
     }
     this.place(this.stairLayer, this.stairPool, stairs, 'agent on-stair', all ? 0.95 : 0.5);
+    if (this.mirror) this.place(this.mirror.stairLayer, this.mirror.stairPool, stairs, 'agent on-stair', 0.5);
     return { deck: here.length, stairs: stairs.length, total: f.onDeck.length + f.onStair.length };
   }
 
@@ -283,7 +328,9 @@ export class DeckView {
 
   /** Draw people: [[x, y], ...] on the shown deck (one-deck view). */
   setAgents(list) {
-    if (this.agentLayer) this.place(this.agentLayer, this.pool, list.map(([x, y]) => [x, -y]), 'agent', 0.38);
+    const here = list.map(([x, y]) => [x, -y]);
+    if (this.agentLayer) this.place(this.agentLayer, this.pool, here, 'agent', 0.38);
+    if (this.mirror) this.place(this.mirror.agentLayer, this.mirror.pool, here, 'agent', 0.38);
   }
 
   // ---------------------------------------------------------------- pan and zoom

@@ -160,8 +160,8 @@ impl DeckState {
 
     /// Apparent acceleration felt by a person at `r` moving at `v` (ship frame) [m/s²]:
     /// a = g − ζ'' ẑ − a_xy − ω × (ω × r) − 2 ω × v − ω̇ × r (Newton in the rotating ship
-    /// frame; seed eq. 5–6, with the fictitious forces' physical signs; a_xy the measured
-    /// surge and sway of the origin, zero in simulated seas).
+    /// frame; seed eq. 5–6, with the fictitious forces' physical signs; a_xy the surge and
+    /// sway of the origin: measured, or in a simulated sea the sway of `sea::motion`).
     pub fn apparent(&self, r: Vector3<f64>, v: Vector3<f64>) -> Vector3<f64> {
         let up = self.up;
         let gravity = -up * G;

@@ -33,8 +33,14 @@ pub struct Hull {
     pub waterplane_coefficient: f64,
     /// Metacentric height GM [m] (not public; assumed 2.0 m → roll period 13.5 s).
     pub gm_m: f64,
-    /// Roll damping ratio at zero speed [-] (assumed 0.05: textbook 0.035–0.07).
+    /// Linear roll damping ratio at zero speed [-]: ζ₁ of θ̈ + 2ζ₁n θ̇ + β₂ θ̇|θ̇| + …
+    /// (0.0105 with β₂ 0.39: fitted to the simplified Ikeda estimate for this hull with
+    /// bilge keels, Kawahara, Maekawa & Ikeda 2011; see `docs/sea-and-motion.md`).
     pub roll_damping_ratio: f64,
+    /// Quadratic roll damping β₂ [1/rad] (eddy and bilge-keel damping ∝ θ̇|θ̇|, Ikeda
+    /// 1978); its equivalent linear ratio at amplitude θa is (4/3π) β₂ θa (ITTC
+    /// 7.5-02-07-04.5 §3.2).
+    pub roll_damping_quadratic: f64,
     /// Growth of the roll damping ratio per unit Froude number [-] (lift damping ∝ V,
     /// Ikeda; assumed 0.10 → 0.074 at 19 kn).
     pub roll_damping_speed_coeff: f64,
@@ -75,7 +81,8 @@ impl Hull {
             // Schneekluth & Bertram (1998): Cwp ≈ (1 + 2 Cb)/3
             waterplane_coefficient: (1.0 + 2.0 * cb) / 3.0,
             gm_m: 2.0,
-            roll_damping_ratio: 0.05,
+            roll_damping_ratio: 0.0105,
+            roll_damping_quadratic: 0.39,
             roll_damping_speed_coeff: 0.10,
             heave_damping_ratio: 0.25,
             pitch_damping_ratio: 0.25,
@@ -104,6 +111,12 @@ impl Hull {
         )?;
         check_range_open_low("gm_m", self.gm_m, 0.0, 20.0)?;
         check_range("roll_damping_ratio", self.roll_damping_ratio, 0.0, 0.5)?;
+        check_range(
+            "roll_damping_quadratic",
+            self.roll_damping_quadratic,
+            0.0,
+            5.0,
+        )?;
         check_range(
             "roll_damping_speed_coeff",
             self.roll_damping_speed_coeff,

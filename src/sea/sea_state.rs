@@ -1,8 +1,10 @@
 //! Sea states: the documented points table (0–9) and the validated `SeaSpec`.
 //!
-//! Table (one scale, the Russian GUGMS "points" scale the seed paper uses; heights read as
-//! Hs). The 5, 7, 9 rows keep the seed's Table 2 (Hs 2–3.5 m / Tp 7 s; 6–8.5 m / 10 s;
-//! ≥ 11 m / 16 s); see `docs/sea-and-motion.md` for the sources and the reasoning.
+//! Table (one scale, the Russian GUGMS "points" scale the seed paper uses). The scale's
+//! heights are h3 %, the height exceeded by 3 % of the waves (Морской энциклопедический
+//! словарь, vol. 1, "Интенсивность волнения"); the table's Hs is h3 % / 1.324 (Rayleigh).
+//! The 5, 7, 9 rows keep the seed's Table 2 heights as h3 % and its periods (2–3.5 m /
+//! 7 s; 6–8.5 m / 10 s; ≥ 11 m / 16 s); see `docs/sea-and-motion.md`.
 
 use super::error::{SeaError, check_range};
 use super::spectrum::{JONSWAP_GAMMA_DEFAULT, Spectrum, SpectrumKind};
@@ -15,24 +17,31 @@ pub const G: f64 = 9.81;
 /// Default cos-2s spreading exponent: s = 10 for wind seas (Mitsuyasu 1975; Goda's s_max = 10).
 pub const SPREADING_S_DEFAULT: f64 = 10.0;
 
+/// h3 % / Hs in a Rayleigh sea: √(ln(1/0.03)/2) = 1.324 (the height exceeded by 3 % of
+/// the waves over H1/3; Longuet-Higgins 1952's Rayleigh law of wave heights).
+pub const H3_PERCENT_OVER_HS: f64 = 1.324;
+
 /// One row of the sea-state table.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SeaStateRow {
     /// Sea state in points (GUGMS scale).
     pub points: u8,
-    /// Height range of the scale [m] (upper = `f64::INFINITY` for 9 points).
-    pub range_m: (f64, f64),
-    /// Representative significant wave height [m].
+    /// The scale's range of h3 % [m] (upper = `f64::INFINITY` for 9 points).
+    pub h3_range_m: (f64, f64),
+    /// Representative h3 % [m], within the range.
+    pub h3_m: f64,
+    /// Representative significant wave height Hs = h3 % / 1.324 [m].
     pub hs_m: f64,
     /// Peak period [s].
     pub tp_s: f64,
 }
 
-/// The points → (Hs, Tp) table. Representative Hs: the middle of the GUGMS range, except
+/// The points → (Hs, Tp) table. Representative h3 %: the middle of the GUGMS range, except
 /// the seed's rows 5 (3.0 m, within 2–3.5, rounded up from 2.75 to the MHKiT reference
 /// case), 7 (7.0 m, within 6–8.5) and 9 (12 m, just above the open lower bound 11 m).
 /// Tp: the seed's 7, 10, 16 s for 5/7/9; 1–4 keep the 5-point row's steepness,
-/// Tp = 4.04 √Hs (7/√3); 6 and 8 interpolate Tp linearly in Hs between seed rows.
+/// Tp = 4.04 √h3 (7/√3); 6 and 8 interpolate Tp linearly in h3 between seed rows.
+/// Hs = h3 / 1.324 leaves the periods unchanged (both rules scale with the height).
 /// Calm (0) has Hs = 0; its Tp is irrelevant (set to 1 s to pass validation).
 pub const SEA_STATE_TABLE: [SeaStateRow; 10] = [
     row(0, 0.0, 0.0, 0.0, 1.0),
@@ -47,11 +56,12 @@ pub const SEA_STATE_TABLE: [SeaStateRow; 10] = [
     row(9, 11.0, f64::INFINITY, 12.0, 16.0),
 ];
 
-const fn row(points: u8, lo: f64, hi: f64, hs_m: f64, tp_s: f64) -> SeaStateRow {
+const fn row(points: u8, lo: f64, hi: f64, h3_m: f64, tp_s: f64) -> SeaStateRow {
     SeaStateRow {
         points,
-        range_m: (lo, hi),
-        hs_m,
+        h3_range_m: (lo, hi),
+        h3_m,
+        hs_m: h3_m / H3_PERCENT_OVER_HS,
         tp_s,
     }
 }
@@ -176,16 +186,28 @@ mod tests {
             (9, 11.0, 1e9, 16.0),
         ] {
             let s = SeaSpec::from_points(p).unwrap();
-            assert!(s.hs_m >= lo && s.hs_m <= hi, "{p}: {}", s.hs_m);
+            let h3 = s.hs_m * H3_PERCENT_OVER_HS;
+            assert!(h3 >= lo && h3 <= hi, "{p}: {}", s.hs_m);
             assert_eq!(s.tp_s, tp);
         }
         for p in 0..=9 {
             let r = SEA_STATE_TABLE[p as usize];
             assert_eq!(r.points, p);
-            assert!(r.hs_m >= r.range_m.0 && r.hs_m <= r.range_m.1);
+            assert!(r.h3_m >= r.h3_range_m.0 && r.h3_m <= r.h3_range_m.1);
+            assert!((r.hs_m * H3_PERCENT_OVER_HS - r.h3_m).abs() < 1e-12);
             SeaSpec::from_points(p).unwrap();
         }
         assert!(SeaSpec::from_points(0).unwrap().is_calm());
+    }
+
+    #[test]
+    fn h3_over_hs_is_rayleighs() {
+        // P(H > h) = e^{−2 h²/Hs²} = 0.03 (Rayleigh heights, Longuet-Higgins 1952)
+        let rayleigh = ((1.0f64 / 0.03).ln() / 2.0).sqrt();
+        assert!((H3_PERCENT_OVER_HS - rayleigh).abs() < 5e-4, "{rayleigh}");
+        // 7 points: the scale's 6–8.5 m of h3 % is Hs 4.5–6.4 m
+        let s7 = SeaSpec::from_points(7).unwrap();
+        assert!((s7.hs_m - 5.29).abs() < 0.01, "{}", s7.hs_m);
     }
 
     #[test]

@@ -73,8 +73,20 @@ async fn submit_poll_and_read_the_result() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn events_stream_progress_until_the_job_ends() {
+    // The job is held in "running" until the stream has shown it, so that a busy machine
+    // cannot take it from queued to done between two of the stream's polls.
+    let release = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let gate = release.clone();
+    let real = worker::evaluate_runner();
+    let runner: Runner = Arc::new(move |sc, ship, progress, cancel| {
+        while !gate.load(Ordering::SeqCst) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        real(sc, ship, progress, cancel)
+    });
     let app = spawn_with(Opts {
         workers: 0,
+        runner,
         ..Opts::default()
     })
     .await;
@@ -91,12 +103,22 @@ async fn events_stream_progress_until_the_job_ends() {
     );
     let first = String::from_utf8(resp.chunk().await.unwrap().unwrap().to_vec()).unwrap();
     assert!(first.contains("\"status\":\"queued\""), "{first}");
-    assert_eq!(app.drain().await, 1);
+    let state = app.state.clone();
+    let worker = tokio::spawn(async move { worker::run_one(&state).await.unwrap() });
     let mut rest = String::new();
+    while !rest.contains("\"status\":\"running\"") {
+        let c = resp
+            .chunk()
+            .await
+            .unwrap()
+            .expect("the stream ended before running");
+        rest.push_str(std::str::from_utf8(&c).unwrap());
+    }
+    release.store(true, Ordering::SeqCst);
     while let Some(c) = resp.chunk().await.unwrap() {
         rest.push_str(std::str::from_utf8(&c).unwrap());
     }
-    assert!(rest.contains("\"status\":\"running\""), "{rest}");
+    assert!(matches!(worker.await.unwrap(), Ran::Job(..)));
     assert!(
         rest.trim_end()
             .ends_with("\"status\":\"done\",\"progress\":1.0}"),

@@ -680,6 +680,19 @@ test('screenshots: laptop and tablet, light and dark, no horizontal overflow', a
         && document.querySelector('#deck-plan svg g.heat')
         && document.querySelectorAll('#polar svg circle.best-ring').length === 1
         && document.querySelectorAll('#history-body tr').length > 0, theme);
+      // One deck on a tablet is folded in two (aft half above the forward half), at twice
+      // the laptop's plan scale per plan width, instead of an 80 px strip.
+      await page.locator('#deck-plan').scrollIntoViewIfNeeded();
+      const plan = await page.$eval('#deck-plan svg', (s) => ({
+        folded: s.dataset.folded === 'true', h: s.getBoundingClientRect().height, w: s.getBoundingClientRect().width,
+        vbw: Number(s.getAttribute('viewBox').split(' ')[2]),
+      }));
+      assert.equal(plan.folded, size === 'tablet', `${size}: folded ${plan.folded}`);
+      if (size === 'tablet') {
+        assert.ok(plan.h >= 180, `tablet plan ${plan.h.toFixed(0)} px high`);
+        assert.ok(plan.w / plan.vbw >= 6, `tablet plan ${(plan.w / plan.vbw).toFixed(1)} px/m`);
+        await page.locator('#deck-plan').screenshot({ path: path.join(SHOTS, `22-${size}-${theme}-deck-folded.png`) });
+      }
       await page.selectOption('#deck-layout', 'all');
       await page.$eval('#scrub', (s) => { s.value = String(Math.floor(Number(s.max) / 3)); s.dispatchEvent(new Event('input')); });
       const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);

@@ -119,6 +119,37 @@ fn long_waves_quasi_static_and_roll_peak_at_roll_period() {
     );
 }
 
+#[test]
+fn sway_acceleration_of_the_imported_box_is_the_waters_in_long_waves() {
+    // A 25 s beam wave (λ ≈ 975 m, 5.7 × the box): the database's free sway,
+    // X₂ / (M + A₂₂ + i B₂₂/ω), against the formula path's "moves with the water"
+    // (Taylor 1928), both from the same field, in phase and within 10 % in size.
+    let HullModel::Database(d) = box_barge() else {
+        unreachable!()
+    };
+    let field = WaveField::regular(1.0, 2.0 * PI / 25.0, 0.0, 0.4);
+    let run = |db: bool| {
+        let init = InitialState::default();
+        let (s, _) = if db {
+            shipevac::sea::hydro::simulate_in_field(&d, &field, 0.0, PI / 2.0, 400.0, 0.05, init)
+        } else {
+            simulate_in_field(&box_formulas(), &field, 0.0, PI / 2.0, 400.0, 0.05, init)
+        }
+        .unwrap();
+        s.samples[2000..]
+            .iter()
+            .map(|m| m.sway_acc)
+            .collect::<Vec<_>>()
+    };
+    let (db, formulas) = (run(true), run(false));
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let corr = dot(&db, &formulas) / (dot(&db, &db) * dot(&formulas, &formulas)).sqrt();
+    let ratio = (dot(&db, &db) / dot(&formulas, &formulas)).sqrt();
+    eprintln!("long-wave sway: correlation {corr:.4}, database / formulas {ratio:.3}");
+    assert!(corr > 0.98, "correlation {corr}");
+    assert!((0.9..1.1).contains(&ratio), "ratio {ratio}");
+}
+
 fn roll_rms(model: &HullModel, points: u8) -> f64 {
     let sea = SeaSpec::from_points(points).unwrap();
     let r = simulate_model(

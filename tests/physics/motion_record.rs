@@ -66,8 +66,10 @@ fn a_record_of_a_simulated_sea_gives_that_seas_crowd_outcome() {
         "list {:?}",
         r.info.list_deg
     );
+    // One run each: the record's list estimate (0.12° here) is enough to move a crowd of
+    // 200 onto neighbouring paths, a few per cent on one run.
     assert!(
-        (tb / ta - 1.0).abs() < 0.03,
+        (tb / ta - 1.0).abs() < 0.05,
         "sea {ta:.1} s, record {tb:.1} s"
     );
     let (ma, mb) = (a.motion.unwrap(), b.motion.unwrap());

@@ -174,8 +174,12 @@ fn sign_conventions_quasi_static() {
         let tail = &s.samples[4000..];
         let (mut roll, mut sy, mut pitch, mut sx, mut heave, mut el) =
             (vec![], vec![], vec![], vec![], vec![], vec![]);
+        let (mut sway, mut water) = (vec![], vec![]);
         for m in tail {
             let (e, slope_x, slope_y) = ship_frame_slopes(&field, chi, m.t);
+            // the water's lateral acceleration ∂u/∂t = −g ∂ξ/∂y (deep water, ω² = g k)
+            sway.push(m.sway_acc);
+            water.push(-9.81 * slope_y);
             roll.push(m.roll);
             sy.push(hull.r_factor() * slope_y);
             pitch.push(m.pitch);
@@ -189,6 +193,15 @@ fn sign_conventions_quasi_static() {
             let ratio = std_dev(&roll) / std_dev(&sy);
             eprintln!("quasi-static roll ratio {ratio:.4} chi {chi:.3}");
             assert!((0.95..1.15).contains(&ratio), "roll ratio {ratio}");
+            // sway: the hull moves across with the water (Taylor 1928)
+            assert!(correlation(&sway, &water) > 0.99, "sway χ={chi}");
+            let ratio = std_dev(&sway) / std_dev(&water);
+            assert!((0.95..1.02).contains(&ratio), "sway ratio {ratio}");
+        } else {
+            assert!(
+                std_dev(&sway) < 1e-9 + 0.05 * std_dev(&water),
+                "head seas sway"
+            );
         }
         if chi.cos().abs() > 0.5 {
             assert!(correlation(&pitch, &sx) > 0.99, "pitch χ={chi}");
@@ -199,40 +212,103 @@ fn sign_conventions_quasi_static() {
     }
 }
 
-#[test]
-fn roll_free_decay_period_and_damping() {
-    let hull = Hull::default();
+/// Roll peaks of a free decay from `roll0_deg`, both signs, by parabolic interpolation:
+/// (time [s], |amplitude| [rad]).
+fn decay_peaks(hull: &Hull, roll0_deg: f64, duration_s: f64) -> Vec<(f64, f64)> {
     let init = InitialState {
-        roll: 2f64.to_radians(),
+        roll: roll0_deg.to_radians(),
         ..Default::default()
     };
-    let empty = WaveField::default();
     let dt = 0.02;
-    let (s, _) = simulate_in_field(&hull, &empty, 0.0, 0.0, 120.0, dt, init).unwrap();
-    // positive peaks by parabolic interpolation
+    let (s, _) =
+        simulate_in_field(hull, &WaveField::default(), 0.0, 0.0, duration_s, dt, init).unwrap();
+    // heave and pitch stay exactly at rest (no coupling into them without waves)
+    assert!(s.samples.iter().all(|m| m.heave == 0.0 && m.pitch == 0.0));
     let x: Vec<f64> = s.samples.iter().map(|m| m.roll).collect();
-    let mut peaks = vec![];
+    // released at rest: the start is the first peak
+    let mut peaks = vec![(0.0, x[0].abs())];
     for i in 1..x.len() - 1 {
-        if x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > 0.0 {
-            let d = 0.5 * (x[i - 1] - x[i + 1]) / (x[i - 1] - 2.0 * x[i] + x[i + 1]);
-            peaks.push(((i as f64 + d) * dt, x[i] - 0.25 * (x[i - 1] - x[i + 1]) * d));
+        let (a, b, c) = (x[i - 1].abs(), x[i].abs(), x[i + 1].abs());
+        if b > a && b >= c && x[i - 1] * x[i + 1] > 0.0 {
+            let d = 0.5 * (a - c) / (a - 2.0 * b + c);
+            peaks.push(((i as f64 + d) * dt, b - 0.25 * (a - c) * d));
         }
     }
-    assert!(peaks.len() >= 5, "{} peaks", peaks.len());
+    peaks
+}
+
+#[test]
+fn roll_free_decay_period() {
+    let hull = Hull::default();
+    // 2°: small enough that the wall-sided GZ keeps the linear period
+    let peaks = decay_peaks(&hull, 2.0, 120.0);
+    assert!(peaks.len() >= 10, "{} peaks", peaks.len());
     let n = peaks.len() - 1;
-    let period = (peaks[n].0 - peaks[0].0) / n as f64;
+    let period = 2.0 * (peaks[n].0 - peaks[1].0) / (n - 1) as f64;
     eprintln!(
         "free decay: period {period:.3} (T {:.3})",
         hull.roll_period_s()
     );
     assert!(rel(period, hull.roll_period_s()) < 0.02, "period {period}");
-    // logarithmic decrement δ, ζ = δ / √(4π² + δ²)
-    let delta = (peaks[0].1 / peaks[n].1).ln() / n as f64;
-    let zeta = delta / (4.0 * PI * PI + delta * delta).sqrt();
-    eprintln!("free decay: zeta {zeta:.4}");
-    assert!(rel(zeta, hull.roll_damping_ratio) < 0.10, "zeta {zeta}");
-    // heave and pitch stay exactly at rest (no coupling into them without waves)
-    assert!(s.samples.iter().all(|m| m.heave == 0.0 && m.pitch == 0.0));
+}
+
+/// ζ_eq of each half swing, ln(θ_i/θ_i+1)/π, at the swing's mean amplitude [deg],
+/// interpolated at an amplitude.
+fn swing_damping(peaks: &[(f64, f64)]) -> impl Fn(f64) -> f64 + use<> {
+    let swings: Vec<(f64, f64)> = peaks
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].1, w[1].1);
+            ((0.5 * (a + b)).to_degrees(), (a / b).ln() / PI)
+        })
+        .collect();
+    move |deg: f64| {
+        let i = swings
+            .windows(2)
+            .position(|w| w[0].0 >= deg && w[1].0 <= deg)
+            .unwrap_or_else(|| panic!("no swing across {deg}°: {swings:?}"));
+        let ((a0, z0), (a1, z1)) = (swings[i], swings[i + 1]);
+        z0 + (z1 - z0) * (deg - a0) / (a1 - a0)
+    }
+}
+
+#[test]
+fn roll_decay_damping_grows_with_amplitude_as_ikeda_estimates() {
+    // A decay from 30°: the damping of each half swing, ζ_eq = ln(θ_i/θ_i+1)/π at the
+    // swing's mean amplitude, against (a) the simplified Ikeda estimate for this hull with
+    // bilge keels 0.4 m × 0.25 Lpp (Kawahara, Maekawa & Ikeda 2011; docs/sea-and-motion.md):
+    // 0.025 / 0.037 / 0.051 / 0.066 at 5 / 10 / 15 / 20°, and (b) the extinction of the
+    // ship in IMO MSC.1/Circ.1200's explanatory notes, Bertin's N = 0.0122 at 10° and
+    // 0.0106 at 25° (Δθ = N θ² per swing in degrees, so ζ_eq = N θ/π).
+    let hull = Hull::default();
+    let at = swing_damping(&decay_peaks(&hull, 30.0, 200.0));
+    let mut rows = vec![];
+    for (deg, ikeda) in [(5.0, 0.025), (10.0, 0.037), (15.0, 0.051), (20.0, 0.066)] {
+        let z = at(deg);
+        rows.push(format!("{deg}°: {z:.4} (Ikeda {ikeda})"));
+        assert!(rel(z, ikeda) < 0.10, "{deg}°: ζ_eq {z} vs Ikeda {ikeda}");
+    }
+    for (deg, n) in [(10.0, 0.0122), (22.0, 0.0106)] {
+        let (z, bertin) = (at(deg), n * deg / PI);
+        rows.push(format!("{deg}°: {z:.4} (Bertin {bertin:.4})"));
+        assert!(rel(z, bertin) < 0.15, "{deg}°: ζ_eq {z} vs Bertin {bertin}");
+    }
+    eprintln!("roll decay ζ_eq: {}", rows.join("; "));
+    // and the quadratic part is what grows: with linear damping alone it stays flat
+    let linear = Hull {
+        roll_damping_quadratic: 0.0,
+        roll_damping_ratio: 0.05,
+        ..hull
+    };
+    let flat = swing_damping(&decay_peaks(&linear, 30.0, 200.0));
+    for deg in [5.0, 10.0] {
+        assert!(
+            rel(flat(deg), 0.05) < 0.05,
+            "linear at {deg}°: {}",
+            flat(deg)
+        );
+    }
+    assert!(at(20.0) > 2.0 * at(5.0));
 }
 
 #[test]
@@ -271,13 +347,22 @@ fn regular_wave_roll_response_peaks_at_natural_frequency() {
         best.0, best.1
     );
     assert!(rel(best.0, wn) < 0.02, "peak at {} vs ωn {wn}", best.0);
-    // dynamic amplification ≈ r / (2ζ) at resonance
-    let expect = hull.r_factor() / (2.0 * hull.roll_damping_ratio);
+    // dynamic amplification ≈ r / (2ζ_eq) at resonance, ζ_eq the linear part plus the
+    // quadratic part's equivalent (4/3π) β₂ θa at the amplitude reached (harmonic balance,
+    // ITTC 7.5-02-07-04.5 §3.2)
+    let amp = best.1 * field_slope(best.0, 0.2);
+    let zeta = hull.roll_damping_ratio + 4.0 / (3.0 * PI) * hull.roll_damping_quadratic * amp;
+    let expect = hull.r_factor() / (2.0 * zeta);
     assert!(
         rel(best.1, expect) < 0.15,
         "RAO peak {} vs {expect}",
         best.1
     );
+}
+
+/// Wave slope k a of a regular wave of frequency `w` and amplitude `a`.
+fn field_slope(w: f64, a: f64) -> f64 {
+    WaveField::regular(a, w, 0.0, 0.0).harmonics()[0].k_rad_m * a
 }
 
 fn roll_rms(points: u8, chi_deg: f64, kn: f64) -> f64 {

@@ -106,6 +106,11 @@ pub struct HullFile {
     /// (eddies, friction, bilge keels) added to the database's wave damping with one.
     #[serde(default)]
     pub roll_damping_ratio: Option<f64>,
+    /// Quadratic roll damping β₂ [1/rad] (θ̈ ∋ −β₂ θ̇|θ̇|). Default: the built-in 0.39
+    /// when `roll_damping_ratio` is absent too, else 0, so that a file giving only the
+    /// ratio keeps it as the whole (linear) damping.
+    #[serde(default)]
+    pub roll_damping_quadratic: Option<f64>,
     /// Service speed [m/s].
     #[serde(default)]
     pub service_speed_m_s: Option<f64>,
@@ -152,6 +157,13 @@ impl HullFile {
                 .unwrap_or((1.0 + 2.0 * cb) / 3.0),
             gm_m: self.gm_m,
             roll_damping_ratio: self.roll_damping_ratio.unwrap_or(d.roll_damping_ratio),
+            roll_damping_quadratic: self.roll_damping_quadratic.unwrap_or(
+                if self.roll_damping_ratio.is_some() {
+                    0.0
+                } else {
+                    d.roll_damping_quadratic
+                },
+            ),
             pitch_gyradius_m: self.gyradii_m.map_or(0.25 * self.lpp_m, |k| k[1]),
             service_speed_m_s: self.service_speed_m_s.unwrap_or(d.service_speed_m_s),
             ..d

@@ -273,17 +273,26 @@ pub fn simulate_in_field(
     let course = heading_off_bow_rad - PI;
     let nh = field.harmonics().len();
     let mut we = Vec::with_capacity(nh);
-    let mut c: [(Vec<f64>, Vec<f64>); 4] = Default::default();
+    let mut c: [(Vec<f64>, Vec<f64>); 5] = Default::default();
+    let sway_mass = d.mass_matrix()[(1, 1)];
     for h in field.harmonics() {
         let beta_s = h.direction_rad - course; // travel direction in ship axes = WAMIT β
         we.push(h.omega_rad_s - h.k_rad_m * speed_m_s * beta_s.cos());
         let amp = Complex::from_polar(h.amplitude_m, h.phase_rad);
         let x = d.db.excitation(h.omega_rad_s, beta_s);
+        // sway, free (no restoring), uncoupled: [−ω²(M + A22) − iωB22] η2 = X2, so its
+        // acceleration −ω² η2 = X2 / (M + A22 + i B22/ω) (Newman 1977, ch. 6)
+        let w = h.omega_rad_s;
+        let sway = Complex::new(
+            sway_mass + d.db.added_mass(w)[(1, 1)],
+            d.db.damping(w)[(1, 1)] / w,
+        );
         let ch = [
             x[3] / inertia[1],
             x[2] / inertia[0],
             x[4] / inertia[2],
             Complex::new(1.0, 0.0),
+            x[1] / sway,
         ];
         for (slot, v) in c.iter_mut().zip(ch) {
             let v = v * amp;
@@ -316,6 +325,8 @@ fn natural_freqs(d: &HydroHull, speed_m_s: f64) -> (NaturalFreqs, [f64; 3]) {
         heave2: h2,
         pitch2: p2,
         nu_roll: nur,
+        // the viscous damping's quadratic part (eddies, bilge keels), as without a database
+        roll_quadratic: h.roll_damping_quadratic,
         nu_heave: nuh,
         nu_pitch: nup,
         // the hull's own GZ: wall-sided, GZ/GM = sin θ (1 + ½ BM/GM tan²θ)
@@ -330,7 +341,9 @@ fn natural_freqs(d: &HydroHull, speed_m_s: f64) -> (NaturalFreqs, [f64; 3]) {
 /// Linear response by superposition of the coupled six-mode RAOs over the harmonics of
 /// `field` (zero speed: the database's frequencies are wave frequencies), sampled every
 /// `dt_s` for `duration_s`; heading as in [`simulate_in_field`]. Rates and accelerations
-/// are exact derivatives of the sum.
+/// are exact derivatives of the sum. The quadratic roll damping enters by its stochastic
+/// linearisation, B_eq = B₁ + √(8/π) σ_θ̇ B₂ (Roberts & Spanos 1990, ch. 5), solved for the
+/// σ_θ̇ of the response it gives.
 pub fn linear_response(
     d: &HydroHull,
     field: &WaveField,
@@ -340,8 +353,35 @@ pub fn linear_response(
 ) -> Result<MotionSeries, SeaError> {
     validate_run(0.0, heading_off_bow_rad, duration_s, dt_s)?;
     let w_n = natural_frequencies(d);
-    let b44v = viscous_roll_damping(d, w_n[1], 0.0);
     let course = heading_off_bow_rad - PI;
+    let roll_rate_std = |b44v: f64| {
+        let var: f64 = field
+            .harmonics()
+            .iter()
+            .map(|h| {
+                let x = rao6(d, h.omega_rad_s, h.direction_rad - course, b44v)[3];
+                0.5 * (h.omega_rad_s * h.amplitude_m * x.norm()).powi(2)
+            })
+            .sum();
+        var.sqrt()
+    };
+    let b44_linear = viscous_roll_damping(d, w_n[1], 0.0);
+    // B₂ per unit roll inertia is the hull's β₂ (eq. 7 is divided by I44 + A44)
+    let b2 =
+        d.hull.roll_damping_quadratic * (d.mass_matrix()[(3, 3)] + d.db.added_mass(w_n[1])[(3, 3)]);
+    let mut b44v = b44_linear;
+    if b2 > 0.0 {
+        // more damping, less rate: a decreasing map, iterated with half steps so that it
+        // cannot oscillate about its fixed point
+        for _ in 0..100 {
+            let next = 0.5 * (b44v + b44_linear + (8.0 / PI).sqrt() * roll_rate_std(b44v) * b2);
+            let done = (next - b44v).abs() <= 1e-9 * next;
+            b44v = next;
+            if done {
+                break;
+            }
+        }
+    }
     let terms: Vec<(f64, [Complex<f64>; 3])> = field
         .harmonics()
         .iter()

@@ -14,8 +14,9 @@ pub const RENORM_HALF_STEPS: usize = 256;
 pub(crate) struct Excitation {
     /// ω_e per harmonic [rad/s].
     we: Vec<f64>,
-    /// Channel transfers (re, im): roll [rad/s²], heave [m/s²], pitch [rad/s²], elevation [m].
-    pub(crate) c: [(Vec<f64>, Vec<f64>); 4],
+    /// Channel transfers (re, im): roll [rad/s²], heave [m/s²], pitch [rad/s²], elevation
+    /// [m], sway acceleration [m/s²].
+    pub(crate) c: [(Vec<f64>, Vec<f64>); 5],
     /// Phasor e^(−iω_e t) (re, im) at the current half step.
     p_re: Vec<f64>,
     p_im: Vec<f64>,
@@ -32,12 +33,14 @@ pub(crate) struct Forcing {
     pub(super) heave: f64,
     pub(super) pitch: f64,
     pub(super) elev: f64,
+    /// Sway acceleration of the origin along ship y [m/s²] (not a state of eq. 7).
+    pub(super) sway: f64,
 }
 
 impl Excitation {
     /// From per-harmonic encounter frequencies `we` [rad/s] and channel transfers
-    /// (roll [rad/s²], heave [m/s²], pitch [rad/s²], elevation [m]; re, im).
-    pub(crate) fn from_transfers(we: Vec<f64>, c: [(Vec<f64>, Vec<f64>); 4], dt: f64) -> Self {
+    /// (roll [rad/s²], heave [m/s²], pitch [rad/s²], elevation [m], sway [m/s²]; re, im).
+    pub(crate) fn from_transfers(we: Vec<f64>, c: [(Vec<f64>, Vec<f64>); 5], dt: f64) -> Self {
         let nh = we.len();
         let (r_re, r_im) = we
             .iter()
@@ -116,9 +119,15 @@ impl Excitation {
             let (pr, pi) = cmul(-n.pitch2 * att * s1r / i_s, -n.pitch2 * att * s1i / i_s);
             // roll: n_θ² r · mean slope ∂ξ/∂y (IMO effective wave slope); i ky S0
             let (rr, ri) = cmul(-n.roll2 * r * ky * s0i / a_s, n.roll2 * r * ky * s0r / a_s);
+            // sway: the hull moves across with the water, as a body small beside the wave
+            // does (G. I. Taylor 1928: F = (ρV + A) Du/Dt, so its acceleration is the
+            // water's). The water's lateral velocity ω ξ ky/k at half draught, seen from
+            // the moving ship (d/dt = −iω_e), averaged over the waterplane: −i ω_e ω ξ̄ (ky/k).
+            let sw = we * h.omega_rad_s * att * (ky / h.k_rad_m) / a_s;
+            let (sr, si) = cmul(sw * s0i, -sw * s0r);
             for (ch, (re, im)) in
                 ex.c.iter_mut()
-                    .zip([(rr, ri), (hr, hi), (pr, pi), (ar, ai)])
+                    .zip([(rr, ri), (hr, hi), (pr, pi), (ar, ai), (sr, si)])
             {
                 ch.0.push(re);
                 ch.1.push(im);
@@ -149,12 +158,13 @@ impl Excitation {
         }
         // fused: rotate each phasor by e^(−iω_e dt/2) and accumulate Σ Re(C p) per channel
         let n = self.we.len();
-        let [(c0r, c0i), (c1r, c1i), (c2r, c2i), (c3r, c3i)] = &self.c;
+        let [(c0r, c0i), (c1r, c1i), (c2r, c2i), (c3r, c3i), (c4r, c4i)] = &self.c;
         let (c0r, c0i, c1r, c1i) = (&c0r[..n], &c0i[..n], &c1r[..n], &c1i[..n]);
         let (c2r, c2i, c3r, c3i) = (&c2r[..n], &c2i[..n], &c3r[..n], &c3i[..n]);
+        let (c4r, c4i) = (&c4r[..n], &c4i[..n]);
         let (rr, ri) = (&self.r_re[..n], &self.r_im[..n]);
         let (pr, pi) = (&mut self.p_re[..n], &mut self.p_im[..n]);
-        let mut acc = [0.0f64; 4];
+        let mut acc = [0.0f64; 5];
         for i in 0..n {
             let (a, b) = (pr[i], pi[i]);
             let (x, y) = (a * rr[i] - b * ri[i], a * ri[i] + b * rr[i]);
@@ -164,19 +174,21 @@ impl Excitation {
             acc[1] += c1r[i] * x - c1i[i] * y;
             acc[2] += c2r[i] * x - c2i[i] * y;
             acc[3] += c3r[i] * x - c3i[i] * y;
+            acc[4] += c4r[i] * x - c4i[i] * y;
         }
         Forcing {
             roll: acc[0],
             heave: acc[1],
             pitch: acc[2],
             elev: acc[3],
+            sway: acc[4],
         }
     }
 
     /// Σ Re(Cₙ pₙ) per channel at the current phasors.
     pub(super) fn forcing(&self) -> Forcing {
         let n = self.we.len();
-        let mut acc = [0.0f64; 4];
+        let mut acc = [0.0f64; 5];
         for i in 0..n {
             let (x, y) = (self.p_re[i], self.p_im[i]);
             for (a, ch) in acc.iter_mut().zip(&self.c) {
@@ -188,6 +200,7 @@ impl Excitation {
             heave: acc[1],
             pitch: acc[2],
             elev: acc[3],
+            sway: acc[4],
         }
     }
 }

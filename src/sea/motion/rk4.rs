@@ -16,6 +16,8 @@ pub(crate) struct NaturalFreqs {
     pub(crate) pitch2: f64,
     /// ν_θ [1/s].
     pub(crate) nu_roll: f64,
+    /// Quadratic roll damping β₂ [1/rad] (θ̈ ∋ −β₂ θ̇|θ̇|).
+    pub(crate) roll_quadratic: f64,
     /// ν_ζ [1/s].
     pub(crate) nu_heave: f64,
     /// ν_ψ [1/s].
@@ -42,6 +44,7 @@ impl NaturalFreqs {
             pitch2: wp * wp,
             // seed eq. 7: ν_θ(V) = ν1 + ν2(V), ν = ζ n; ν2 ∝ Fn (lift damping, Ikeda)
             nu_roll: wr * (hull.roll_damping_ratio + hull.roll_damping_speed_coeff * fnum),
+            roll_quadratic: hull.roll_damping_quadratic,
             nu_heave: wh * hull.heave_damping_ratio,
             nu_pitch: wp * (hull.pitch_damping_ratio + hull.pitch_damping_speed_coeff * fnum),
             half_bm_over_gm: 0.5 * hull.bm_m() / hull.gm_m,
@@ -61,6 +64,7 @@ impl NaturalFreqs {
         let emergence = ze - f.heave / self.heave2;
         let roll_acc = f.roll
             - 2.0 * self.nu_roll * thd
+            - self.roll_quadratic * thd * thd.abs()
             - self.roll2 * gz_over_gm * (1.0 + self.vartheta * emergence);
         // heave with the speed coupling (STF 1970 B35 ∋ V·A33; seed's a33 V ψ', a35 V ψ')
         let heave_acc =
@@ -106,6 +110,7 @@ pub(crate) fn integrate(
             pitch: y[4],
             pitch_rate: y[5],
             pitch_acc: k1[5],
+            sway_acc: f0.sway,
             ..Default::default()
         });
         wave.push(f0.elev);

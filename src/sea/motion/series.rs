@@ -26,8 +26,9 @@ pub struct MotionSample {
     pub heave_rate: f64,
     /// d²ζ/dt² [m/s²].
     pub heave_acc: f64,
-    /// Surge and sway accelerations of the origin along the ship's x and y [m/s²] (0 in the
-    /// simulated seas: eq. 7 has no surge or sway; a measured record may have them).
+    /// Surge and sway accelerations of the origin along the ship's x and y [m/s²]. In a
+    /// simulated sea surge is 0 and sway moves with the water (`excitation`); a measured
+    /// record may have both.
     pub surge_acc: f64,
     pub sway_acc: f64,
 }
