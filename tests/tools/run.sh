@@ -72,8 +72,13 @@ for _ in $(seq 1 600); do
 done
 [ -n "$URL" ] || { echo "tools: the server did not answer in 60 s" >&2; cat "$TMP/server.log" >&2; echo "0 passed, 1 failed"; exit 1; }
 echo "tools: Schemathesis against $URL"
+# Every check but use_after_free: the API's only DELETEs (a job, a sweep) cancel, and the
+# job stays readable with its final state `cancelled` (docs/service.md), so "a deleted
+# resource is gone" applies to none of them. On the command line, because `--checks all`
+# there outranks the config file's per-operation switches.
 if (cd "$TMP" && "$VENV/bin/schemathesis" --config-file "$HERE/schemathesis.toml" run \
-      "$URL/api/v1/openapi.json" --checks all --seed 1 --max-examples 25 --workers 1 \
+      "$URL/api/v1/openapi.json" --checks all --exclude-checks use_after_free \
+      --seed 1 --max-examples 25 --workers 1 \
       --generation-database none --no-color); then
   PASSED=$((PASSED + 1))
 else
