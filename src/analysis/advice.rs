@@ -303,20 +303,32 @@ fn bootstrap_seed(seed: u64, sea: u8, option: usize) -> u64 {
     z ^ (z >> 31)
 }
 
-/// "10 kn in head seas", "15 kn, waves 30° off the bow".
+/// "10 kn in head seas", "15 kn with the waves 30° off the bow".
 pub fn option_name(speed_kn: f64, heading_deg: f64) -> String {
-    let h = heading_deg.rem_euclid(360.0);
-    let waves = if h == 0.0 {
-        "in head seas".to_string()
-    } else if h == 90.0 || h == 270.0 {
-        "in beam seas".to_string()
-    } else if h == 180.0 {
-        "in following seas".to_string()
-    } else {
-        format!("with the waves {h}° off the bow")
+    let waves = match seas(heading_deg) {
+        Some(named) => format!("in {named}"),
+        None => format!("with the waves {}° off the bow", heading_deg.rem_euclid(360.0)),
     };
-
     format!("{speed_kn} kn {waves}")
+}
+
+/// "10 kn, head seas", "15 kn, waves 30° off the bow" (the headline's short form).
+fn short_name(speed_kn: f64, heading_deg: f64) -> String {
+    let waves = match seas(heading_deg) {
+        Some(named) => named.to_string(),
+        None => format!("waves {}° off the bow", heading_deg.rem_euclid(360.0)),
+    };
+    format!("{speed_kn} kn, {waves}")
+}
+
+/// The sea's name for a heading that has one: head, beam (either side), following.
+fn seas(heading_deg: f64) -> Option<&'static str> {
+    match heading_deg.rem_euclid(360.0) {
+        0.0 => Some("head seas"),
+        90.0 | 270.0 => Some("beam seas"),
+        180.0 => Some("following seas"),
+        _ => None,
+    }
 }
 
 /// Whole seconds, never "-0".
@@ -489,18 +501,6 @@ fn advice_headline(
         };
         format!("{lead}, the fastest: {ahead} of {other}; {each}.")
     }
-}
-
-/// "10 kn, head seas", "15 kn, waves 30° off the bow".
-fn short_name(speed_kn: f64, heading_deg: f64) -> String {
-    let h = heading_deg.rem_euclid(360.0);
-    let waves = match h {
-        0.0 => "head seas".to_string(),
-        90.0 | 270.0 => "beam seas".to_string(),
-        180.0 => "following seas".to_string(),
-        _ => format!("waves {h}° off the bow"),
-    };
-    format!("{speed_kn} kn, {waves}")
 }
 
 /// "7 options", "1 option".

@@ -40,36 +40,24 @@ fi
 
 (cd "$HERE" && npm ci --no-audit --no-fund --loglevel=error)
 
+# shellcheck source=../lib/server.sh
+source "$ROOT/tests/lib/server.sh"
 TMP="$(mktemp -d)"
-SERVER_PID=""
 cleanup() {
-  if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then
-    kill -TERM "$SERVER_PID" 2>/dev/null || true
-    for _ in $(seq 1 50); do kill -0 "$SERVER_PID" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$SERVER_PID" 2>/dev/null || true
-  fi
+  stop_server
   rm -rf "$TMP"
 }
 trap cleanup EXIT
 
-# A free port: let the kernel choose one.
-PORT="$(node -e 'const s=require("net").createServer();s.listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')"
-"$BIN" serve --addr "127.0.0.1:$PORT" --db "$TMP/e2e.db" >"$OUT/server.log" 2>&1 &
-SERVER_PID=$!
-
-for _ in $(seq 1 100); do
-  if curl -fsS "http://127.0.0.1:$PORT/api/v1/health" >/dev/null 2>&1; then break; fi
-  if ! kill -0 "$SERVER_PID" 2>/dev/null; then
-    echo "e2e: the server did not start; see $OUT/server.log" >&2
-    cat "$OUT/server.log" >&2
-    echo "0 passed, 1 failed"
-    exit 1
-  fi
-  sleep 0.1
-done
+if ! start_server "$BIN" "$TMP/e2e.db" "$OUT/server.log"; then
+  echo "e2e: the server did not start; see $OUT/server.log" >&2
+  cat "$OUT/server.log" >&2
+  echo "0 passed, 1 failed"
+  exit 1
+fi
 
 set +e
-(cd "$HERE" && BASE_URL="http://127.0.0.1:$PORT" SHOT_DIR="$OUT" CHROMIUM="$CHROMIUM" \
+(cd "$HERE" && BASE_URL="$SERVER_URL" SHOT_DIR="$OUT" CHROMIUM="$CHROMIUM" \
   node --test --test-concurrency=1 --test-reporter=spec --test-reporter-destination=stdout \
        --test-reporter=tap --test-reporter-destination="$OUT/results.tap" \
        dashboard.test.mjs)

@@ -44,33 +44,25 @@ if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c 'import schemathesis, 
   "$VENV/bin/pip" install -q --disable-pip-version-check "${PINS[@]}"
 fi
 
+# shellcheck source=../lib/server.sh
+source "$ROOT/tests/lib/server.sh"
 TMP="$(mktemp -d)"
-SERVER_PID=""
 cleanup() {
-  if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then
-    kill -TERM "$SERVER_PID" 2>/dev/null || true
-    for _ in $(seq 1 100); do kill -0 "$SERVER_PID" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$SERVER_PID" 2>/dev/null || true
-  fi
+  stop_server
   rm -rf "$TMP"
 }
 trap cleanup EXIT
 PASSED=0
 FAILED=0
 
-# 1. The contract, against a fresh service (port 0: the kernel picks a free one and the
-# server prints it).
-"$BIN" serve --addr 127.0.0.1:0 --db "$TMP/contract.db" >"$TMP/server.log" 2>&1 &
-SERVER_PID=$!
-URL=""
-for _ in $(seq 1 600); do
-  URL="$(grep -oE 'http://127\.0\.0\.1:[0-9]+' "$TMP/server.log" | head -1 || true)"
-  if [ -n "$URL" ] && curl -fsS "$URL/api/v1/health" >/dev/null 2>&1; then break; fi
-  kill -0 "$SERVER_PID" 2>/dev/null || { cat "$TMP/server.log" >&2; echo "0 passed, 1 failed"; exit 1; }
-  URL=""
-  sleep 0.1
-done
-[ -n "$URL" ] || { echo "tools: the server did not answer in 60 s" >&2; cat "$TMP/server.log" >&2; echo "0 passed, 1 failed"; exit 1; }
+# 1. The contract, against a fresh service.
+if ! start_server "$BIN" "$TMP/contract.db" "$TMP/server.log"; then
+  echo "tools: the server did not answer in 60 s" >&2
+  cat "$TMP/server.log" >&2
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+URL="$SERVER_URL"
 echo "tools: Schemathesis against $URL"
 # Every check but use_after_free: the API's only DELETEs (a job, a sweep) cancel, and the
 # job stays readable with its final state `cancelled` (docs/service.md), so "a deleted
@@ -84,9 +76,7 @@ if (cd "$TMP" && "$VENV/bin/schemathesis" --config-file "$HERE/schemathesis.toml
 else
   FAILED=$((FAILED + 1))
 fi
-cleanup
-SERVER_PID=""
-TMP="$(mktemp -d)"
+stop_server
 
 # 2. PedPy: IMO test 4's room with everyone starting 1.5 m or more before the door, one
 # run, frames every 0.1 s.
