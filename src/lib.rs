@@ -10,6 +10,7 @@ pub mod benchmarks;
 pub mod crowd;
 pub mod error;
 pub mod files;
+pub mod flood;
 pub mod geometry;
 pub mod scenario;
 pub mod sea;
