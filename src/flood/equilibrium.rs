@@ -81,13 +81,13 @@ pub struct Equilibrium {
 pub enum Floatation {
     /// A stable equilibrium with |heel| ≤ 60°.
     Floating(Equilibrium),
-    /// No stable equilibrium within 60° of heel (`heel_rad`: the last heel tried).
+    /// No equilibrium stable in heel within 60° of heel (`heel_rad`: the last heel tried).
     Capsized {
         /// Heel of the equilibrium found beyond the limit, or of the last iterate [rad].
         heel_rad: f64,
     },
-    /// Reserve buoyancy gone: the weight exceeds the whole hull's buoyancy, or the deck
-    /// is under water everywhere.
+    /// Reserve buoyancy gone: the weight exceeds the whole hull's buoyancy, the deck is
+    /// under water everywhere, or no trim is stable (she plunges by the head or stern).
     Sinking,
 }
 
@@ -109,6 +109,7 @@ pub fn equilibrium(
     };
     // the guess first, then restarts on either side (an unstable upright state, a loll)
     let mut last_heel = guess.heel_rad;
+    let mut plunges = false;
     let restarts = [0.0, 0.1, -0.1, 0.3, -0.3, 0.6, -0.6];
     for dh in restarts {
         let start = Attitude {
@@ -116,29 +117,53 @@ pub fn equilibrium(
             ..*guess
         };
         match problem.newton(start) {
-            Some((att, stable)) => {
+            Newton::Converged {
+                att,
+                heel_stable,
+                trim_stable,
+            } => {
                 if ship.hull.deck_submerged(&att) {
                     return Floatation::Sinking;
                 }
-                if att.heel_rad.abs() > CAPSIZE_HEEL_RAD {
-                    last_heel = att.heel_rad;
-                    continue;
-                }
-                if stable {
+                last_heel = att.heel_rad;
+                // no longitudinal stability left: she founders by the head or the stern
+                plunges |= !trim_stable;
+                if heel_stable && trim_stable && att.heel_rad.abs() <= CAPSIZE_HEEL_RAD {
                     let water = problem.water(&att);
                     return Floatation::Floating(Equilibrium {
                         attitude: att,
                         water,
                     });
                 }
-                last_heel = att.heel_rad;
             }
-            None => continue,
+            Newton::Diverged { att } => {
+                last_heel = att.heel_rad;
+                plunges |= att.trim_rad.abs() > PLUNGE_TRIM_RAD;
+            }
         }
     }
-    Floatation::Capsized {
-        heel_rad: last_heel,
+    if plunges {
+        Floatation::Sinking
+    } else {
+        Floatation::Capsized {
+            heel_rad: last_heel,
+        }
     }
+}
+
+/// Trim beyond which a diverging search counts as a plunge (sinking) [rad] (30°).
+const PLUNGE_TRIM_RAD: f64 = std::f64::consts::FRAC_PI_6;
+
+/// The end of one Newton search.
+enum Newton {
+    /// Balanced to the tolerance; stability in heel and in trim at that attitude.
+    Converged {
+        att: Attitude,
+        heel_stable: bool,
+        trim_stable: bool,
+    },
+    /// No balance found; the last iterate.
+    Diverged { att: Attitude },
 }
 
 struct Problem<'a> {
@@ -194,17 +219,24 @@ impl Problem<'_> {
         j
     }
 
-    /// Newton from `start`: the attitude and whether it is stable, or None.
-    fn newton(&self, start: Attitude) -> Option<(Attitude, bool)> {
+    /// Newton from `start`.
+    fn newton(&self, start: Attitude) -> Newton {
         let mut u = Vector3::new(start.draught_m, start.heel_rad, start.trim_rad);
         let mut r = self.residual(&u);
         let depth = self.ship.hull.depth_m;
         for _ in 0..100 {
             let j = self.jacobian(&u, &r);
             if Self::converged(&r) {
-                return Some((attitude(&u), stable(&j)));
+                let (heel_stable, trim_stable) = stable(&j);
+                return Newton::Converged {
+                    att: attitude(&u),
+                    heel_stable,
+                    trim_stable,
+                };
             }
-            let mut du = j.lu().solve(&(-r))?;
+            let Some(mut du) = j.lu().solve(&(-r)) else {
+                return Newton::Diverged { att: attitude(&u) };
+            };
             // damp: at most 0.2 D of draught and 0.1 rad of heel or trim per step
             let scale = (du[0].abs() / (0.2 * depth))
                 .max(du[1].abs() / 0.1)
@@ -223,10 +255,10 @@ impl Problem<'_> {
                 lambda *= 0.5;
             }
             if u[1].abs() > 1.5 || u[2].abs() > 1.0 || !u.iter().all(|x| x.is_finite()) {
-                return None;
+                return Newton::Diverged { att: attitude(&u) };
             }
         }
-        None
+        Newton::Diverged { att: attitude(&u) }
     }
 }
 
@@ -241,9 +273,9 @@ fn attitude(u: &Vector3<f64>) -> Attitude {
 /// Stable in heel and trim at constant displacement: eliminate the draught from the
 /// Jacobian (Schur complement); heeling further must bring a restoring moment about the
 /// transverse axis (d r₂/dφ < 0) and trimming about the forward one (d r₁/dψ > 0).
-fn stable(j: &Matrix3<f64>) -> bool {
+fn stable(j: &Matrix3<f64>) -> (bool, bool) {
     let k = |a: usize, b: usize| j[(a, b)] - j[(a, 0)] * j[(0, b)] / j[(0, 0)];
-    k(2, 1) < 0.0 && k(1, 2) > 0.0
+    (k(2, 1) < 0.0, k(1, 2) > 0.0)
 }
 
 #[cfg(test)]

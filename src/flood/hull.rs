@@ -47,8 +47,13 @@ impl BoxHull {
         self.cuboid().below(&att.up(), att.sea_level_m())
     }
 
-    /// Whether the whole deck is under water at `att` (reserve buoyancy gone).
+    /// Whether the reserve buoyancy is gone at `att`: the deck under water at midships
+    /// on the centreline (draught > depth; what is left is at the ends, and a real ship
+    /// floods down through them), or everywhere.
     pub fn deck_submerged(&self, att: &Attitude) -> bool {
+        if att.draught_m > self.depth_m {
+            return true;
+        }
         let c = self.cuboid();
         let sea = att.sea_level_m();
         c.corners()
@@ -110,5 +115,10 @@ mod tests {
         assert!((s.centroid_m().x - want).abs() < 1e-10);
         assert!(!HULL.deck_submerged(&att));
         assert!(HULL.deck_submerged(&Attitude::upright(12.5)));
+        // trimmed so far that the bow deck is under but midships is dry: not yet
+        assert!(!HULL.deck_submerged(&Attitude {
+            trim_rad: 0.2,
+            ..Attitude::upright(8.0)
+        }));
     }
 }

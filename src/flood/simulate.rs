@@ -91,7 +91,7 @@ pub enum FloodOutcome {
     Capsize {
         /// Time [s].
         t_s: f64,
-        /// Last heel [rad].
+        /// Heel at the last equilibrium [rad] (NaN if there was none at t = 0).
         heel_rad: f64,
     },
     /// Reserve buoyancy gone from this time on.
@@ -257,7 +257,7 @@ pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, Flo
         other => {
             return Ok(FloodHistory {
                 samples: vec![],
-                outcome: fate(other, 0.0),
+                outcome: fate(other, 0.0, f64::NAN),
             });
         }
     };
@@ -290,7 +290,7 @@ pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, Flo
                 return match failure {
                     Some(f) => Ok(FloodHistory {
                         samples,
-                        outcome: fate(f, t),
+                        outcome: fate(f, t, eq.attitude.heel_rad),
                     }),
                     None => Err(FloodError::StepControl {
                         t_s: t,
@@ -306,9 +306,9 @@ pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, Flo
     }
 }
 
-fn fate(f: Floatation, t_s: f64) -> FloodOutcome {
+fn fate(f: Floatation, t_s: f64, heel_rad: f64) -> FloodOutcome {
     match f {
-        Floatation::Capsized { heel_rad } => FloodOutcome::Capsize { t_s, heel_rad },
+        Floatation::Capsized { .. } => FloodOutcome::Capsize { t_s, heel_rad },
         Floatation::Sinking => FloodOutcome::Sinking { t_s },
         // not reached: a floating state is a step, not a fate
         Floatation::Floating(_) => FloodOutcome::Settled,
@@ -366,6 +366,10 @@ fn try_step(
         Floatation::Floating(e) => e,
         other => return Trial::Fails(other),
     };
+    // the predictor too must not carry a head past equalisation (Heun would then step back)
+    if overshoots(case, s, r0, &eq_p) {
+        return Trial::Shorten;
+    }
     let r1 = rates(case, s, &eq_p);
     let v1: Vec<f64> = (0..v.len())
         .map(|k| v[k] + 0.5 * dt * (r0.dv[k] + r1.dv[k]))
@@ -387,15 +391,9 @@ fn try_step(
     if (eq1.attitude.heel_rad - eq.attitude.heel_rad).abs() > s.max_heel_step_rad {
         return Trial::Shorten;
     }
-    // never overshoot equalisation: a head that flowed must not change sign beyond the tolerance
-    let heads_end = heads(case, &eq1);
-    for (i, h0) in r0.heads.iter().enumerate() {
-        if *h0 != 0.0
-            && h0.signum() != heads_end[i].signum()
-            && heads_end[i].abs() > s.equalised_head_m
-        {
-            return Trial::Shorten;
-        }
+    // never overshoot equalisation: a head that flowed must not change sign
+    if overshoots(case, s, r0, &eq1) {
+        return Trial::Shorten;
     }
     Trial::Accept(Step {
         dt,
@@ -417,4 +415,13 @@ fn heads(case: &FloodCase, eq: &Equilibrium) -> Vec<f64> {
             eq.water[o.from].level_m - lb
         })
         .collect()
+}
+
+/// Whether a head that drove a flow at the start of the step has changed sign at `eq`
+/// by more than the equalisation tolerance.
+fn overshoots(case: &FloodCase, s: &FloodSettings, r0: &Rates, eq: &Equilibrium) -> bool {
+    r0.heads
+        .iter()
+        .zip(heads(case, eq))
+        .any(|(h0, h)| *h0 != 0.0 && h0.signum() != h.signum() && h.abs() > s.equalised_head_m)
 }

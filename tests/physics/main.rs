@@ -6,6 +6,7 @@
 mod deck_motion;
 mod door_queue;
 mod dt_convergence;
+mod flood;
 mod fundamental_diagram;
 mod growing_list;
 mod hydro_import;
