@@ -47,19 +47,21 @@ impl BoxHull {
         self.cuboid().below(&att.up(), att.sea_level_m())
     }
 
-    /// Whether the reserve buoyancy is gone at `att`: the deck under water at midships
-    /// on the centreline (draught > depth; what is left is at the ends, and a real ship
-    /// floods down through them), or everywhere.
+    /// Whether the reserve buoyancy is gone at `att`: the deck under water across the
+    /// whole beam at midships (what is left is at the ends, and a real ship floods down
+    /// through them), or everywhere.
     pub fn deck_submerged(&self, att: &Attitude) -> bool {
-        if att.draught_m > self.depth_m {
-            return true;
-        }
-        let c = self.cuboid();
         let sea = att.sea_level_m();
-        c.corners()
-            .iter()
-            .filter(|p| p.z == self.depth_m)
-            .all(|p| att.height_m(p) < sea)
+        let under = |p: &Vector3<f64>| att.height_m(p) < sea;
+        let (b, d) = (0.5 * self.beam_m, self.depth_m);
+        let midships = [Vector3::new(0.0, -b, d), Vector3::new(0.0, b, d)];
+        midships.iter().all(under)
+            || self
+                .cuboid()
+                .corners()
+                .iter()
+                .filter(|p| p.z == d)
+                .all(under)
     }
 }
 
@@ -115,10 +117,14 @@ mod tests {
         assert!((s.centroid_m().x - want).abs() < 1e-10);
         assert!(!HULL.deck_submerged(&att));
         assert!(HULL.deck_submerged(&Attitude::upright(12.5)));
-        // trimmed so far that the bow deck is under but midships is dry: not yet
+        // the bow deck under but midships dry, or one deck edge under at a large heel: not yet
         assert!(!HULL.deck_submerged(&Attitude {
             trim_rad: 0.2,
             ..Attitude::upright(8.0)
+        }));
+        assert!(!HULL.deck_submerged(&Attitude {
+            heel_rad: 1.0,
+            ..Attitude::upright(13.0)
         }));
     }
 }

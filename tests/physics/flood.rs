@@ -149,8 +149,12 @@ fn flood_box_barge_wing_compartment() {
     );
     assert!((dt - 0.525).abs() < 5e-4 && (phi.to_degrees() - 10.4).abs() < 0.05);
     assert!(end.heel_rad > 0.0, "starboard compartment: starboard down");
-    assert!((end.heel_rad / phi - 1.0).abs() < 0.02);
-    assert!((end.draught_m / draught - 1.0).abs() < 0.02);
+    let (e_heel, e_draught) = (end.heel_rad / phi - 1.0, end.draught_m / draught - 1.0);
+    println!("barge: relative differences heel {e_heel:.1e}, draught {e_draught:.1e}");
+    assert!(e_heel.abs() < 0.02 && e_draught.abs() < 0.02);
+    // the wall-sided formulas are exact for this box before deck-edge immersion, and the
+    // added-weight equilibrium with the free surface at the sea's equals lost buoyancy
+    assert!(e_heel.abs() < 1e-4 && e_draught.abs() < 1e-4);
     assert!(end.trim_rad.abs() < 1e-9);
 }
 
@@ -278,4 +282,16 @@ fn flood_capsizes_with_a_long_wing_compartment() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn flood_invalid_input_names_the_field() {
+    let mut case = barge_breach();
+    case.openings[0].width_m = -1.0;
+    let e = simulate(&case, &FloodSettings::default()).unwrap_err();
+    assert_eq!(e.field(), Some("openings[0].width_m"), "{e}");
+    let mut case = barge_breach();
+    case.initial_volumes_m3 = vec![1e9];
+    let e = simulate(&case, &FloodSettings::default()).unwrap_err();
+    assert_eq!(e.field(), Some("initial_volumes_m3[0]"), "{e}");
 }
