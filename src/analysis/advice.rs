@@ -307,7 +307,10 @@ fn bootstrap_seed(seed: u64, sea: u8, option: usize) -> u64 {
 pub fn option_name(speed_kn: f64, heading_deg: f64) -> String {
     let waves = match seas(heading_deg) {
         Some(named) => format!("in {named}"),
-        None => format!("with the waves {}° off the bow", heading_deg.rem_euclid(360.0)),
+        None => format!(
+            "with the waves {}° off the bow",
+            heading_deg.rem_euclid(360.0)
+        ),
     };
     format!("{speed_kn} kn {waves}")
 }
