@@ -198,6 +198,10 @@ export class DeckView {
     const ship = this.ship;
     const keep = this.svg && this.vb && this.vb0 && this.lastLayout === this.layout ? this.zoomState() : null;
     this.container.replaceChildren();
+    this.stairLayer = el('g', { class: 'stair-agents' });
+    this.agentLayer = el('g', { class: 'agents' });
+    this.mirror = null; // the folded plan's second copy of the people layers
+    this.folded = false;
     if (!ship) return;
     const { lo, hi } = this.bbox;
     const u = this.u, M = MARGIN * u;
@@ -222,8 +226,6 @@ export class DeckView {
     } else {
       const d = ship.decks.find((k) => k.id === deckId);
       if (!d) return;
-      this.stairLayer = el('g', { class: 'stair-agents' });
-      this.agentLayer = el('g', { class: 'agents' });
       const fs = 1.6 * u;
       this.folded = this.wantsFold();
       if (this.folded) {
@@ -258,12 +260,7 @@ export class DeckView {
         svg.append(this.agentLayer, this.stairLayer);
       }
     }
-    if (this.layout === 'all') {
-      this.stairLayer = el('g', { class: 'stair-agents' });
-      this.agentLayer = el('g', { class: 'agents' });
-      svg.append(this.agentLayer, this.stairLayer);
-    }
-    if (!this.folded || this.layout === 'all') this.mirror = null;
+    if (this.layout === 'all') svg.append(this.agentLayer, this.stairLayer);
     this.pool = [];
     this.stairPool = [];
     this.svg = svg;

@@ -281,12 +281,7 @@ fn stable(j: &Matrix3<f64>) -> (bool, bool) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    const HULL: BoxHull = BoxHull {
-        length_m: 100.0,
-        beam_m: 20.0,
-        depth_m: 12.0,
-    };
+    use crate::flood::hull::tests::HULL;
 
     fn ship(kg: f64, tcg: f64) -> IntactShip {
         IntactShip {

@@ -66,10 +66,11 @@ impl BoxHull {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    const HULL: BoxHull = BoxHull {
+    /// The box barge of issue 32's reference case (L 100, B 20, depth 12 m).
+    pub(crate) const HULL: BoxHull = BoxHull {
         length_m: 100.0,
         beam_m: 20.0,
         depth_m: 12.0,

@@ -137,6 +137,8 @@ fn rao6(d: &HydroHull, omega: f64, beta: f64, b44v: f64) -> Vector6<Complex<f64>
 ///
 /// Formulas: the eq. 7 oscillators with the default excitation (strip Froude–Krylov,
 /// IMO effective slope), Y = C/(n² − ω² − 2iνω). Database: the coupled six-mode solve.
+/// Both are the small-amplitude RAOs: the quadratic roll damping, which has no RAO of its
+/// own, is left out (`linear_response` linearises it for a given sea).
 pub fn rao(model: &HullModel, omega: f64, heading_off_bow_rad: f64) -> Rao {
     match model {
         HullModel::Formulas(h) => rao_formulas(h, omega, heading_off_bow_rad),
