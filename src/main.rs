@@ -33,6 +33,8 @@ enum Command {
     Worker(cli::worker::Args),
     /// Sweep sea state × speed × heading: runs.csv, summary.json (with advice), figures.
     Sweep(cli::sweep::Args),
+    /// Flood a ship through a named breach: list, trim, sinkage over time, stability left.
+    Flood(cli::flood::Args),
     /// Ship files: validate, draw deck plans, generate a parametric cruise ship.
     #[command(subcommand)]
     Ship(cli::ship::Command),
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => cli::serve::run(a),
         Command::Worker(a) => cli::worker::run(a),
         Command::Sweep(a) => cli::sweep::run(&a),
+        Command::Flood(a) => cli::flood::run(&a),
         Command::Ship(c) => cli::ship::run(c),
     }
 }

@@ -4,6 +4,7 @@
 pub mod adaptive;
 pub mod advice;
 pub mod ci;
+pub mod damage;
 pub mod density;
 pub mod digest;
 pub mod figures;

@@ -6,6 +6,7 @@
 //! it as the command's description, which `main.rs` gives on the variant.
 
 pub mod bench;
+pub mod flood;
 pub mod motion;
 pub mod run;
 pub mod serve;

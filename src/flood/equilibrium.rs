@@ -106,6 +106,7 @@ pub fn equilibrium(
         ship,
         compartments,
         volumes_m3,
+        to_sea: None,
     };
     // the guess first, then restarts on either side (an unstable upright state, a loll)
     let mut last_heel = guess.heel_rad;
@@ -170,6 +171,9 @@ struct Problem<'a> {
     ship: &'a IntactShip,
     compartments: &'a [Compartment],
     volumes_m3: &'a [f64],
+    /// Compartments open to the sea, flooded to its level at every attitude (lost
+    /// buoyancy) instead of holding their volume; None: every volume held.
+    to_sea: Option<&'a [bool]>,
 }
 
 impl Problem<'_> {
@@ -177,7 +181,11 @@ impl Problem<'_> {
         self.compartments
             .iter()
             .zip(self.volumes_m3)
-            .map(|(c, v)| c.water(att, *v))
+            .enumerate()
+            .map(|(k, (c, v))| match self.to_sea {
+                Some(open) if open[k] => c.water(att, c.volume_below_m3(att, att.sea_level_m())),
+                _ => c.water(att, *v),
+            })
             .collect()
     }
 
@@ -262,6 +270,77 @@ impl Problem<'_> {
     }
 }
 
+/// The righting lever GZ [m] of the damaged ship held at heel `heel_rad` (free to sink
+/// and trim): the horizontal distance from G (ship and floodwater) to the line of
+/// buoyancy, positive when it turns her back towards upright, referred to the
+/// displacement that stays (lost buoyancy's convention). Floodwater is held at
+/// `volumes_m3`, except in the compartments marked in `to_sea`, which are open to the sea
+/// and flood to its level at every heel (lost buoyancy, the usual damage-stability
+/// convention). None when no draught and trim balance at that heel (she would sink).
+pub fn righting_lever_m(
+    ship: &IntactShip,
+    compartments: &[Compartment],
+    volumes_m3: &[f64],
+    to_sea: &[bool],
+    heel_rad: f64,
+    guess: &Attitude,
+) -> Option<(f64, Attitude)> {
+    let problem = Problem {
+        ship,
+        compartments,
+        volumes_m3,
+        to_sea: Some(to_sea),
+    };
+    let at = |d: f64, t: f64| Vector3::new(d, heel_rad, t);
+    let (mut d, mut t) = (guess.draught_m, guess.trim_rad);
+    let mut r = problem.residual(&at(d, t));
+    let depth = ship.hull.depth_m;
+    for _ in 0..100 {
+        if r[0].abs() <= BALANCE_TOLERANCE && r[1].abs() <= BALANCE_TOLERANCE {
+            // the moment of buoyancy − weight about the transverse axis (r₂ is it over
+            // the whole weight × B) over the displacement that stays: the water open to
+            // the sea is lost buoyancy, not weight, so it is not in the denominator
+            let att = attitude(&at(d, t));
+            let water = problem.water(&att);
+            let mut total = ship.mass_kg;
+            let mut kept = ship.mass_kg;
+            for (k, w) in water.iter().enumerate() {
+                let m = RHO_SEA * w.volume_m3.max(0.0);
+                total += m;
+                if !to_sea[k] {
+                    kept += m;
+                }
+            }
+            // signed so that a lever against the heel is positive
+            let gz = -heel_rad.signum() * r[2] * ship.hull.beam_m * total / kept;
+            return Some((gz, att));
+        }
+        let (hd, ht) = (1e-7 * depth, 1e-7);
+        let rd = (problem.residual(&at(d + hd, t)) - r) / hd;
+        let rt = (problem.residual(&at(d, t + ht)) - r) / ht;
+        let j = nalgebra::Matrix2::new(rd[0], rt[0], rd[1], rt[1]);
+        let mut du = j.lu().solve(&nalgebra::Vector2::new(-r[0], -r[1]))?;
+        let scale = (du[0].abs() / (0.2 * depth)).max(du[1].abs() / 0.1);
+        if scale > 1.0 {
+            du /= scale;
+        }
+        let norm = |r: &Vector3<f64>| r[0].hypot(r[1]);
+        let mut lambda = 1.0;
+        loop {
+            let rn = problem.residual(&at(d + lambda * du[0], t + lambda * du[1]));
+            if norm(&rn) < norm(&r) * (1.0 - 1e-4 * lambda) || lambda < 1e-4 {
+                (d, t, r) = (d + lambda * du[0], t + lambda * du[1], rn);
+                break;
+            }
+            lambda *= 0.5;
+        }
+        if t.abs() > 1.0 || !(d.is_finite() && t.is_finite()) {
+            return None;
+        }
+    }
+    None
+}
+
 fn attitude(u: &Vector3<f64>) -> Attitude {
     Attitude {
         draught_m: u[0],
@@ -324,6 +403,23 @@ mod tests {
             "{}",
             a.heel_rad.to_degrees()
         );
+    }
+
+    #[test]
+    fn intact_righting_lever_is_wall_sided_while_the_deck_is_dry() {
+        // GZ = sin φ (GM + ½ BM tan² φ) for a wall-sided box, while the deck edge is dry
+        // and the bilge wet (tan φ < 5/10: 26.6°)
+        let s = ship(6.0, 0.0);
+        let bm = 20.0_f64.powi(2) / (12.0 * 5.0);
+        let gm = 2.5 + bm - 6.0;
+        for deg in [5.0_f64, 15.0, 25.0] {
+            let phi = deg.to_radians();
+            let (gz, att) =
+                righting_lever_m(&s, &[], &[], &[], phi, &Attitude::upright(5.0)).unwrap();
+            let want = phi.sin() * (gm + 0.5 * bm * phi.tan().powi(2));
+            assert!((gz - want).abs() < 1e-7, "{deg}°: {gz} vs {want}");
+            assert!((att.draught_m - 5.0).abs() < 1e-7 && att.trim_rad.abs() < 1e-9);
+        }
     }
 
     #[test]

@@ -37,10 +37,12 @@ pub mod simulate;
 
 pub use attitude::Attitude;
 pub use compartment::{Compartment, Floodwater};
-pub use equilibrium::{CAPSIZE_HEEL_RAD, Equilibrium, Floatation, IntactShip, equilibrium};
+pub use equilibrium::{
+    CAPSIZE_HEEL_RAD, Equilibrium, Floatation, IntactShip, equilibrium, righting_lever_m,
+};
 pub use error::FloodError;
 pub use hull::BoxHull;
 pub use opening::{DEFAULT_CD, Opening, Side, orifice_flow_m3_s};
 pub use simulate::{
-    FloodCase, FloodHistory, FloodOutcome, FloodSample, FloodSettings, Motion, simulate,
+    Collapse, FloodCase, FloodHistory, FloodOutcome, FloodSample, FloodSettings, Motion, simulate,
 };

@@ -45,6 +45,10 @@ pub struct Opening {
     /// Open (true) or closed.
     #[serde(default = "default_open")]
     pub open: bool,
+    /// A closed door gives way, and stays open, once the water's head across it reaches
+    /// this [m] (None: it holds).
+    #[serde(default)]
+    pub collapse_head_m: Option<f64>,
 }
 
 fn default_cd() -> f64 {
@@ -78,6 +82,7 @@ impl Opening {
             z_top_m,
             discharge_coefficient: DEFAULT_CD,
             open: true,
+            collapse_head_m: None,
         }
     }
 
@@ -126,7 +131,18 @@ impl Opening {
             self.discharge_coefficient,
             0.0,
             1.0,
-        )
+        )?;
+        match self.collapse_head_m {
+            Some(h) => check_open_low(&f("collapse_head_m"), h, 0.0, 100.0),
+            None => Ok(()),
+        }
+    }
+
+    /// The head of water across the opening [m]: the difference of the two levels, each
+    /// taken no lower than the sill (a dry side presses with nothing above its sill).
+    pub fn head_across_m(&self, att: &Attitude, level_from_m: f64, level_to_m: f64) -> f64 {
+        let (sill, _) = self.heights_m(att);
+        (level_from_m.max(sill) - level_to_m.max(sill)).abs()
     }
 
     /// Earth-frame heights of the sill and the top at `att` [m].

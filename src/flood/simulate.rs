@@ -101,6 +101,15 @@ pub enum FloodOutcome {
     },
 }
 
+/// A closed door that gave way under the head of water across it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Collapse {
+    /// Time [s].
+    pub t_s: f64,
+    /// The opening, by its index in the case's list.
+    pub opening: usize,
+}
+
 /// A time history and its outcome.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FloodHistory {
@@ -108,6 +117,8 @@ pub struct FloodHistory {
     pub samples: Vec<FloodSample>,
     /// How it ended.
     pub outcome: FloodOutcome,
+    /// The doors that gave way, in time order.
+    pub collapses: Vec<Collapse>,
 }
 
 impl FloodCase {
@@ -243,6 +254,10 @@ struct Step {
 pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, FloodError> {
     case.validate()?;
     s.validate()?;
+    // doors that give way open in this copy
+    let mut case = case.clone();
+    let case = &mut case;
+    let mut collapses = Vec::new();
     let caps: Vec<f64> = case
         .compartments
         .iter()
@@ -258,23 +273,27 @@ pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, Flo
             return Ok(FloodHistory {
                 samples: vec![],
                 outcome: fate(other, 0.0, f64::NAN),
+                collapses,
             });
         }
     };
     let mut samples = vec![sample(0.0, &eq.attitude, &v, 0.0)];
     let mut heel_rate = 0.0_f64;
     loop {
+        give_way(case, &eq, t, &mut collapses);
         let r0 = rates(case, s, &eq);
         if r0.dv.iter().all(|q| *q == 0.0) {
             return Ok(FloodHistory {
                 samples,
                 outcome: FloodOutcome::Settled,
+                collapses,
             });
         }
         if t >= s.t_end_s {
             return Ok(FloodHistory {
                 samples,
                 outcome: FloodOutcome::TimeLimit,
+                collapses,
             });
         }
         let mut dt = first_dt(s, &caps, &v, &r0, heel_rate, s.t_end_s - t);
@@ -291,6 +310,7 @@ pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, Flo
                     Some(f) => Ok(FloodHistory {
                         samples,
                         outcome: fate(f, t, eq.attitude.heel_rad),
+                        collapses,
                     }),
                     None => Err(FloodError::StepControl {
                         t_s: t,
@@ -303,6 +323,46 @@ pub fn simulate(case: &FloodCase, s: &FloodSettings) -> Result<FloodHistory, Flo
         t += step.dt;
         (v, inflow, eq) = (step.v, step.inflow, step.eq);
         samples.push(sample(t, &eq.attitude, &v, inflow));
+    }
+}
+
+/// How far past its collapse head a door's head may get within one step [m].
+const COLLAPSE_OVERSHOOT_M: f64 = 0.005;
+
+/// The head across each closed door that can give way, at `eq` (None for the others).
+fn door_heads(case: &FloodCase, eq: &Equilibrium) -> impl Iterator<Item = Option<(f64, f64)>> {
+    let att = eq.attitude;
+    case.openings.iter().map(move |o| {
+        let limit = o.collapse_head_m.filter(|_| !o.open)?;
+        let lb = match o.to {
+            Side::Sea => att.sea_level_m(),
+            Side::Compartment(k) => eq.water[k].level_m,
+        };
+        Some((o.head_across_m(&att, eq.water[o.from].level_m, lb), limit))
+    })
+}
+
+/// Whether a closed door's head goes from below its collapse head to beyond it by more
+/// than the overshoot within the step.
+fn passes_collapse(case: &FloodCase, start: &Equilibrium, end: &Equilibrium) -> bool {
+    door_heads(case, start)
+        .zip(door_heads(case, end))
+        .any(|(a, b)| match (a, b) {
+            (Some((h0, limit)), Some((h1, _))) => h0 < limit && h1 > limit + COLLAPSE_OVERSHOOT_M,
+            _ => false,
+        })
+}
+
+/// Open every closed door whose head of water has reached its collapse head (between
+/// steps; the step control ends a step within 5 mm of head past it).
+fn give_way(case: &mut FloodCase, eq: &Equilibrium, t_s: f64, collapses: &mut Vec<Collapse>) {
+    let due: Vec<usize> = door_heads(case, eq)
+        .enumerate()
+        .filter_map(|(i, d)| d.filter(|(h, limit)| h >= limit).map(|_| i))
+        .collect();
+    for i in due {
+        case.openings[i].open = true;
+        collapses.push(Collapse { t_s, opening: i });
     }
 }
 
@@ -393,6 +453,10 @@ fn try_step(
     }
     // never overshoot equalisation: a head that flowed must not change sign
     if overshoots(case, s, r0, &eq1) {
+        return Trial::Shorten;
+    }
+    // a door gives way at its head, not a step later
+    if passes_collapse(case, eq, &eq1) {
         return Trial::Shorten;
     }
     Trial::Accept(Step {

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Aabb, Segment, Vec2, ring_edges};
+use crate::ship::subdivision::Subdivision;
 
 /// A ship: a set of decks in the ship frame (x forward, y to port, z up; metres) and
 /// the stairs that link them.
@@ -19,6 +20,9 @@ pub struct Ship {
     /// ranges of the ship frame; drawn on plans, not used by the crowd.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vertical_zones: Vec<VerticalZone>,
+    /// The watertight subdivision, for flooding (`docs/ship-format.md`, "Subdivision").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subdivision: Option<Subdivision>,
 }
 
 /// A main vertical zone: the part of every deck between two fire-zone bulkheads.

@@ -11,6 +11,7 @@ pub mod quadtree;
 pub mod render;
 pub mod routes;
 pub mod spatial;
+pub mod subdivision;
 pub mod validate;
 
 pub use layout::{Deck, Ship};

@@ -2,5 +2,6 @@
 //! `motion --hull`, and trajectory files. One binary for all three.
 
 mod commands;
+mod flood;
 mod motion_hull;
 mod trajectories;

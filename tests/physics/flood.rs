@@ -295,3 +295,51 @@ fn flood_invalid_input_names_the_field() {
     let e = simulate(&case, &FloodSettings::default()).unwrap_err();
     assert_eq!(e.field(), Some("initial_volumes_m3[0]"), "{e}");
 }
+
+#[test]
+fn flood_door_gives_way_at_its_head() {
+    // hull held at draught H: the tank fills by Torricelli through its floor; a closed
+    // door to a dry neighbour, sill at the floor, gives way when the tank's level reaches
+    // its collapse head hc, at t(hc) = 2 μ S (√H − √(H − hc)) / (Cd A √(2g)); then the
+    // neighbour floods too
+    let (s_plan, mu, area, cd, head, hc) = (100.0, 0.9, 0.1, 0.6, 4.0, 1.5);
+    let hole = Opening::new("hole", 0, Side::Sea, (0.0, 0.0), area / 0.02, 0.0, 0.02);
+    let door = Opening {
+        open: false,
+        collapse_head_m: Some(hc),
+        ..Opening::new("door", 0, Side::Compartment(1), (5.0, 0.0), 1.0, 0.0, 2.0)
+    };
+    let case = FloodCase {
+        ship: barge(),
+        compartments: vec![
+            room("tank", (-5.0, 5.0), (-5.0, 5.0), (0.0, 10.0), mu),
+            room("next", (5.0, 15.0), (-5.0, 5.0), (0.0, 10.0), mu),
+        ],
+        openings: vec![hole, door],
+        initial_volumes_m3: vec![0.0, 0.0],
+    };
+    let settings = FloodSettings {
+        motion: Motion::Held(Attitude::upright(head)),
+        ..FloodSettings::default()
+    };
+    let h = simulate(&case, &settings).unwrap();
+    assert_eq!(h.outcome, FloodOutcome::Settled);
+    assert_eq!(h.collapses.len(), 1, "{:?}", h.collapses);
+    let want =
+        2.0 * mu * s_plan * (head.sqrt() - (head - hc).sqrt()) / (cd * area * (2.0 * G).sqrt());
+    let got = h.collapses[0].t_s;
+    println!("door gave way at {got:.2} s, closed form {want:.2} s");
+    assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+    // before it gave way the neighbour was dry; at the end both stand at the sea's level
+    let before = h.samples.iter().filter(|s| s.t_s < got);
+    assert!(before.into_iter().all(|s| s.volumes_m3[1] == 0.0));
+    let end = h.samples.last().unwrap();
+    for v in &end.volumes_m3 {
+        assert!((v / (mu * s_plan * head) - 1.0).abs() < 1e-3, "{v}");
+    }
+    // a door that holds (no collapse head) keeps the neighbour dry
+    let mut holding = case.clone();
+    holding.openings[1].collapse_head_m = None;
+    let h = simulate(&holding, &settings).unwrap();
+    assert!(h.collapses.is_empty() && h.samples.last().unwrap().volumes_m3[1] == 0.0);
+}

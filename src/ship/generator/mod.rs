@@ -98,6 +98,7 @@ pub fn generate(p: &ShipParams) -> Result<Ship, FieldError> {
         decks,
         stairs,
         vertical_zones: vertical_zones(p),
+        subdivision: None,
     })
 }
 
