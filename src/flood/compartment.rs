@@ -76,6 +76,14 @@ impl Compartment {
                 self.x_to_m,
             ));
         }
+        let c = self.cuboid();
+        if !hull.contains(&c.lo, &c.hi, 1e-6) {
+            return Err(FloodError::invalid(
+                f("y_from_m"),
+                "the box must lie inside the hull (a length of the stepped hull is narrower)",
+                self.y_from_m,
+            ));
+        }
         Ok(())
     }
 
@@ -194,11 +202,7 @@ mod tests {
 
     #[test]
     fn bad_permeability_names_field() {
-        let hull = BoxHull {
-            length_m: 100.0,
-            beam_m: 20.0,
-            depth_m: 12.0,
-        };
+        let hull = BoxHull::new(100.0, 20.0, 12.0);
         let c = Compartment {
             permeability: 1.2,
             ..room()

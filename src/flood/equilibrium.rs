@@ -24,7 +24,7 @@ pub const CAPSIZE_HEEL_RAD: f64 = std::f64::consts::FRAC_PI_3;
 pub const BALANCE_TOLERANCE: f64 = 1e-9;
 
 /// The intact ship: its hull, lightship-plus-load mass and centre of gravity.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntactShip {
     /// The hull.
     pub hull: BoxHull,
@@ -61,9 +61,9 @@ impl IntactShip {
         Vector3::new(self.lcg_m, self.tcg_m, self.kg_m)
     }
 
-    /// Upright even-keel draught of the intact box, m0 / (ρ L B) [m] (a first guess).
+    /// Upright even-keel draught of the intact hull, m0 / (ρ A_wp) [m] (a first guess).
     pub fn intact_draught_m(&self) -> f64 {
-        self.mass_kg / (RHO_SEA * self.hull.length_m * self.hull.beam_m)
+        self.mass_kg / (RHO_SEA * self.hull.waterplane_m2())
     }
 }
 

@@ -41,7 +41,7 @@ pub use equilibrium::{
     CAPSIZE_HEEL_RAD, Equilibrium, Floatation, IntactShip, equilibrium, righting_lever_m,
 };
 pub use error::FloodError;
-pub use hull::BoxHull;
+pub use hull::{BoxHull, Station};
 pub use opening::{DEFAULT_CD, Opening, Side, orifice_flow_m3_s};
 pub use simulate::{
     Collapse, FloodCase, FloodHistory, FloodOutcome, FloodSample, FloodSettings, Motion, simulate,

@@ -49,6 +49,12 @@ pub struct Opening {
     /// this [m] (None: it holds).
     #[serde(default)]
     pub collapse_head_m: Option<f64>,
+    /// A duct's far end, in `to`, at (x, y) [m], the same heights (None: an opening in
+    /// one place, a door or a hole). A duct runs full: Q = Cd A √(2 g Δh), Δh from the
+    /// level behind the higher end to the other side's level or, if that is below its
+    /// end, to that end's sill.
+    #[serde(default)]
+    pub far_end_m: Option<[f64; 2]>,
 }
 
 fn default_cd() -> f64 {
@@ -83,6 +89,7 @@ impl Opening {
             discharge_coefficient: DEFAULT_CD,
             open: true,
             collapse_head_m: None,
+            far_end_m: None,
         }
     }
 
@@ -114,6 +121,10 @@ impl Opening {
         let (l, b) = (0.5 * hull.length_m, 0.5 * hull.beam_m);
         check_closed(&f("x_m"), self.x_m, -l, l)?;
         check_closed(&f("y_m"), self.y_m, -b, b)?;
+        if let Some([x, y]) = self.far_end_m {
+            check_closed(&f("far_end_m[0]"), x, -l, l)?;
+            check_closed(&f("far_end_m[1]"), y, -b, b)?;
+        }
         check_open_low(&f("width_m"), self.width_m, 0.0, 100.0)?;
         check_closed(&f("z_sill_m"), self.z_sill_m, 0.0, hull.depth_m)?;
         if !(self.z_top_m.is_finite()
@@ -138,6 +149,18 @@ impl Opening {
         }
     }
 
+    /// A duct's signed head (+ drives from `from` to `to`) [m]; None for an opening in
+    /// one place. Water flows out of the side whose level is above its own end's sill,
+    /// against the other side's level or that end's sill, whichever is higher.
+    fn duct_head_m(&self, att: &Attitude, level_from_m: f64, level_to_m: f64) -> Option<f64> {
+        let [x, y] = self.far_end_m?;
+        let near = att.height_m(&Vector3::new(self.x_m, self.y_m, self.z_sill_m));
+        let far = att.height_m(&Vector3::new(x, y, self.z_sill_m));
+        let out = (level_from_m - level_to_m.max(far)).max(0.0) * f64::from(level_from_m > near);
+        let back = (level_to_m - level_from_m.max(near)).max(0.0) * f64::from(level_to_m > far);
+        Some(out - back)
+    }
+
     /// The head of water across the opening [m]: the difference of the two levels, each
     /// taken no lower than the sill (a dry side presses with nothing above its sill).
     pub fn head_across_m(&self, att: &Attitude, level_from_m: f64, level_to_m: f64) -> f64 {
@@ -154,6 +177,9 @@ impl Opening {
     /// The head that drives the flow [m]: the higher level above the higher of the sill
     /// and the lower level (0 when the higher level is below the sill).
     pub fn driving_head_m(&self, att: &Attitude, level_from_m: f64, level_to_m: f64) -> f64 {
+        if let Some(q) = self.duct_head_m(att, level_from_m, level_to_m) {
+            return q.abs();
+        }
         let (sill, _) = self.heights_m(att);
         let (ha, hb) = (level_from_m.max(level_to_m), level_from_m.min(level_to_m));
         (ha - sill.max(hb)).max(0.0)
@@ -164,6 +190,10 @@ impl Opening {
     pub fn flow_m3_s(&self, att: &Attitude, level_from_m: f64, level_to_m: f64) -> f64 {
         if !self.open {
             return 0.0;
+        }
+        if let Some(h) = self.duct_head_m(att, level_from_m, level_to_m) {
+            let q = self.discharge_coefficient * self.area_m2() * (2.0 * G * h.abs()).sqrt();
+            return if h >= 0.0 { q } else { -q };
         }
         let (sill, top) = self.heights_m(att);
         // the opening's real height (top − sill along z) spans u_z × that in the earth frame
@@ -220,6 +250,31 @@ mod tests {
         let q = orifice_flow_m3_s(0.6, 2.0, 1.0, 1.5, 1.2, 0.0);
         assert!((q - 0.6 * 2.0 * (2.0 * G).sqrt() * 2.0 / 3.0 * 0.2_f64.powf(1.5)).abs() < 1e-12);
         assert_eq!(orifice_flow_m3_s(0.6, 2.0, 1.0, 1.5, 0.9, 0.0), 0.0);
+    }
+
+    #[test]
+    fn duct_flows_from_the_side_above_its_end() {
+        // a duct between y = −5 and y = +5 at the floor, heeled to starboard by 0.1 rad:
+        // the port end is 10 sin(0.1) higher in the earth frame
+        let att = Attitude {
+            heel_rad: 0.1,
+            ..Attitude::upright(5.0)
+        };
+        let duct = Opening {
+            far_end_m: Some([0.0, 5.0]),
+            ..Opening::new("duct", 0, Side::Compartment(1), (0.0, -5.0), 1.0, 0.0, 0.5)
+        };
+        let near = att.height_m(&Vector3::new(0.0, -5.0, 0.0));
+        let far = att.height_m(&Vector3::new(0.0, 5.0, 0.0));
+        // starboard water 1 m above its end, port dry: it runs out against the port end
+        let la = near + 1.0;
+        let q = duct.flow_m3_s(&att, la, far - 0.1);
+        assert!((q - 0.6 * 0.5 * (2.0 * G * (la - far)).sqrt()).abs() < 1e-12);
+        // port water above its end, starboard's level higher still: no flow back up
+        assert!(duct.flow_m3_s(&att, far + 0.5, far + 0.2) > 0.0);
+        // both below their own ends: nothing moves
+        assert_eq!(duct.flow_m3_s(&att, near - 0.1, far - 0.1), 0.0);
+        assert_eq!(duct.driving_head_m(&att, near - 0.1, far - 0.1), 0.0);
     }
 
     #[test]

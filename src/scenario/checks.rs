@@ -16,7 +16,7 @@ use crate::ship::layout::Ship;
 
 use super::budget::{Budgets, Frames, Horizon, ScenarioCost};
 use super::document::{Scenario, check_name};
-use super::handling::{check_heading_deg, check_speed_kn, list_curve};
+use super::handling::{check_heading_deg, check_speed_kn, damage_list, list_curve};
 
 /// What the checks made of a scenario: everything its world is built from, and its cost.
 #[derive(Clone, Debug)]
@@ -31,7 +31,7 @@ pub struct Checked {
 impl Scenario {
     /// How the ship moves in this scenario (SI units; knots and degrees checked, as the
     /// user gave them, and converted here).
-    pub fn deck_motion(&self) -> Result<DeckMotion, FieldError> {
+    pub fn deck_motion(&self, ship: &Ship) -> Result<DeckMotion, FieldError> {
         check_speed_kn(self.speed_kn).map_err(|e| e.under("speed_kn"))?;
         check_heading_deg(self.heading_deg).map_err(|e| e.under("heading_deg"))?;
         let external = &self.external;
@@ -47,7 +47,19 @@ impl Scenario {
                 ));
             }
         };
-        let list = list_curve(self.heel_deg, self.trim_deg, self.list.as_ref())?;
+        let list = match &self.damage {
+            None => list_curve(self.heel_deg, self.trim_deg, self.list.as_ref())?,
+            Some(d) => {
+                if self.list.is_some() || self.heel_deg != 0.0 || self.trim_deg != 0.0 {
+                    return Err(FieldError::new(
+                        "damage",
+                        "give damage (the list comes from its flooding) or heel_deg, trim_deg \
+                         and list, not both",
+                    ));
+                }
+                damage_list(ship, d, self.time_limit_s.unwrap_or(self.sim.max_time_s))?
+            }
+        };
         let surfaces = match self.motion.friction {
             None => self.surfaces,
             Some(_) if self.surfaces != Surfaces::default() => {
@@ -146,7 +158,7 @@ impl Scenario {
         let settings = self.settings()?;
         let cost = self.cost(ship, budgets)?;
         let groups = self.population.groups()?;
-        let motion = self.deck_motion()?;
+        let motion = self.deck_motion(ship)?;
         World::check(ship, &groups, &self.params, &settings, Some(&motion))?;
         budgets.check_density(ship, &groups)?;
         Ok(Checked {
@@ -236,6 +248,7 @@ impl ValidScenario {
             speed_kn: self.scenario.speed_kn,
             heading_deg: self.scenario.heading_deg,
             list: self.scenario.list.clone(),
+            damage: self.scenario.damage.clone(),
             ..other.clone()
         } == self.scenario;
         if !same_but_motion {
@@ -244,7 +257,9 @@ impl ValidScenario {
         // Ship, population, settings, limits and replay are this scenario's, checked.
         Ok(ValidScenario {
             scenario: other.clone(),
-            world: self.world.with_motion(Some(other.deck_motion()?))?,
+            world: self
+                .world
+                .with_motion(Some(other.deck_motion(&self.world.ship)?))?,
         })
     }
 }

@@ -192,6 +192,10 @@ pub struct Scenario {
     /// `trim_deg`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub list: Option<ListInput>,
+    /// A breach of the ship's subdivision: the list over time is the flooding's
+    /// (instead of `heel_deg`, `trim_deg` and `list`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damage: Option<DamageInput>,
     /// Static friction of each kind of floor (`crowd::footing`); defaults documented there.
     #[serde(default, skip_serializing_if = "is_default")]
     pub surfaces: Surfaces,
@@ -245,6 +249,20 @@ pub struct ListInput {
     pub heel_rate_deg_per_min: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_heel_deg: Option<f64>,
+}
+
+/// A damage case: the breach (an id from the ship file's `subdivision.breaches`) and the
+/// heel the report times.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamageInput {
+    pub breach: String,
+    #[serde(default = "default_critical_heel")]
+    pub critical_heel_deg: f64,
+}
+
+fn default_critical_heel() -> f64 {
+    crate::analysis::list_runs::HEADLINE_HEEL_DEG
 }
 
 fn default_ship() -> ShipRef {

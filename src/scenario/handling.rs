@@ -3,10 +3,12 @@
 //! (`Scenario::deck_motion` calls them too). Knots and degrees, as at the edge; the
 //! scenario converts them once.
 
-use crate::crowd::list::ListCurve;
+use crate::crowd::list::{ListCurve, MAX_LIST_POINTS};
 use crate::error::FieldError;
+use crate::flood::{FloodHistory, FloodSettings, simulate};
+use crate::ship::layout::Ship;
 
-use super::document::ListInput;
+use super::document::{DamageInput, ListInput};
 
 /// Fastest ship speed accepted [kn] (the seed paper sweeps up to 25 kn).
 pub const MAX_SPEED_KN: f64 = 30.0;
@@ -142,6 +144,56 @@ pub fn list_curve(
             .collect(),
         "list.points",
     )
+}
+
+/// The list over time [rad] of a damage case: the ship file's subdivision flooded
+/// through the breach for `t_end_s` (`flood::simulate`), its heel and trim at every step,
+/// held after the last. Past the crowd's limit (a capsize) the heel is held at 45°.
+pub fn damage_list(ship: &Ship, d: &DamageInput, t_end_s: f64) -> Result<ListCurve, FieldError> {
+    let c = d.critical_heel_deg;
+    if !(c.is_finite() && c > 0.0 && c <= MAX_LIST_HEEL_DEG) {
+        return Err(FieldError::new(
+            "damage.critical_heel_deg",
+            format!("must be above 0 and at most {MAX_LIST_HEEL_DEG}°, got {c}"),
+        ));
+    }
+    let history = flood_history(ship, d, t_end_s)?;
+    let s = &history.samples;
+    // at most MAX_LIST_POINTS points, the last always kept
+    let every = s.len().div_ceil(MAX_LIST_POINTS - 1).max(1);
+    let limit = MAX_LIST_HEEL_DEG.to_radians();
+    let mut points: Vec<[f64; 3]> = s
+        .iter()
+        .step_by(every)
+        .chain(s.last().filter(|_| (s.len() - 1) % every != 0))
+        .map(|p| [p.t_s, p.heel_rad.clamp(-limit, limit), p.trim_rad])
+        .collect();
+    if points.is_empty() {
+        points.push([0.0, 0.0, 0.0]);
+    }
+    ListCurve::new(points, "damage")
+}
+
+/// The flooding of a damage case for `t_end_s`; errors name `damage.breach`.
+pub fn flood_history(
+    ship: &Ship,
+    d: &DamageInput,
+    t_end_s: f64,
+) -> Result<FloodHistory, FieldError> {
+    let sub = ship.subdivision.as_ref().ok_or_else(|| {
+        FieldError::new(
+            "damage.breach",
+            "the ship has no subdivision to flood (docs/ship-format.md, \"Subdivision\")",
+        )
+    })?;
+    let case = sub
+        .flood_case(Some(&d.breach))
+        .map_err(|e| FieldError::new("damage.breach", e))?;
+    let settings = FloodSettings {
+        t_end_s,
+        ..FloodSettings::default()
+    };
+    simulate(&case, &settings).map_err(|e| FieldError::new("damage", e.to_string()))
 }
 
 #[cfg(test)]

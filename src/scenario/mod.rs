@@ -17,8 +17,8 @@ pub use crate::analysis::report::ScenarioReport;
 pub use crate::analysis::summary::RunSummary;
 pub use checks::{Checked, ValidScenario};
 pub use document::{
-    ListInput, MAX_NAME_CHARS, PopulationSpec, ResponseInput, ResponsePreset, Scenario, ShipRef,
-    TrajectoryRequest, check_name, replication_seed,
+    DamageInput, ListInput, MAX_NAME_CHARS, PopulationSpec, ResponseInput, ResponsePreset,
+    Scenario, ShipRef, TrajectoryRequest, check_name, replication_seed,
 };
 pub use run::{EvalError, Evaluation, evaluate, evaluate_within, run, run_replications};
 pub use sea_input::{External, RecordSource, SeaInput};

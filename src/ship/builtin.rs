@@ -1,7 +1,7 @@
 //! Ships compiled into the binary, named `builtin:NAME` in scenarios.
 
 use crate::error::FieldError;
-use crate::ship::generator::{ExitPlan, ShipParams, generate};
+use crate::ship::generator::{ExitPlan, ShipParams, costa_allegra_subdivision, generate};
 use crate::ship::layout::Ship;
 
 /// Names of the built-in ships.
@@ -26,7 +26,11 @@ pub fn params(name: &str) -> Option<ShipParams> {
 pub fn get(name: &str) -> Result<Ship, FieldError> {
     match params(name) {
         Some(p) => {
-            generate(&p).map_err(|e| FieldError::new("ship", format!("builtin:{name}: {e}")))
+            let mut ship = generate(&p)
+                .map_err(|e| FieldError::new("ship", format!("builtin:{name}: {e}")))?;
+            // her documented stand-in subdivision, for flooding (docs/flooding.md)
+            ship.subdivision = Some(costa_allegra_subdivision(&p, &ship));
+            Ok(ship)
         }
         None => Err(FieldError::new(
             "ship",

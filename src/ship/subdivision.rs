@@ -11,7 +11,7 @@ use std::collections::HashSet;
 
 use serde::{Deserialize, Serialize};
 
-use crate::flood::{self, BoxHull, FloodCase, IntactShip, Side};
+use crate::flood::{self, BoxHull, FloodCase, IntactShip, Side, Station};
 use crate::sea::hull::RHO_SEA;
 use crate::ship::layout::Ship;
 use crate::ship::validate::Problem;
@@ -66,8 +66,34 @@ pub struct Subdivision {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum HullShape {
-    /// A box (a barge, or a ship's effective box; the docs say what that assumes).
+    /// A box (a barge).
     Box(BoxShape),
+    /// A stepped hull: lengths of rectangular section, each with its own beam, from the
+    /// aft end to the bow (a ship's fine ends as narrower lengths).
+    Stations(StationsShape),
+}
+
+/// A stepped hull, symmetric about the centreline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationsShape {
+    /// Depth, keel to the watertight deck [m].
+    pub depth: f64,
+    /// The keel's height in the ship frame [m] (minus the intact draught).
+    pub keel_z: f64,
+    /// The lengths, aft to forward, each `{"x": [aft, fwd], "beam": B}`; together they
+    /// run from −L/2 to L/2 (midships at x = 0).
+    pub stations: Vec<StationSpec>,
+}
+
+/// One length of a stepped hull.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationSpec {
+    /// Aft and forward ends [m].
+    pub x: [f64; 2],
+    /// Beam [m].
+    pub beam: f64,
 }
 
 /// A box hull, symmetric about midships and the centreline.
@@ -131,7 +157,7 @@ pub struct OpeningSpec {
     pub from: String,
     /// The other side: a compartment or `"sea"`.
     pub to: String,
-    /// Centre [x, y] [m].
+    /// Centre [x, y] [m], where it opens out of `from` (for a duct, its `from` end).
     pub at: [f64; 2],
     /// Sill and top [m]; equal for a horizontal hole (modelled as a thin vertical slot).
     pub z: [f64; 2],
@@ -146,6 +172,10 @@ pub struct OpeningSpec {
     /// A closed door gives way once the head of water across it reaches this [m].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collapse_head: Option<f64>,
+    /// A duct's far end [x, y] in `to` [m] (a cross-flooding duct); absent for doors
+    /// and holes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to_at: Option<[f64; 2]>,
 }
 
 fn default_cd() -> f64 {
@@ -182,20 +212,46 @@ pub struct Breach {
 }
 
 impl Subdivision {
-    /// The box hull in the flooding code's terms.
+    /// The hull in the flooding code's terms.
     pub fn box_hull(&self) -> BoxHull {
-        let HullShape::Box(b) = self.hull;
-        BoxHull {
-            length_m: b.length,
-            beam_m: b.beam,
-            depth_m: b.depth,
+        match &self.hull {
+            HullShape::Box(b) => BoxHull::new(b.length, b.beam, b.depth),
+            HullShape::Stations(s) => {
+                let (aft, fwd) = match (s.stations.first(), s.stations.last()) {
+                    (Some(a), Some(f)) => (a.x[0], f.x[1]),
+                    _ => (0.0, 0.0),
+                };
+                BoxHull {
+                    length_m: fwd - aft,
+                    beam_m: s.stations.iter().map(|st| st.beam).fold(0.0, f64::max),
+                    depth_m: s.depth,
+                    stations: s
+                        .stations
+                        .iter()
+                        .map(|st| Station {
+                            x_from_m: st.x[0],
+                            x_to_m: st.x[1],
+                            beam_m: st.beam,
+                        })
+                        .collect(),
+                }
+            }
         }
     }
 
     /// The keel's height in the ship frame [m]: flooding-code z = ship z − this.
     pub fn keel_z(&self) -> f64 {
-        let HullShape::Box(b) = self.hull;
-        b.keel_z
+        match &self.hull {
+            HullShape::Box(b) => b.keel_z,
+            HullShape::Stations(s) => s.keel_z,
+        }
+    }
+
+    fn depth(&self) -> f64 {
+        match &self.hull {
+            HullShape::Box(b) => b.depth,
+            HullShape::Stations(s) => s.depth,
+        }
     }
 
     /// The intact ship in the flooding code's terms.
@@ -269,7 +325,7 @@ impl Subdivision {
             } else {
                 Side::Compartment(index(&o.to, &at)?)
             };
-            let (sill, top) = slot(o.z, self.box_hull().depth_m + keel);
+            let (sill, top) = slot(o.z, self.depth() + keel);
             let height = top - sill;
             openings.push(flood::Opening {
                 name: o.id.clone(),
@@ -283,6 +339,7 @@ impl Subdivision {
                 discharge_coefficient: o.cd,
                 open: o.open || opened.contains(o.id.as_str()),
                 collapse_head_m: o.collapse_head,
+                far_end_m: o.to_at,
             });
         }
         let case = FloodCase {
@@ -314,40 +371,87 @@ pub fn check(ship: &Ship, sub: &Subdivision, out: &mut Vec<Problem>) {
         out,
         at: "subdivision",
     };
-    let HullShape::Box(b) = sub.hull;
-    r.range("hull.box.length", b.length, 1.0, 500.0);
-    r.range("hull.box.beam", b.beam, 1.0, 100.0);
-    r.range("hull.box.depth", b.depth, 1.0, 100.0);
-    if !(b.keel_z.is_finite() && b.keel_z < 0.0 && b.keel_z + b.depth > 0.0) {
+    let (depth, keel_z) = (sub.depth(), sub.keel_z());
+    let hull_path = match &sub.hull {
+        HullShape::Box(b) => {
+            r.range("hull.box.length", b.length, 1.0, 500.0);
+            r.range("hull.box.beam", b.beam, 1.0, 100.0);
+            r.range("hull.box.depth", b.depth, 1.0, 100.0);
+            "hull.box"
+        }
+        HullShape::Stations(s) => {
+            r.range("hull.stations.depth", s.depth, 1.0, 100.0);
+            if s.stations.is_empty() {
+                r.add(
+                    "hull.stations.stations",
+                    "a stepped hull needs at least one length",
+                );
+            }
+            for (i, st) in s.stations.iter().enumerate() {
+                let at = format!("hull.stations.stations[{i}]");
+                r.interval(&format!("{at}.x"), st.x, -250.0, 250.0);
+                r.range(&format!("{at}.beam"), st.beam, 0.0, 100.0);
+                if i > 0 && (st.x[0] - s.stations[i - 1].x[1]).abs() > 1e-6 {
+                    r.add(
+                        format!("{at}.x"),
+                        "must start where the length before it ends",
+                    );
+                }
+            }
+            if let (Some(a), Some(f)) = (s.stations.first(), s.stations.last())
+                && (a.x[0] + f.x[1]).abs() > 1e-6
+            {
+                r.add(
+                    "hull.stations.stations",
+                    format!(
+                        "must run from −L/2 to L/2 about midships (x = 0), got {} to {}",
+                        a.x[0], f.x[1]
+                    ),
+                );
+            }
+            "hull.stations"
+        }
+    };
+    if !(keel_z.is_finite() && keel_z < 0.0 && keel_z + depth > 0.0) {
         r.add(
-            "hull.box.keel_z",
+            format!("{hull_path}.keel_z"),
             format!(
-                "the keel must lie below the waterline (z = 0) and the deck above it, got {}",
-                b.keel_z
+                "the keel must lie below the waterline (z = 0) and the deck above it, got {keel_z}"
             ),
         );
     }
     let h = &sub.hydrostatics;
     let hull_ok = r.count() == 0;
-    let box_t = RHO_SEA * b.length * b.beam * b.depth / 1000.0;
+    let hull = sub.box_hull();
     r.range("hydrostatics.displacement_t", h.displacement_t, 1.0, 1e7);
-    r.range("hydrostatics.kg", h.kg, 0.0, 3.0 * b.depth);
-    r.range("hydrostatics.lcg", h.lcg, -0.5 * b.length, 0.5 * b.length);
-    r.range("hydrostatics.tcg", h.tcg, -0.5 * b.beam, 0.5 * b.beam);
+    r.range("hydrostatics.kg", h.kg, 0.0, 3.0 * depth);
+    r.range(
+        "hydrostatics.lcg",
+        h.lcg,
+        -0.5 * hull.length_m,
+        0.5 * hull.length_m,
+    );
+    r.range(
+        "hydrostatics.tcg",
+        h.tcg,
+        -0.5 * hull.beam_m,
+        0.5 * hull.beam_m,
+    );
     if hull_ok && h.displacement_t.is_finite() {
-        let draught = 1000.0 * h.displacement_t / (RHO_SEA * b.length * b.beam);
+        let box_t = RHO_SEA * hull.volume_m3() / 1000.0;
+        let draught = 1000.0 * h.displacement_t / (RHO_SEA * hull.waterplane_m2());
         if h.displacement_t >= box_t {
             r.add(
                 "hydrostatics.displacement_t",
                 format!("{} t sinks the whole hull ({box_t:.0} t)", h.displacement_t),
             );
-        } else if (draught + b.keel_z).abs() > WATERLINE_TOLERANCE_M {
+        } else if (draught + keel_z).abs() > WATERLINE_TOLERANCE_M {
             r.add(
                 "hydrostatics.displacement_t",
                 format!(
-                    "floats the box at a draught of {draught:.3} m, but the ship frame's \
-                     waterline is {:.3} m above the keel (hull.box.keel_z)",
-                    -b.keel_z
+                    "floats the hull at a draught of {draught:.3} m, but the ship frame's \
+                     waterline is {:.3} m above the keel ({hull_path}.keel_z)",
+                    -keel_z
                 ),
             );
         }
@@ -363,8 +467,8 @@ pub fn check(ship: &Ship, sub: &Subdivision, out: &mut Vec<Problem>) {
             r.add(name, format!("no deck with id {id:?}"));
         }
     }
-    let (lx, ly) = (0.5 * b.length, 0.5 * b.beam);
-    let (z0, z1) = (b.keel_z, b.keel_z + b.depth);
+    let (lx, ly) = (0.5 * hull.length_m, 0.5 * hull.beam_m);
+    let (z0, z1) = (keel_z, keel_z + depth);
     let mut ids = HashSet::new();
     if sub.compartments.is_empty() {
         r.add(
@@ -388,6 +492,16 @@ pub fn check(ship: &Ship, sub: &Subdivision, out: &mut Vec<Problem>) {
         r.interval(&format!("{at}.x"), c.x, -lx, lx);
         r.interval(&format!("{at}.y"), c.y, -ly, ly);
         r.interval(&format!("{at}.z"), c.z, z0, z1);
+        let (lo, hi) = (
+            nalgebra::Vector3::new(c.x[0], c.y[0], c.z[0] - keel_z),
+            nalgebra::Vector3::new(c.x[1], c.y[1], c.z[1] - keel_z),
+        );
+        if hull_ok && !hull.contains(&lo, &hi, 1e-6) {
+            r.add(
+                format!("{at}.y"),
+                "reaches outside the hull (a length of the stepped hull is narrower)",
+            );
+        }
         if !(c.permeability.is_finite() && c.permeability > 0.0 && c.permeability <= 1.0) {
             r.add(
                 format!("{at}.permeability"),
@@ -454,13 +568,20 @@ pub fn check(ship: &Ship, sub: &Subdivision, out: &mut Vec<Problem>) {
         if let Some(hc) = o.collapse_head {
             r.range(&format!("{at}.collapse_head"), hc, 0.0, 100.0);
         }
-        for c in [from, to].into_iter().flatten() {
-            if !touches(c, o) {
+        let far = o.to_at.unwrap_or(o.at);
+        for (c, point, field) in [(from, o.at, "at"), (to, far, "to_at")] {
+            if let Some(c) = c
+                && !touches(c, point, o.z)
+            {
+                let field = if o.to_at.is_none() { "at" } else { field };
                 r.add(
-                    format!("{at}.at"),
+                    format!("{at}.{field}"),
                     format!("lies outside compartment {:?}", c.id),
                 );
             }
+        }
+        if o.to_at.is_some() && o.to == SEA {
+            r.add(format!("{at}.to_at"), "a duct joins two compartments");
         }
     }
     for (i, p) in sub.downflooding.iter().enumerate() {
@@ -515,14 +636,14 @@ fn overlap(a: &CompartmentSpec, b: &CompartmentSpec) -> f64 {
     side(a.x, b.x) * side(a.y, b.y) * side(a.z, b.z)
 }
 
-/// Whether the opening's centre lies in (or on) the compartment and their heights meet.
-fn touches(c: &CompartmentSpec, o: &OpeningSpec) -> bool {
+/// Whether an opening at `p` over heights `z` lies in (or on) the compartment.
+fn touches(c: &CompartmentSpec, p: [f64; 2], z: [f64; 2]) -> bool {
     let within =
         |v: f64, r: [f64; 2]| v >= r[0] - OPENING_TOLERANCE_M && v <= r[1] + OPENING_TOLERANCE_M;
-    within(o.at[0], c.x)
-        && within(o.at[1], c.y)
-        && o.z[1] >= c.z[0] - OPENING_TOLERANCE_M
-        && o.z[0] <= c.z[1] + OPENING_TOLERANCE_M
+    within(p[0], c.x)
+        && within(p[1], c.y)
+        && z[1] >= c.z[0] - OPENING_TOLERANCE_M
+        && z[0] <= c.z[1] + OPENING_TOLERANCE_M
 }
 
 /// Collects problems under the `subdivision.` prefix.

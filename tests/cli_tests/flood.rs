@@ -198,7 +198,7 @@ fn a_broken_subdivision_reports_every_path() {
     std::fs::remove_file(&path).ok();
     assert_eq!(code, 2, "{out}");
     for want in [
-        "subdivision.hydrostatics.displacement_t: floats the box at a draught of 4.390 m",
+        "subdivision.hydrostatics.displacement_t: floats the hull at a draught of 4.390 m",
         "subdivision.compartments[1].permeability: must be > 0 and <= 1, got 1.2",
         "subdivision.compartments[1]: overlaps compartment \"wing\"",
         "subdivision.openings[0].from: no compartment \"nowhere\"",

@@ -11,11 +11,7 @@ use shipevac::flood::{
 use shipevac::sea::G;
 use shipevac::sea::hull::RHO_SEA;
 
-const HULL: BoxHull = BoxHull {
-    length_m: 100.0,
-    beam_m: 20.0,
-    depth_m: 12.0,
-};
+const HULL: BoxHull = BoxHull::new(100.0, 20.0, 12.0);
 
 /// The reference barge: L 100, B 20, D 12, T 5, KG 6.
 fn barge() -> IntactShip {

@@ -32,6 +32,7 @@ mod builder;
 mod deck;
 mod params;
 mod public_rooms;
+mod subdivision;
 
 use crate::error::FieldError;
 use crate::ship::layout::{Deck, Ship, Stair, StairEnd, VerticalZone};
@@ -41,6 +42,7 @@ use deck::build_deck;
 use params::WALL;
 
 pub use params::{DeckUse, ExitPlan, MUSTER_M2_PER_PERSON, ShipParams};
+pub use subdivision::costa_allegra as costa_allegra_subdivision;
 
 /// Build the ship of `p`.
 pub fn generate(p: &ShipParams) -> Result<Ship, FieldError> {
