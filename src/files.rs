@@ -72,6 +72,20 @@ fn read(path: &Path) -> Result<String, FileError> {
     std::fs::read_to_string(path).map_err(io)
 }
 
+/// Read a binary file (a DXF drawing) of at most [`MAX_FILE_BYTES`].
+pub fn load_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
+    let io = |source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if std::fs::metadata(path).map_err(io)?.len() > MAX_FILE_BYTES {
+        return Err(FileError::TooLarge {
+            path: path.to_path_buf(),
+        });
+    }
+    std::fs::read(path).map_err(io)
+}
+
 /// Read a ship file or a built-in ship (`builtin:NAME`).
 pub fn load_ship(reference: &str) -> Result<Ship, FileError> {
     match reference.strip_prefix("builtin:") {

@@ -11,6 +11,8 @@ use shipevac::ship::{generator, render, validate};
 
 use super::{BAD_INPUT, bad_input, write_out};
 
+mod import;
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Check a ship file (or builtin:NAME) and print its summary; exit 2 with every
@@ -45,6 +47,9 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Make a ship file from general-arrangement drawings (DXF), one deck per drawing
+    /// or per region; exit 2 with every problem, its layer, handle and coordinates.
+    Import(import::Args),
 }
 
 pub fn run(c: Command) -> ExitCode {
@@ -58,6 +63,7 @@ pub fn run(c: Command) -> ExitCode {
             out,
         } => render_ship(&ship, &decks, routes, scale, &out),
         Command::Generate { params, out } => generate(params.as_deref(), &out),
+        Command::Import(a) => import::run(a),
     }
 }
 

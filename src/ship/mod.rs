@@ -4,6 +4,7 @@ pub mod budget;
 pub mod builtin;
 pub mod check;
 pub mod deck_map;
+pub mod dxf;
 pub mod generator;
 mod keyed;
 pub mod layout;
