@@ -2,4 +2,5 @@
 
 mod builtin;
 mod check_errors;
+mod dxf_import;
 mod render;

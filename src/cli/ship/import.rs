@@ -93,8 +93,10 @@ fn report(problems: &[dxf::Finding], notes: &[dxf::Finding], json: bool) {
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&serde_json::json!({ "problems": problems, "notes": notes }))
-                .expect("findings serialise")
+            serde_json::to_string_pretty(
+                &serde_json::json!({ "problems": problems, "notes": notes })
+            )
+            .expect("findings serialise")
         );
         return;
     }

@@ -101,7 +101,11 @@ pub fn build(
             }
             (Role::Exit | Role::Door, Kind::Path { points, .. }) => f.problem(wrong(&format!(
                 "{} is a line across an opening (2 points), not a polyline of {}",
-                if role == Role::Exit { "an exit" } else { "a door" },
+                if role == Role::Exit {
+                    "an exit"
+                } else {
+                    "a door"
+                },
                 points.len()
             ))),
             (Role::StairTo, Kind::Text { at, text }) => labels.push((ship(at), text.clone(), s)),
@@ -132,7 +136,11 @@ pub fn build(
                 f.note(Finding::entity(
                     &s.src,
                     s.anchor(),
-                    format!("{} entities joined into one outline (handles {})", members.len(), handles.join(", ")),
+                    format!(
+                        "{} entities joined into one outline (handles {})",
+                        members.len(),
+                        handles.join(", ")
+                    ),
                 ));
             }
             if let Some(ring) = to_ring(s, &chain, false, frame, f) {
@@ -170,7 +178,8 @@ pub fn build(
         match doors::strip(&d.deck.walkable, &seg) {
             Ok(area) => {
                 let k = d.deck.walkable.len();
-                d.sources.push((format!("walkable[{k}]"), s.src.clone(), s.anchor()));
+                d.sources
+                    .push((format!("walkable[{k}]"), s.src.clone(), s.anchor()));
                 d.deck.walkable.push(area);
             }
             Err(m) => f.problem(Finding::entity(&s.src, s.anchor(), m)),
@@ -228,11 +237,11 @@ fn to_ring(s: &Shape, pts: &[Vec2], closed: bool, frame: Frame, f: &mut Findings
                 at: s.anchor(),
             })
         }
-        Err(RingError::Open(gap, _, b)) => {
+        Err(RingError::Open(gap, a, b)) => {
             let b = frame.to_drawing(b);
             f.problem(Finding::entity(
                 &s.src,
-                s.anchor(),
+                frame.to_drawing(a),
                 format!(
                     "open outline: its ends are {gap:.3} m apart (the other end at ({}, {})), \
                      more than the {CLOSE_TOLERANCE} m it may be closed across",

@@ -182,8 +182,15 @@ fn plan(drawings: &[Drawing], opts: &Options, f: &mut Findings) -> Vec<Planned> 
     for (i, d) in drawings.iter().enumerate() {
         let n = out.iter().filter(|p| p.drawing == i).count();
         if n == 0 {
-            f.problem(Finding::file(d.name, "the layer map names no deck in this drawing"));
-        } else if n > 1 && out.iter().any(|p| p.drawing == i && p.spec.region.is_none()) {
+            f.problem(Finding::file(
+                d.name,
+                "the layer map names no deck in this drawing",
+            ));
+        } else if n > 1
+            && out
+                .iter()
+                .any(|p| p.drawing == i && p.spec.region.is_none())
+        {
             f.problem(Finding::file(
                 d.name,
                 format!("{n} decks in this drawing: give each a \"region\" in the layer map"),
@@ -255,9 +262,12 @@ pub fn import(drawings: &[Drawing], opts: &Options) -> Result<Imported, Findings
             CHORD_ERROR / unit.map_or(1.0, Unit::metres)
         });
         let r = match got {
-            Ok(r) => r,
+            Ok(mut r) => {
+                r.problems.drain(..).for_each(|p| f.problem(p));
+                r
+            }
             Err(e) => {
-                f.problem(e);
+                f.problem(*e);
                 continue;
             }
         };
@@ -276,7 +286,10 @@ pub fn import(drawings: &[Drawing], opts: &Options) -> Result<Imported, Findings
         {
             f.note(Finding::file(
                 d.name,
-                format!("--units {given:?} overrides the drawing's $INSUNITS ({:?})", r.units),
+                format!(
+                    "--units {given:?} overrides the drawing's $INSUNITS ({:?})",
+                    r.units
+                ),
             ));
         }
         unknown_layers(&r.shapes, &opts.map, &mut f);
@@ -364,7 +377,11 @@ pub fn import(drawings: &[Drawing], opts: &Options) -> Result<Imported, Findings
 }
 
 /// A ship check's problem, said of the entity its element was made of.
-fn traced(p: &crate::ship::validate::Problem, sources: &[(String, Source, Vec2)], first: &str) -> Finding {
+fn traced(
+    p: &crate::ship::validate::Problem,
+    sources: &[(String, Source, Vec2)],
+    first: &str,
+) -> Finding {
     let owner = sources
         .iter()
         .filter(|(path, _, _)| {
@@ -395,7 +412,12 @@ mod tests {
 
     #[test]
     fn garbage_and_empty_input_are_problems_not_panics() {
-        for bytes in [&b""[..], b"\0\0\0", b"0\nEOF\n", b"  0\nSECTION\n  2\nHEADER\n  0\nEOF\n"] {
+        for bytes in [
+            &b""[..],
+            b"\0\0\0",
+            b"0\nEOF\n",
+            b"  0\nSECTION\n  2\nHEADER\n  0\nEOF\n",
+        ] {
             let d = Drawing {
                 name: "x.dxf",
                 bytes,

@@ -25,10 +25,13 @@ pub fn close(points: &[Vec2], closed: bool) -> Result<(Polygon, Option<f64>), Ri
     let mut mended = None;
     if !closed {
         let (Some(&a), Some(&b)) = (ring.first(), ring.last()) else {
-            return Err(RingError::Bad("polygon needs at least 3 vertices", Vec2::ZERO));
+            return Err(RingError::Bad(
+                "polygon needs at least 3 vertices",
+                Vec2::ZERO,
+            ));
         };
         let gap = (b - a).norm();
-        if !(gap <= CLOSE_TOLERANCE) {
+        if gap.is_nan() || gap > CLOSE_TOLERANCE {
             return Err(RingError::Open(gap, a, b));
         }
         ring.pop();
@@ -163,7 +166,7 @@ pub fn nest(rings: &[Polygon]) -> Vec<(Area, usize)> {
     let mut order: Vec<usize> = (0..rings.len()).collect();
     order.sort_by_key(|&j| parents[j].len());
     for j in order {
-        if parents[j].len() % 2 == 0 {
+        if parents[j].len().is_multiple_of(2) {
             slot[j] = Some(out.len());
             out.push((
                 Area {
@@ -206,7 +209,9 @@ mod tests {
         assert!((gap.unwrap() - 0.02).abs() < 1e-12);
         let mut q = sq(0.0, 0.0, 10.0);
         q.push(Vec2::new(0.0, 0.5));
-        assert!(matches!(close(&q, false), Err(RingError::Open(g, _, _)) if (g - 0.5).abs() < 1e-12));
+        assert!(
+            matches!(close(&q, false), Err(RingError::Open(g, _, _)) if (g - 0.5).abs() < 1e-12)
+        );
     }
 
     #[test]
@@ -214,7 +219,7 @@ mod tests {
         let sq = sq(0.0, 0.0, 4.0);
         let pieces = vec![
             vec![sq[2], sq[3]],
-            vec![sq[1], sq[0]],       // reversed
+            vec![sq[1], sq[0]], // reversed
             vec![sq[3], sq[0]],
             vec![sq[1], Vec2::new(4.0, 2.0), sq[2] + Vec2::new(0.01, 0.0)], // a slip
             vec![Vec2::new(9.0, 9.0), Vec2::new(9.0, 10.0)],                // apart
@@ -225,9 +230,15 @@ mod tests {
         assert_eq!(members.len(), 4);
         let (ring, gap) = close(pts, false).unwrap();
         assert_eq!(ring.len(), 5);
-        assert!(gap.unwrap() < 1e-9 || gap.is_none());
+        assert!(
+            (gap.unwrap() - 0.01).abs() < 1e-9,
+            "the slip is the closing gap"
+        );
         assert!((ring_area(&ring).abs() - 16.0).abs() < 0.05);
-        assert!(matches!(close(&chains[1].0, false), Err(RingError::Open(..))));
+        assert!(matches!(
+            close(&chains[1].0, false),
+            Err(RingError::Open(..))
+        ));
     }
 
     #[test]
@@ -240,7 +251,10 @@ mod tests {
         ];
         assert_eq!(
             close(&p, true),
-            Err(RingError::Bad("polygon intersects itself", Vec2::new(1.0, 1.0)))
+            Err(RingError::Bad(
+                "polygon intersects itself",
+                Vec2::new(1.0, 1.0)
+            ))
         );
     }
 

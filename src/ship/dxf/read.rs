@@ -45,23 +45,30 @@ pub struct Read {
     /// `$INSUNITS`.
     pub units: Units,
     pub shapes: Vec<Shape>,
+    /// Entities that are not plan geometry (3D polylines, tilted extrusions).
+    pub problems: Vec<Finding>,
 }
 
 /// Parse `bytes` as a DXF drawing (ASCII or binary) named `file`, flattening arcs to
 /// `chord` (drawing units). Refuses a truncated ASCII file (no `0 / EOF` at its end).
-pub fn read(file: &str, bytes: &[u8], mut chord: impl FnMut(Units) -> f64) -> Result<Read, Finding> {
+pub fn read(
+    file: &str,
+    bytes: &[u8],
+    mut chord: impl FnMut(Units) -> f64,
+) -> Result<Read, Box<Finding>> {
     let binary = bytes.starts_with(b"AutoCAD Binary DXF");
     if !binary && !ends_with_eof(bytes) {
-        return Err(Finding::file(
+        return Err(Box::new(Finding::file(
             file,
             "not a whole DXF file: it does not end with the 0/EOF pair (truncated?)",
-        ));
+        )));
     }
     let drawing = dxf::Drawing::load(&mut &bytes[..])
-        .map_err(|e| Finding::file(file, format!("not a readable DXF file: {e}")))?;
+        .map_err(|e| Box::new(Finding::file(file, format!("not a readable DXF file: {e}"))))?;
     let units = drawing.header.default_drawing_units;
     let tol = chord(units);
     let mut shapes = Vec::new();
+    let mut problems = Vec::new();
     for e in drawing.entities() {
         if e.common.is_in_paper_space {
             continue;
@@ -79,10 +86,14 @@ pub fn read(file: &str, bytes: &[u8], mut chord: impl FnMut(Units) -> f64) -> Re
                 },
                 kind,
             })),
-            Err((at, msg)) => return Err(Finding::entity(&src, at, msg)),
+            Err((at, msg)) => problems.push(Finding::entity(&src, at, msg)),
         }
     }
-    Ok(Read { units, shapes })
+    Ok(Read {
+        units,
+        shapes,
+        problems,
+    })
 }
 
 /// Whether the last code/value pair of an ASCII DXF is `0` / `EOF`.
@@ -109,7 +120,11 @@ impl Ocs {
     }
     /// The arbitrary-axis rule for a normal of (0, 0, −1) gives x_ocs = −x_world.
     fn map(&self, p: Vec2) -> Vec2 {
-        if self.mirrored { Vec2::new(-p.x, p.y) } else { p }
+        if self.mirrored {
+            Vec2::new(-p.x, p.y)
+        } else {
+            p
+        }
     }
 }
 
@@ -294,7 +309,10 @@ mod tests {
 
     #[test]
     fn a_truncated_file_is_refused_with_a_reason() {
-        let e = read("x.dxf", b"  0\nSECTION\n  2\nENTITIES\n  0\nLINE\n", |_| 1.0).err();
+        let e = read("x.dxf", b"  0\nSECTION\n  2\nENTITIES\n  0\nLINE\n", |_| {
+            1.0
+        })
+        .err();
         assert!(e.unwrap().message.contains("truncated"));
         assert!(ends_with_eof(b"  0\r\nEOF\r\n"));
         assert!(!ends_with_eof(b""));

@@ -35,9 +35,7 @@ pub fn join(decks: &[DeckDraft], f: &mut Findings) -> Vec<(Stair, Source, crate:
                 continue;
             };
             if j == i {
-                f.problem(problem(format!(
-                    "stair leads to its own deck {label:?}"
-                )));
+                f.problem(problem(format!("stair leads to its own deck {label:?}")));
                 continue;
             }
             let [l0, l1] = s.lines;
