@@ -25,6 +25,7 @@ pub use outline::CLOSE_TOLERANCE;
 use crate::geometry::Vec2;
 use crate::ship::check;
 use crate::ship::layout::Ship;
+use crate::ship::validate::Problems;
 use deck::{DeckDraft, DeckInfo};
 use finding::Source;
 use layer_map::{DeckSpec, Frame};
@@ -54,6 +55,15 @@ impl Unit {
     }
 
     /// `mm`, `cm` or `m`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Unit::Millimetre => "mm",
+            Unit::Centimetre => "cm",
+            Unit::Metre => "m",
+        }
+    }
+
+    /// From its name (`mm`, `cm` or `m`).
     pub fn parse(s: &str) -> Result<Unit, String> {
         match s {
             "mm" => Ok(Unit::Millimetre),
@@ -240,6 +250,16 @@ fn unknown_layers(shapes: &[Shape], map: &LayerMap, f: &mut Findings) {
 /// Make a ship from `drawings`. Fails with every problem found (and the notes so far);
 /// succeeds only with a ship that passes `check::check`.
 pub fn import(drawings: &[Drawing], opts: &Options) -> Result<Imported, Findings> {
+    import_checked(drawings, opts, check::check)
+}
+
+/// [`import`] with the ship check of the caller's choice (the service's, within its
+/// budget).
+pub fn import_checked(
+    drawings: &[Drawing],
+    opts: &Options,
+    check: impl FnOnce(&Ship) -> Result<check::ShipSummary, Problems>,
+) -> Result<Imported, Findings> {
     let mut f = Findings::default();
     let first = drawings.first().map_or("", |d| d.name);
     if drawings.is_empty() {
@@ -262,10 +282,7 @@ pub fn import(drawings: &[Drawing], opts: &Options) -> Result<Imported, Findings
             CHORD_ERROR / unit.map_or(1.0, Unit::metres)
         });
         let r = match got {
-            Ok(mut r) => {
-                r.problems.drain(..).for_each(|p| f.problem(p));
-                r
-            }
+            Ok(r) => r,
             Err(e) => {
                 f.problem(*e);
                 continue;
@@ -361,7 +378,7 @@ pub fn import(drawings: &[Drawing], opts: &Options) -> Result<Imported, Findings
         stairs: stairs.into_iter().map(|(s, _, _)| s).collect(),
         vertical_zones: Vec::new(),
     };
-    match check::check(&ship) {
+    match check(&ship) {
         Ok(summary) => Ok(Imported {
             ship,
             summary,

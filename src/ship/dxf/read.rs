@@ -26,7 +26,7 @@ pub enum Kind {
     Text { at: Vec2, text: String },
     /// A block reference (not expanded) and what it is called.
     Block { at: Vec2, name: String },
-    /// Anything else (splines, hatches, dimensions …): its DXF type.
+    /// Anything else (splines, hatches, dimensions, 3D entities …): what it is.
     Other { at: Vec2, what: &'static str },
 }
 
@@ -45,8 +45,6 @@ pub struct Read {
     /// `$INSUNITS`.
     pub units: Units,
     pub shapes: Vec<Shape>,
-    /// Entities that are not plan geometry (3D polylines, tilted extrusions).
-    pub problems: Vec<Finding>,
 }
 
 /// Parse `bytes` as a DXF drawing (ASCII or binary) named `file`, flattening arcs to
@@ -68,7 +66,6 @@ pub fn read(
     let units = drawing.header.default_drawing_units;
     let tol = chord(units);
     let mut shapes = Vec::new();
-    let mut problems = Vec::new();
     for e in drawing.entities() {
         if e.common.is_in_paper_space {
             continue;
@@ -78,22 +75,17 @@ pub fn read(
             layer: e.common.layer.clone(),
             handle: e.common.handle.as_string(),
         };
-        match shape(e, tol) {
-            Ok(kinds) => shapes.extend(kinds.into_iter().map(|(layer, kind)| Shape {
-                src: Source {
-                    layer: layer.unwrap_or_else(|| src.layer.clone()),
-                    ..src.clone()
-                },
-                kind,
-            })),
-            Err((at, msg)) => problems.push(Finding::entity(&src, at, msg)),
-        }
+        let kinds =
+            shape(e, tol).unwrap_or_else(|(at, what)| vec![(None, Kind::Other { at, what })]);
+        shapes.extend(kinds.into_iter().map(|(layer, kind)| Shape {
+            src: Source {
+                layer: layer.unwrap_or_else(|| src.layer.clone()),
+                ..src.clone()
+            },
+            kind,
+        }));
     }
-    Ok(Read {
-        units,
-        shapes,
-        problems,
-    })
+    Ok(Read { units, shapes })
 }
 
 /// Whether the last code/value pair of an ASCII DXF is `0` / `EOF`.
@@ -134,16 +126,14 @@ fn pt(p: &dxf::Point) -> Vec2 {
     Vec2::new(p.x, p.y)
 }
 
-fn not_plan(at: Vec2) -> (Vec2, String) {
-    (
-        at,
-        "entity is not in the plan (its extrusion is not along z)".into(),
-    )
+fn not_plan(at: Vec2) -> (Vec2, &'static str) {
+    (at, "entity extruded off the plan's z axis")
 }
 
 /// The shapes of one entity (an INSERT gives itself and its attributes, on its layer),
-/// each with its own layer when it is not the entity's.
-fn shape(e: &Entity, tol: f64) -> Result<Flat, (Vec2, String)> {
+/// each with its own layer when it is not the entity's; or, for what is not plan
+/// geometry, a point and what it is.
+fn shape(e: &Entity, tol: f64) -> Result<Flat, (Vec2, &'static str)> {
     let path = |points: Vec<Vec2>, closed| vec![(None, Kind::Path { points, closed })];
     Ok(match &e.specific {
         EntityType::Line(l) => path(vec![pt(&l.p1), pt(&l.p2)], false),
@@ -162,7 +152,7 @@ fn shape(e: &Entity, tol: f64) -> Result<Flat, (Vec2, String)> {
             let v: Vec<(Vec2, f64)> = p.vertices().map(|v| (pt(&v.location), v.bulge)).collect();
             let at = v.first().map_or(Vec2::ZERO, |v| v.0);
             if p.is_3d_polyline() || p.is_3d_polygon_mesh() || p.is_polyface_mesh() {
-                return Err((at, "a 3D polyline or mesh is not a plan outline".into()));
+                return Err((at, "3D polyline or mesh"));
             }
             let ocs = Ocs::new(&p.normal).ok_or_else(|| not_plan(at))?;
             let pts = with_bulges(&v, p.is_closed(), tol);
