@@ -149,3 +149,46 @@ async fn the_api_runs_the_checks_of_ship_validate() {
     assert_eq!(count(&app.db, "SELECT COUNT(*) FROM jobs").await, 0);
     app.stop().await;
 }
+
+fn dxf_fixture(name: &str) -> String {
+    std::fs::read_to_string(format!(
+        "{}/tests/data/dxf/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dxf_drawing_uploads_as_a_ship_and_a_broken_one_names_its_entities() {
+    let app = spawn_app().await;
+    let (s, b) = app
+        .post_as("/api/v1/ships", "image/vnd.dxf", dxf_fixture("mm-deck.dxf"))
+        .await;
+    assert_eq!(s, 201, "{b}");
+    let (_, got) = app
+        .get(&format!("/api/v1/ships/{}", b["id"].as_str().unwrap()))
+        .await;
+    assert_eq!(got["decks"][0]["exits"], 1, "{got}");
+    assert_eq!(got["decks"][0]["bbox"]["max"], json!([30.0, 12.0]));
+    let (s, b) = app
+        .post_as(
+            "/api/v1/ships",
+            "application/dxf",
+            dxf_fixture("broken.dxf"),
+        )
+        .await;
+    assert_eq!(s, 422, "{b}");
+    let text = b["problems"].to_string();
+    for handle in ["2F", "31", "32", "33"] {
+        assert!(
+            text.contains(&format!("handle {handle} ")),
+            "{handle}: {text}"
+        );
+    }
+    let (s, b) = app
+        .post_as("/api/v1/ships", "image/vnd.dxf", "  0\nSECTION\n".into())
+        .await;
+    assert_eq!(s, 422, "{b}");
+    assert!(b["message"].as_str().unwrap().contains("truncated"), "{b}");
+    app.stop().await;
+}

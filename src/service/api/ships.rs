@@ -9,12 +9,20 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::service::admission::{check_ship_once, new_id, validation_slot};
+use crate::service::config::MAX_BODY_BYTES;
 use crate::service::errors::ApiError;
 use crate::service::extract::ApiJson;
+use crate::service::extract::media_type;
 use crate::service::state::AppState;
 use crate::service::store::StoredShip;
 use crate::ship::builtin;
+use crate::ship::check;
+use crate::ship::dxf;
 use crate::ship::layout::Ship;
+use crate::ship::routes::GridParams;
+use crate::ship::validate::Problem;
+use axum::body::Bytes;
+use axum::extract::FromRequest;
 
 #[derive(Serialize)]
 struct ShipItem {
@@ -94,19 +102,46 @@ pub(super) async fn get_ship(
     })))
 }
 
+/// The media types of a DXF drawing: the registered one, and the one in common use.
+const DXF_TYPES: [&str; 2] = ["image/vnd.dxf", "application/dxf"];
+
 pub(super) async fn upload_ship(
     State(state): State<AppState>,
-    ApiJson(ship): ApiJson<Ship>,
+    req: axum::extract::Request,
 ) -> Result<Response, ApiError> {
-    let slot = validation_slot(&state).await?;
-    let (st, checked) = (state.clone(), ship.clone());
-    tokio::task::spawn_blocking(move || {
-        let _slot = slot;
-        check_ship_once(&st, &checked)
-    })
-    .await
-    .map_err(|e| ApiError::Internal(e.to_string()))?
-    .map_err(ApiError::InvalidShip)?;
+    let ship = if media_type(&req).is_some_and(|t| DXF_TYPES.contains(&t.as_str())) {
+        let bytes = Bytes::from_request(req, &()).await.map_err(|e| {
+            if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                ApiError::TooLarge(MAX_BODY_BYTES)
+            } else {
+                ApiError::Malformed {
+                    message: e.body_text(),
+                    field: None,
+                }
+            }
+        })?;
+        let slot = validation_slot(&state).await?;
+        let st = state.clone();
+        tokio::task::spawn_blocking(move || {
+            let _slot = slot;
+            import_dxf(&st, &bytes)
+        })
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?
+        .map_err(ApiError::InvalidShip)?
+    } else {
+        let ApiJson(ship) = ApiJson::<Ship>::from_request(req, &()).await?;
+        let slot = validation_slot(&state).await?;
+        let (st, checked) = (state.clone(), ship.clone());
+        tokio::task::spawn_blocking(move || {
+            let _slot = slot;
+            check_ship_once(&st, &checked)
+        })
+        .await
+        .map_err(|e| ApiError::Internal(e.to_string()))?
+        .map_err(ApiError::InvalidShip)?;
+        ship
+    };
     let id = format!("ship:{}", new_id());
     let body = serde_json::to_string(&ship).map_err(|e| ApiError::Internal(e.to_string()))?;
     state
@@ -127,4 +162,28 @@ pub(super) async fn upload_ship(
         resp.headers_mut().insert(header::LOCATION, v);
     }
     Ok(resp)
+}
+
+/// A ship from one DXF drawing (default layers, one deck at z = 0, `$INSUNITS` mm or m),
+/// checked within the service's budget; each problem says its layer, handle and
+/// drawing coordinates in its message, and its ship-file path when it has one.
+fn import_dxf(state: &AppState, bytes: &[u8]) -> Result<Ship, Vec<Problem>> {
+    let drawing = dxf::Drawing {
+        name: "body",
+        bytes,
+    };
+    let budget = &state.config.budgets.ship;
+    dxf::import_checked(&[drawing], &dxf::Options::default(), |s| {
+        check::check_within(s, GridParams::default(), budget)
+    })
+    .map(|done| done.ship)
+    .map_err(|f| {
+        f.problems
+            .into_iter()
+            .map(|p| Problem {
+                path: p.path.clone().unwrap_or_else(|| "$".into()),
+                message: p.to_string(),
+            })
+            .collect()
+    })
 }
