@@ -34,6 +34,9 @@ pub struct StairDraft {
     /// The foot and head lines, in either order, ship frame.
     pub lines: [Segment; 2],
     pub to: String,
+    /// Where the label is, ship frame: the head is the line nearer it when both lines
+    /// would do.
+    pub label_at: Vec2,
 }
 
 /// The deck's id, name and height.
@@ -317,6 +320,7 @@ fn gather_stairs(
             at: fp.at,
             lines: [lines[mine[0]].0, lines[mine[1]].0],
             to: labels[*to].1.clone(),
+            label_at: labels[*to].0,
         });
     }
     for (i, (seg, s)) in lines.iter().enumerate() {
