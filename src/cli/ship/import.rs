@@ -28,6 +28,7 @@ pub struct Args {
     /// Print the problems and notes as JSON.
     #[arg(long)]
     json: bool,
+    /// The ship file to write (nothing is written when there are problems).
     #[arg(long)]
     out: PathBuf,
 }
