@@ -377,6 +377,7 @@ pub fn import_checked(
         decks: drafts.into_iter().map(|d| d.deck).collect(),
         stairs: stairs.into_iter().map(|(s, _, _)| s).collect(),
         vertical_zones: Vec::new(),
+        subdivision: None,
     };
     match check(&ship) {
         Ok(summary) => Ok(Imported {
