@@ -211,4 +211,17 @@ fn print_summary(s: &ShipSummary) {
         ),
         None => println!("longest route to safety: no cabins or public spaces"),
     }
+    if let Some(d) = &s.subdivision {
+        println!(
+            "subdivision: {} compartments ({:.0} m³ of floodable space), {} openings, breaches: {}",
+            d.compartments,
+            d.capacity_m3,
+            d.openings,
+            if d.breaches.is_empty() {
+                "none".to_string()
+            } else {
+                d.breaches.join(", ")
+            }
+        );
+    }
 }

@@ -85,6 +85,34 @@ pub struct ShipSummary {
     /// Nodes of the route graph (quadtree leaves of all decks, exits, stair ends).
     pub route_nodes: usize,
     pub longest_route: Option<LongestRoute>,
+    /// The watertight subdivision, when the file has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub subdivision: Option<SubdivisionSummary>,
+}
+
+/// What a ship's subdivision holds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SubdivisionSummary {
+    pub compartments: usize,
+    /// The water they hold when full, Σ μ V [m³].
+    pub capacity_m3: f64,
+    pub openings: usize,
+    pub breaches: Vec<String>,
+}
+
+fn subdivision_summary(ship: &Ship) -> Option<SubdivisionSummary> {
+    let sub = ship.subdivision.as_ref()?;
+    Some(SubdivisionSummary {
+        compartments: sub.compartments.len(),
+        capacity_m3: round1(
+            sub.compartments
+                .iter()
+                .map(|c| c.permeability * (c.x[1] - c.x[0]) * (c.y[1] - c.y[0]) * (c.z[1] - c.z[0]))
+                .sum(),
+        ),
+        openings: sub.openings.len(),
+        breaches: sub.breaches.iter().map(|b| b.id.clone()).collect(),
+    })
 }
 
 /// Check `ship` with the default quadtree resolution.
@@ -272,6 +300,7 @@ pub fn check_within(
         vertical_zones: ship.vertical_zones.len(),
         route_nodes,
         longest_route: farthest,
+        subdivision: subdivision_summary(ship),
         ..totals
     })
 }
@@ -410,6 +439,7 @@ fn totals(ship: &Ship) -> ShipSummary {
         walkable_m2: 0.0,
         route_nodes: 0,
         longest_route: None,
+        subdivision: None,
     }
 }
 

@@ -163,14 +163,20 @@ fn flood_refuses_what_it_cannot_flood() {
         err.contains("no breach \"bow\"") && err.contains("wing"),
         "{err}"
     );
-    let (code, _, err) = shipevac(&[
-        "flood",
-        "builtin:costa-allegra-embarkation",
-        "--breach",
-        "wing",
-    ]);
+    // the barge without its subdivision
+    let mut intact: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(BARGE).unwrap()).unwrap();
+    intact.as_object_mut().unwrap().remove("subdivision");
+    let path = std::env::temp_dir().join(format!("shipevac-intact-{}.json", std::process::id()));
+    std::fs::write(&path, intact.to_string()).unwrap();
+    let (code, _, err) = shipevac(&["flood", path.to_str().unwrap(), "--breach", "wing"]);
+    std::fs::remove_file(&path).ok();
     assert_eq!(code, 2);
     assert!(err.contains("no subdivision"), "{err}");
+    // the built-in ship has one, with its own breach
+    let (code, _, err) = shipevac(&["flood", "builtin:costa-allegra", "--breach", "wing"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("two-compartments-amidships"), "{err}");
     let (code, _, err) = shipevac(&["flood", BARGE, "--breach", "wing", "--duration-s", "0"]);
     assert_eq!(code, 2);
     assert!(err.contains("--duration-s"), "{err}");
