@@ -59,17 +59,14 @@ pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, String> {
 }
 
 fn read(path: &Path) -> Result<String, FileError> {
-    let io = |source| FileError::Io {
+    String::from_utf8(load_bytes(path)?).map_err(|_| FileError::Io {
         path: path.to_path_buf(),
-        source,
-    };
-    let meta = std::fs::metadata(path).map_err(io)?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(FileError::TooLarge {
-            path: path.to_path_buf(),
-        });
-    }
-    std::fs::read_to_string(path).map_err(io)
+        // the words std::fs::read_to_string uses
+        source: std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        ),
+    })
 }
 
 /// Read a binary file (a DXF drawing) of at most [`MAX_FILE_BYTES`].

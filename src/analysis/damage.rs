@@ -229,7 +229,7 @@ fn first_under(samples: &[FloodSample], points: &[Vector3<f64>]) -> Option<f64> 
         return None;
     }
     crossing(samples, |s| {
-        let att = attitude(s);
+        let att = s.attitude();
         let sea = att.sea_level_m();
         points
             .iter()
@@ -238,19 +238,11 @@ fn first_under(samples: &[FloodSample], points: &[Vector3<f64>]) -> Option<f64> 
     })
 }
 
-fn attitude(s: &FloodSample) -> Attitude {
-    Attitude {
-        draught_m: s.draught_m,
-        heel_rad: s.heel_rad,
-        trim_rad: s.trim_rad,
-    }
-}
-
 /// GM and the GZ curve at the sample's floodwater, heeling towards the list; the
 /// compartments whose water stands at the sea's level and that reach the sea through open
 /// openings flood with the heel (lost buoyancy).
 fn stability(case: &FloodCase, h: &FloodHistory, s: &FloodSample) -> Option<Stability> {
-    let att = attitude(s);
+    let att = s.attitude();
     let Floatation::Floating(eq) = equilibrium(&case.ship, &case.compartments, &s.volumes_m3, &att)
     else {
         return None;

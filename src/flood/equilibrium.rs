@@ -13,6 +13,7 @@ use super::attitude::Attitude;
 use super::compartment::{Compartment, Floodwater};
 use super::error::{FloodError, check_closed, check_open_low};
 use super::hull::BoxHull;
+use super::opening::Side;
 use crate::sea::hull::RHO_SEA;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -74,6 +75,17 @@ pub struct Equilibrium {
     pub attitude: Attitude,
     /// Each compartment's water at that attitude.
     pub water: Vec<Floodwater>,
+}
+
+impl Equilibrium {
+    /// The free-surface level on `side` of an opening: the sea's, or the compartment's
+    /// water's (earth height above the keel origin) [m].
+    pub fn level_m(&self, side: Side) -> f64 {
+        match side {
+            Side::Sea => self.attitude.sea_level_m(),
+            Side::Compartment(k) => self.water[k].level_m,
+        }
+    }
 }
 
 /// What the hydrostatics allow for given floodwater volumes.

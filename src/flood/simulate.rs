@@ -195,10 +195,7 @@ fn settle(case: &FloodCase, s: &FloodSettings, v: &[f64], guess: &Attitude) -> F
 
 fn rates(case: &FloodCase, s: &FloodSettings, eq: &Equilibrium) -> Rates {
     let att = &eq.attitude;
-    let level = |side: Side| match side {
-        Side::Sea => att.sea_level_m(),
-        Side::Compartment(k) => eq.water[k].level_m,
-    };
+    let level = |side: Side| eq.level_m(side);
     let mut r = Rates {
         dv: vec![0.0; case.compartments.len()],
         sea_in: 0.0,
@@ -228,6 +225,17 @@ fn rates(case: &FloodCase, s: &FloodSettings, eq: &Equilibrium) -> Rates {
         }
     }
     r
+}
+
+impl FloodSample {
+    /// The attitude she floats at.
+    pub fn attitude(&self) -> Attitude {
+        Attitude {
+            draught_m: self.draught_m,
+            heel_rad: self.heel_rad,
+            trim_rad: self.trim_rad,
+        }
+    }
 }
 
 fn sample(t_s: f64, att: &Attitude, v: &[f64], sea_inflow_m3: f64) -> FloodSample {
@@ -334,11 +342,8 @@ fn door_heads(case: &FloodCase, eq: &Equilibrium) -> impl Iterator<Item = Option
     let att = eq.attitude;
     case.openings.iter().map(move |o| {
         let limit = o.collapse_head_m.filter(|_| !o.open)?;
-        let lb = match o.to {
-            Side::Sea => att.sea_level_m(),
-            Side::Compartment(k) => eq.water[k].level_m,
-        };
-        Some((o.head_across_m(&att, eq.water[o.from].level_m, lb), limit))
+        let (la, lb) = (eq.water[o.from].level_m, eq.level_m(o.to));
+        Some((o.head_across_m(&att, la, lb), limit))
     })
 }
 
@@ -471,13 +476,7 @@ fn try_step(
 fn heads(case: &FloodCase, eq: &Equilibrium) -> Vec<f64> {
     case.openings
         .iter()
-        .map(|o| {
-            let lb = match o.to {
-                Side::Sea => eq.attitude.sea_level_m(),
-                Side::Compartment(k) => eq.water[k].level_m,
-            };
-            eq.water[o.from].level_m - lb
-        })
+        .map(|o| eq.water[o.from].level_m - eq.level_m(o.to))
         .collect()
 }
 

@@ -1,19 +1,7 @@
 //! The command line at its edges: bad input exits with status 2 and names the field;
 //! nothing panics.
 
-use std::process::Command;
-
-fn shipevac(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_shipevac"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::shipevac;
 
 fn write(name: &str, text: &str) -> String {
     let dir = std::env::temp_dir().join(format!("shipevac-cli-{}", std::process::id()));

@@ -2,24 +2,12 @@
 //! against the lost-buoyancy solution of a wall-sided box
 //! (`shared/reference/flooding-and-abandonment.md`), and its refusals.
 
-use std::process::Command;
+use crate::shipevac;
 
 const BARGE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/data/box-barge-flooding/ship.json"
 );
-
-fn shipevac(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_shipevac"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// The barge's damaged state by lost buoyancy, wall-sided: L 100, B 20, T 5, KG 6 m; a
 /// wing compartment l 20 × b 10 m, μ 0.95, from the centreline to starboard.
