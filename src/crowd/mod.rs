@@ -16,6 +16,7 @@ pub mod params;
 pub mod population;
 pub mod sim;
 pub mod water;
+pub mod water_routes;
 pub mod world;
 
 pub use outcome::Outcome;

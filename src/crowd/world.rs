@@ -12,6 +12,7 @@ use crate::crowd::list::ListCurve;
 use crate::crowd::params::SocialForceParams;
 use crate::crowd::population::{self, AgentSpec, GroupSpec};
 use crate::crowd::water::Flooding;
+use crate::crowd::water_routes::WaterRoutes;
 use crate::error::FieldError;
 use crate::geometry::{Segment, Vec2};
 use std::sync::Arc;
@@ -108,6 +109,9 @@ pub struct World {
     /// Route field index of each population group.
     pub(super) group_field: Vec<usize>,
     pub(super) fields: Arc<Vec<RouteField>>,
+    /// The fields as the flooding's water closes and opens parts of the decks (a damage
+    /// case whose water gets too deep to walk in somewhere).
+    pub(super) water_routes: Option<Arc<WaterRoutes>>,
     /// Inward unit normal of each stair end's landing: [from, to].
     pub(super) landing_normals: Arc<Vec<[Vec2; 2]>>,
     /// The moving deck, if the ship moves or lists.
@@ -265,10 +269,9 @@ impl World {
                     .collect()
             })
             .collect();
-        let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
-        keys.sort();
-        keys.dedup();
+        let keys = route_keys(&groups);
         let routes = Routes::build(&ship, settings.grid, &keys);
+        let water_routes = water_routes(&routes, &keys, motion.as_ref());
         let fields: Vec<RouteField> = keys
             .iter()
             .map(|k| routes.field(k).expect("built").clone())
@@ -297,6 +300,7 @@ impl World {
             settings,
             group_field,
             fields: Arc::new(fields),
+            water_routes,
             landing_normals: Arc::new(landing_normals),
             motion,
             handrails: Arc::new(handrails),
@@ -310,10 +314,31 @@ impl World {
         if let Some(m) = &motion {
             m.validate()?;
         }
+        let motion = motion.filter(|m| !m.is_still_and_level());
+        let flooding = |m: Option<&DeckMotion>| m.and_then(|m| m.flooding.clone());
+        let same_water = match (flooding(self.motion.as_ref()), flooding(motion.as_ref())) {
+            (Some(a), Some(b)) => Arc::ptr_eq(&a, &b) || a == b,
+            (None, None) => true,
+            _ => false,
+        };
+        let water_routes = if same_water {
+            self.water_routes.clone()
+        } else {
+            water_routes(&self.routes, &route_keys(&self.groups), motion.as_ref())
+        };
         Ok(World {
-            motion: motion.filter(|m| !m.is_still_and_level()),
+            motion,
+            water_routes,
             ..self.clone()
         })
+    }
+
+    /// The route fields in force at time t, by route key.
+    pub(super) fn fields_at(&self, t: f64) -> &[RouteField] {
+        match &self.water_routes {
+            Some(w) if w.epoch_at(t) > 0 => w.fields(w.epoch_at(t)),
+            _ => &self.fields,
+        }
     }
 
     /// Whether the population has response times of its own (the IMO assessment then adds
@@ -340,4 +365,22 @@ fn inward_normal(ship: &Ship, deck: usize, seg: &Segment) -> Vec2 {
     } else {
         -n
     }
+}
+
+/// The route keys of a population: each group's route group, sorted, once each.
+fn route_keys(groups: &[GroupSpec]) -> Vec<Option<String>> {
+    let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
+    keys.sort();
+    keys.dedup();
+    keys
+}
+
+/// The route epochs of a damage case whose water closes parts of the decks.
+fn water_routes(
+    routes: &Routes,
+    keys: &[Option<String>],
+    motion: Option<&DeckMotion>,
+) -> Option<Arc<WaterRoutes>> {
+    let flooding = motion?.flooding.as_ref()?;
+    WaterRoutes::of(routes, keys, flooding).map(Arc::new)
 }

@@ -59,6 +59,16 @@ impl WaterArea {
         }
     }
 
+    /// Times of the samples [s].
+    pub fn times(&self) -> &[f64] {
+        &self.t_s
+    }
+
+    /// The depth plane at each sample (as `times`).
+    pub fn planes(&self) -> &[[f64; 3]] {
+        &self.planes
+    }
+
     /// Whether (x, y) lies over this floor.
     #[inline]
     pub fn contains(&self, x: f64, y: f64) -> bool {

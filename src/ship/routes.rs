@@ -227,7 +227,23 @@ impl Routes {
         self.fields.get(group)
     }
 
+    /// The field for `group` with the nodes marked in `blocked` (by node index) closed:
+    /// no route passes through them (a deck area under water too deep to walk in).
+    pub fn field_avoiding(&self, group: &Option<String>, blocked: &[bool]) -> RouteField {
+        debug_assert_eq!(blocked.len(), self.nodes.len());
+        self.dijkstra_with(group.as_deref(), Some(blocked))
+    }
+
+    /// Index in the node list of leaf `leaf` of deck `deck`.
+    pub fn cell_node(&self, deck: usize, leaf: usize) -> usize {
+        self.decks[deck].first_node + leaf
+    }
+
     fn dijkstra(&self, group: Option<&str>) -> RouteField {
+        self.dijkstra_with(group, None)
+    }
+
+    fn dijkstra_with(&self, group: Option<&str>, blocked: Option<&[bool]>) -> RouteField {
         let n = self.nodes.len();
         let mut cost = vec![f64::INFINITY; n];
         let mut next = vec![UNREACHED; n];
@@ -252,6 +268,9 @@ impl Routes {
                 continue;
             }
             for &(u, w) in self.incoming.get(v as usize) {
+                if blocked.is_some_and(|b| b[u as usize]) {
+                    continue;
+                }
                 let nc = c + w;
                 if nc < cost[u as usize] {
                     cost[u as usize] = nc;

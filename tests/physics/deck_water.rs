@@ -12,6 +12,9 @@ use shipevac::scenario::{Scenario, run_replications};
 
 const SHALLOW: &str = "tests/data/flooded-deck/shallow.json";
 const DEEP: &str = "tests/data/flooded-deck/deep.json";
+/// The deep barge split by a centreline casing into two corridors joined at the ends;
+/// only the starboard wing of the flooded length takes water.
+const WING: &str = "tests/data/flooded-deck/wing.json";
 
 /// Lost-buoyancy sinkage of the barge (L 100, B 20) when the full-width tween
 /// compartment (20 × 20 m, μ 0.95) floods from its floor `z_f` below the waterline:
@@ -99,12 +102,68 @@ fn people_in_waist_deep_water_are_trapped_by_water_where_they_stand() {
     // the same people setting off at once outrun the water (it takes minutes to rise)
     let early = runs(DEEP, &scenario(-4.0, 0.0, true));
     assert!(early.iter().all(|r| r.failed == 0));
-    // and forward of it, with no route round the flooded length, they stop at its edge
+    // and forward of it, with no route round the flooded length, they wait at its edge,
+    // cut off by it
     let beyond = runs(DEEP, &scenario(22.0, 600.0, true));
     for r in &beyond {
         assert_eq!(r.evacuated, 0);
-        assert!(r.agents.iter().all(|a| a.failure.is_some()));
+        for a in &r.agents {
+            assert_eq!(a.failure, Some(FailureReason::TrappedByWater));
+            assert!(a.trapped_at.expect("where").at[0] > 10.0);
+        }
     }
+}
+
+/// Ten walkers at 1 m/s in the starboard corridor of the wing barge, 2 × 5 of them from
+/// x = 22 m, setting off at `response_s`.
+fn wing_scenario(response_s: f64, breach: bool) -> Scenario {
+    let points: Vec<String> = (0..10)
+        .map(|k| {
+            format!(
+                r#"{{"deck": "tween", "at": [{}, {}]}}"#,
+                22.0 + (k / 5) as f64 * 1.2,
+                -3.3 + (k % 5) as f64 * 0.6
+            )
+        })
+        .collect();
+    let damage = if breach {
+        r#", "damage": {"breach": "side"}"#
+    } else {
+        ""
+    };
+    parse_json(&format!(
+        r#"{{"ship": "inline", "population": {{"groups": [{{"count": 10,
+              "demographic": {{"custom": {{"flat": [1.0, 1.0], "stairs_down": [0.8, 0.8],
+              "stairs_up": [0.6, 0.6]}}}},
+              "placement": {{"points": [{}]}}, "response": {{"fixed": {response_s}}}}}]}},
+            "seed": 5, "time_limit_s": 900 {damage}}}"#,
+        points.join(",")
+    ))
+    .unwrap()
+}
+
+#[test]
+fn routes_turn_round_water_too_deep_to_walk_in() {
+    // The starboard wing floods deeper than 0.9 m (1 m below the sea, the barge sinking
+    // and heeling towards it); the port corridor stays dry. Setting off after that, the
+    // walkers cross to port at the forward end and come back at the aft end: the
+    // detour, 2 × 3.6 m across the casing's ends, costs a few seconds, not their lives.
+    let dry = runs(WING, &wing_scenario(600.0, false));
+    let wet = runs(WING, &wing_scenario(600.0, true));
+    for r in &wet {
+        assert_eq!(
+            r.failed,
+            0,
+            "{:?}",
+            r.agents.iter().map(|a| a.failure).collect::<Vec<_>>()
+        );
+    }
+    let (t_dry, t_wet) = (mean_time(&dry), mean_time(&wet));
+    println!("dry {t_dry:.1} s, round the water {t_wet:.1} s");
+    // 52 m straight aft at 1 m/s from the walkers' response at 600 s; round the casing a
+    // few metres more, on a deck heeled a few degrees
+    assert!(t_wet > t_dry + 2.0, "{t_wet:.1} against {t_dry:.1}");
+    assert!(t_wet < t_dry + 25.0, "{t_wet:.1} against {t_dry:.1}");
 }
 
 #[test]

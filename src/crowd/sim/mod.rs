@@ -99,6 +99,8 @@ pub(super) struct Sim<'w> {
     pub(super) deep_water: Vec<bool>,
     /// When the agent last stopped at the edge of water too deep to walk in [s].
     pub(super) water_blocked_at: Vec<f64>,
+    /// The time of this step [s] (for the route fields in force, `World::fields_at`).
+    pub(super) now: f64,
     /// The depth plane of each water area of each deck at this step (`flood::deck_water`).
     pub(super) water_planes: Vec<Vec<[f64; 3]>>,
     pub(super) calm_for: Vec<f64>,
@@ -255,6 +257,7 @@ impl<'w> Sim<'w> {
             wade: vec![1.0; n],
             deep_water: vec![false; n],
             water_blocked_at: vec![f64::NEG_INFINITY; n],
+            now: 0.0,
             water_planes: w
                 .motion
                 .as_ref()

@@ -49,6 +49,7 @@ impl Sim<'_> {
             }
             step += 1;
             let t = step as f64 * dt;
+            self.now = t;
             if t >= next_wake {
                 next_wake = f64::INFINITY;
                 for i in 0..self.specs.len() {

@@ -2,6 +2,7 @@
 
 use super::{FRUSTRATED_BELOW, Sim, State};
 use crate::crowd::outcome::FailureReason;
+use crate::ship::routes::RouteField;
 
 impl Sim<'_> {
     /// Desired direction and frustration of every walker, read by its neighbours' forces.
@@ -19,14 +20,32 @@ impl Sim<'_> {
     /// Strategic/tactical stage: the next visible waypoint down the route.
     pub(in crate::crowd) fn replan(&mut self, i: usize, steps_since: u32) {
         let w = self.w;
-        let field = &w.fields[w.group_field[self.specs[i].group]];
-        match w.routes.steer_body(
-            field,
-            &w.ship,
-            self.deck[i] as usize,
-            self.pos[i],
-            self.specs[i].radius,
-        ) {
+        let key = w.group_field[self.specs[i].group];
+        let (deck, pos, radius) = (self.deck[i] as usize, self.pos[i], self.specs[i].radius);
+        let steer = |fields: &[RouteField]| {
+            w.routes
+                .steer_body(&fields[key], &w.ship, deck, pos, radius)
+        };
+        let fields = w.fields_at(self.now);
+        let mut steer_now = steer(fields);
+        if steer_now.is_none() && !std::ptr::eq(fields, w.fields.as_slice()) {
+            // Water has closed the way. Standing where the water closes the route field
+            // (its leaf's centre too deep) but not too deep oneself: out along the route
+            // one knew. Elsewhere: cut off, waiting for the water to fall or the end.
+            let dry = steer(&w.fields);
+            let cell_closed = w.routes.cost_at(&fields[key], deck, pos).is_none()
+                && w.routes.cost_at(&w.fields[key], deck, pos).is_some();
+            if cell_closed && !self.deep_water[i] {
+                steer_now = dry;
+            } else if dry.is_some() {
+                self.target[i] = pos;
+                self.goal[i] = None;
+                self.no_route[i] = 0;
+                self.water_blocked_at[i] = self.now;
+                return;
+            }
+        }
+        match steer_now {
             Some(s) => {
                 self.target[i] = s.target;
                 self.goal[i] = s.goal;
