@@ -1,7 +1,7 @@
 // The crew dashboard: ask (scenario form, live job), answer (report, deck plan, replay),
 // compare (sweep over speed × heading). Talks only to /api/v1.
 
-import { el, fmtDuration, fmtClock, densityChart, runMarks, shareChart, goodBad, polarChart } from './plots.js';
+import { el, fmtDuration, fmtClock, densityChart, runMarks, shareChart, goodBad, polarChart, floodChart } from './plots.js';
 import { DeckView, legend, splitFrames } from './deck.js';
 
 const API = '/api/v1';
@@ -222,9 +222,16 @@ function listMode() {
   return document.querySelector('input[name="list_mode"]:checked').value;
 }
 
-/** The list: a steady heel and trim, or a heel growing at a rate (a flooding ship). */
+/** The list: a steady heel and trim, a heel growing at a rate (a flooding ship), or a
+ * breach of the ship's subdivision whose flooding gives the list over time. */
 function listFromForm() {
   if (listMode() === 'steady') return { heel_deg: num($('f-heel')), trim_deg: num($('f-trim')) };
+  if (listMode() === 'damage') {
+    const damage = { breach: $('f-breach').value, critical_heel_deg: num($('f-critical-heel')) };
+    const after = num($('f-alarm-after'));
+    if (after != null && after !== 0) damage.alarm_after_s = after * 60;
+    return { damage };
+  }
   return {
     list: {
       initial_heel_deg: num($('f-heel0')),
@@ -232,6 +239,30 @@ function listFromForm() {
       final_heel_deg: num($('f-heel1')),
     },
   };
+}
+
+/** The chosen ship's breaches in the damage box; the damage option is offered only
+ * when the ship has a subdivision with breaches. */
+async function refreshBreaches(keep) {
+  const id = $('f-ship').value;
+  const sel = $('f-breach'), hint = $('damage-hint');
+  let breaches = [];
+  try {
+    breaches = (await shipGeometry(id)).ship?.subdivision?.breaches ?? [];
+  } catch { /* the ship list reports a ship that cannot be loaded */ }
+  if ($('f-ship').value !== id) return; // another ship was chosen meanwhile
+  const want = keep ?? sel.value;
+  sel.replaceChildren(...breaches.map((b) => {
+    const o = document.createElement('option');
+    o.value = b.id; o.textContent = b.name ? `${b.name} (${b.id})` : b.id;
+    return o;
+  }));
+  if (breaches.some((b) => b.id === want)) sel.value = want;
+  $('f-list-damage').disabled = !breaches.length;
+  hint.textContent = breaches.length
+    ? 'The list, trim and sinkage come from the flooding through the breach, the water on the decks slows and stops people, and she rolls at her damaged GM.'
+    : 'This ship has no subdivision with breaches (see docs/ship-format.md, "Subdivision"): choose the built-in ship for its damage cases.';
+  if (!breaches.length && listMode() === 'damage') setListMode('steady');
 }
 
 function setListMode(mode) {
@@ -293,7 +324,12 @@ function fillForm(sc, id) {
   set('f-speed', sc.speed_kn);
   set('f-heading', sc.heading_deg);
   const l = sc.list;
-  if (l?.heel_rate_deg_per_min != null) {
+  if (sc.damage) {
+    setListMode('damage');
+    refreshBreaches(sc.damage.breach);
+    set('f-critical-heel', sc.damage.critical_heel_deg ?? 20);
+    set('f-alarm-after', (sc.damage.alarm_after_s ?? 0) / 60);
+  } else if (l?.heel_rate_deg_per_min != null) {
     setListMode('growing');
     set('f-heel0', l.initial_heel_deg);
     set('f-heel-rate', l.heel_rate_deg_per_min);
@@ -399,8 +435,10 @@ function initAsk() {
     r.addEventListener('change', () => {
       $('list-steady-box').hidden = listMode() !== 'steady';
       $('list-growing-box').hidden = listMode() !== 'growing';
+      $('list-damage-box').hidden = listMode() !== 'damage';
     });
   }
+  $('f-ship').addEventListener('change', () => refreshBreaches());
   initRecord();
   initShipUpload();
   // A user's edit after an answer is shown marks that answer as not theirs any more.
@@ -592,6 +630,7 @@ async function uploadShip(file) {
   await loadShips();
   historyShips();
   $('f-ship').value = r.id;
+  refreshBreaches();
   status.className = 'hint ok';
   status.textContent = `Accepted: “${r.name}” is stored as ${r.id} and chosen in the Ship list above.`;
   try {
@@ -752,7 +791,8 @@ function renderInputs(sc, rep, id, job) {
     ['Sea', seaWords(sc.sea)],
     ['Speed', sc.speed_kn != null ? `${sc.speed_kn} kn` : '–'],
     ['Waves from', h != null ? `${h}° off the bow (${headingWords(h)})` : '–'],
-    sc.list?.heel_rate_deg_per_min != null
+    sc.damage ? ['Damage', `breach ${sc.damage.breach}; critical heel ${sc.damage.critical_heel_deg ?? 20}°; muster ${sc.damage.alarm_after_s ? `${fmtClock(sc.damage.alarm_after_s)} after the breach` : 'at the breach'}`]
+    : sc.list?.heel_rate_deg_per_min != null
       ? ['List', `${sc.list.initial_heel_deg}° growing ${sc.list.heel_rate_deg_per_min}°/min to ${sc.list.final_heel_deg}°`]
       : sc.list?.points ? ['List', `${sc.list.points.length} points over ${sc.list.points.at(-1)[0]} s`]
         : ['Heel / trim', `${sc.heel_deg ?? 0}° / ${sc.trim_deg ?? 0}°`],
@@ -847,6 +887,7 @@ async function loadResult(id) {
     ['People evacuated (mean per run)', rep.summary?.evacuated?.toFixed(1) ?? '–'],
   ]);
   renderImo(rep.imo);
+  renderDamage(rep.damage, rep.summary);
   renderInputs(sc, rep, id, scen?.job);
   $('print-answer').hidden = false;
   const f = rep.failures ?? { no_route: rep.summary?.failed ?? 0, time_limit: 0, total: rep.summary?.failed ?? 0 };
@@ -857,7 +898,7 @@ async function loadResult(id) {
   const intro = document.createElement('p');
   intro.textContent = f.total > 0 ? `${f.total.toFixed(1)} people per run did not reach safety.` : 'Everyone reached safety in every run.';
   fb.append(intro);
-  for (const [k, v] of [['No route', f.no_route], ['Lost footing, still holding on', f.no_footing ?? 0], ['Isolated by the list', f.isolated ?? 0], ['Time limit', f.time_limit], ['Total', f.total]]) {
+  for (const [k, v] of [['No route', f.no_route], ['Lost footing, still holding on', f.no_footing ?? 0], ['Isolated by the list', f.isolated ?? 0], ['Trapped by water', f.trapped_by_water ?? 0], ['Time limit', f.time_limit], ['Total', f.total]]) {
     const row = document.createElement('div'); row.className = 'bar';
     const lab = document.createElement('span'); lab.textContent = k;
     const tr = document.createElement('span'); tr.className = 'track';
@@ -880,8 +921,40 @@ async function loadResult(id) {
   let ship = null;
   try { ship = (await shipGeometry(sc.ship ?? 'builtin:costa-allegra')).ship; } catch { /* inline ship */ }
   if (!ship && sc.ship && typeof sc.ship === 'object') ship = sc.ship;
-  renderDecks(ship, bn, traj);
+  renderDecks(ship, bn, traj, rep.damage, e?.p95);
   renderRanked(bn);
+}
+
+/** A damage case's answer: the headline, the ship's heel, trim and sinkage over time
+ * against the evacuation, and when each deck takes water. */
+function renderDamage(d, summary) {
+  $('damage-card').hidden = !d;
+  if (!d) return;
+  $('damage-title').textContent = `Damage: breach ${d.breach}`;
+  $('damage-headline').textContent = `${d.headline[0].toUpperCase()}${d.headline.slice(1)}.`;
+  const p95 = summary?.evacuation_time_s?.p95;
+  const tEnd = d.history.at(-1)?.t_s ?? 0;
+  const tmax = Math.max(60, Math.min(tEnd, 1.25 * Math.max(p95 ?? 0, d.time_to_critical_heel_s ?? 0) || tEnd));
+  const marks = [];
+  if (p95 != null) marks.push({ x: p95, label: `everyone out (p95) ${fmtClock(p95)}` });
+  if (d.time_to_critical_heel_s != null) marks.push({ x: d.time_to_critical_heel_s, label: `${d.critical_heel_deg}° at ${fmtClock(d.time_to_critical_heel_s)}` });
+  $('plot-flood').replaceChildren(floodChart(d.history, tmax, marks));
+  const outcome = { equilibrium: 'she settles (equilibrium)', still_flooding: 'still flooding at the time limit', capsized: 'she capsizes', sank: 'she sinks' }[d.outcome] ?? d.outcome;
+  const last = d.history.at(-1);
+  const a = d.aboard_at_critical_heel;
+  const rows = [
+    ['Alarm', d.alarm_after_s > 0 ? `${fmtClock(d.alarm_after_s)} after the breach; the times here are since the alarm` : 'at the breach'],
+    ['Outcome', `${outcome}${d.outcome_t_s != null ? ` at ${fmtClock(d.outcome_t_s)}` : ''}`],
+    ['At the end', last ? `heel ${last.heel_deg.toFixed(1)}°, trim ${last.trim_deg.toFixed(2)}°, sinkage ${last.sinkage_m.toFixed(2)} m (${fmtClock(last.t_s)})` : '–'],
+    [`List reaches ${d.critical_heel_deg}°`, d.time_to_critical_heel_s != null ? fmtClock(d.time_to_critical_heel_s) : 'never (within the time limit)'],
+    ['Aboard then', a ? `${a.mean.toFixed(1)} on average (95 % interval ${a.ci95?.[0] != null ? `${a.ci95[0].toFixed(1)}–${a.ci95[1].toFixed(1)}` : 'too few runs'}; at most ${a.max}; ${a.runs} runs)` : '–'],
+    ['Damaged GM', d.damaged_gm_m != null ? `${d.damaged_gm_m.toFixed(2)} m (she rolls at it)` : '–'],
+  ];
+  for (const k of d.decks ?? []) {
+    rows.push([`Deck ${k.deck}`, k.wet_s == null ? `stays dry (deepest ${(100 * k.max_depth_m).toFixed(0)} cm)`
+      : `water from ${fmtClock(k.wet_s)}${k.closed_s != null ? `, closed (0.9 m) from ${fmtClock(k.closed_s)}` : ''}; deepest ${k.max_depth_m.toFixed(2)} m`]);
+  }
+  statsTable($('damage-table'), rows);
 }
 
 function renderRanked(bn) {
@@ -920,7 +993,7 @@ function renderRanked(bn) {
   }));
 }
 
-function renderDecks(ship, bn, traj) {
+function renderDecks(ship, bn, traj, damage, p95) {
   const box = $('deck-plan');
   const sel = $('deck-select');
   stopReplay();
@@ -934,6 +1007,17 @@ function renderDecks(ship, bn, traj) {
   view.onView = (z) => { $('zoom-level').textContent = `${z < 10 ? z.toFixed(1) : Math.round(z)}×`; };
   view.setShip(ship);
   view.setBottlenecks(bn);
+  view.setWater(damage?.water);
+  // Without a replay the water is drawn when everyone is out in 95 % of runs (or at the
+  // end of the flooding computed).
+  const water = damage?.water?.length > 0;
+  const tStill = p95 ?? damage?.history?.at(-1)?.t_s ?? 0;
+  $('water-note').hidden = !water;
+  view.waterWhen = (t) => {
+    if (!water) return;
+    view.setWaterTime(t);
+    $('water-when').textContent = `(as it stands at ${fmtClock(t)})`;
+  };
   // Busiest deck first in the selector's default.
   let best = ship.decks[0]?.id, bestV = -1;
   for (const m of bn?.maps ?? []) {
@@ -961,6 +1045,7 @@ function renderDecks(ship, bn, traj) {
   $('zoom-reset').onclick = () => view.resetView();
   setupReplay(traj, ship);
   redraw();
+  if (!traj?.frames?.length) view.waterWhen(tStill);
 }
 
 // ------------------------------------------------------------------ replay
@@ -981,6 +1066,7 @@ function drawFrame() {
   const k = Math.min(replay.i, t.frames.length - 1);
   const f = replay.split[k];
   const n = view.setFrame(f, t.decks);
+  view.waterWhen?.(f.t);
   $('replay-time').textContent = fmtClock(f.t);
   $('scrub').value = String(replay.i);
   $('scrub').setAttribute('aria-valuetext', `${fmtClock(f.t)} after the alarm`);
@@ -1437,6 +1523,7 @@ async function main() {
   initPrint();
   api('/health').then((h) => { serviceVersion = h?.version ?? ''; $('report-meta').textContent = `shipevac ${serviceVersion} ·`; }).catch(() => {});
   await Promise.all([loadShips(), loadRecords()]);
+  refreshBreaches();
   historyShips();
   loadHistory(true);
   const q = new URLSearchParams(location.search);

@@ -24,6 +24,38 @@ const pts = (poly) => poly.map(([x, y]) => `${x},${-y}`).join(' ');
 const ring = (poly) => `M${poly.map(([x, y]) => `${x},${-y}`).join('L')}Z`;
 const mid = (seg) => [(seg[0][0] + seg[1][0]) / 2, (seg[0][1] + seg[1][1]) / 2];
 
+/** Depths drawn on the plan [m]: wet from ankle depth (the report's "wet"), closed from
+ * waist depth (nobody walks in it: `crowd::water`). */
+const WET_M = 0.08, CLOSED_M = 0.9;
+
+/** The depth plane [a, b, c] of samples [[t, a, b, c]...] at t, linear between them. */
+export function planeAt(planes, t) {
+  if (!planes?.length) return [0, 0, 0];
+  if (t <= planes[0][0]) return planes[0].slice(1);
+  const k = planes.findIndex((q) => q[0] > t);
+  if (k < 0) return planes.at(-1).slice(1);
+  const [ta, ...a] = planes[k - 1], [tb, ...b] = planes[k];
+  const u = (t - ta) / (tb - ta || 1);
+  return a.map((v, i) => v + u * (b[i] - v));
+}
+
+/** The part of polygon `poly` where the depth a + b x + c y is at least `level`
+ * (Sutherland–Hodgman against one half-plane). */
+export function clipAbove(poly, [a, b, c], level) {
+  const f = ([x, y]) => a + b * x + c * y - level;
+  const out = [];
+  for (let i = 0; i < poly.length; i++) {
+    const p = poly[i], q = poly[(i + 1) % poly.length];
+    const fp = f(p), fq = f(q);
+    if (fp >= 0) out.push(p);
+    if ((fp >= 0) !== (fq >= 0)) {
+      const u = fp / (fp - fq);
+      out.push([p[0] + u * (q[0] - p[0]), p[1] + u * (q[1] - p[1])]);
+    }
+  }
+  return out;
+}
+
 /** Density scale: fixed, so runs compare; 3.5 persons/m² is the IMO congestion threshold. */
 export const DENSITY_MAX = 4;
 
@@ -127,6 +159,39 @@ export class DeckView {
     this.maps = new Map((bn?.maps ?? []).map((m) => [m.deck, m]));
   }
 
+  /** The water on the decks over time (the report's `damage.water`), drawn at `setWaterTime`. */
+  setWater(water) {
+    this.water = water ?? [];
+    this.waterT = null;
+  }
+
+  /** Draw the water as it stands at time t [s]. */
+  setWaterTime(t) {
+    this.waterT = t;
+    this.drawWater();
+  }
+
+  drawWater() {
+    if (!this.svg) return;
+    for (const g of this.svg.querySelectorAll('g.water')) {
+      g.replaceChildren();
+      if (this.waterT == null) continue;
+      for (const w of this.water ?? []) {
+        if (w.deck !== g.dataset.deck) continue;
+        const p = planeAt(w.planes, this.waterT);
+        const [x0, x1] = w.x_m, [y0, y1] = w.y_m;
+        const rect = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+        for (const [level, cls] of [[WET_M, 'water-wet'], [CLOSED_M, 'water-closed']]) {
+          const poly = clipAbove(rect, p, level);
+          if (poly.length > 2) {
+            g.append(el('polygon', { class: cls, points: pts(poly) },
+              el('title', {}, `${w.compartment}: ${cls === 'water-closed' ? 'water 0.9 m deep or more, closed' : 'water 8 cm deep or more'}`)));
+          }
+        }
+      }
+    }
+  }
+
   /** The largest value of the current mode over all decks (for the congested-time scale). */
   scaleMax() {
     if (this.mode === 'peak_density') return DENSITY_MAX;
@@ -156,6 +221,11 @@ export class DeckView {
     for (const o of d.obstacles ?? []) base.append(el('polygon', { class: 'obst', points: pts(o) }));
     for (const r of d.handrails ?? []) base.append(el('polyline', { class: 'rail', points: pts(r), fill: 'none' }));
     g.append(base);
+    // The water on this deck (a damage case), clipped to where people walk.
+    const walkPath = d.walkable.map((a) => [ring(a.outer), ...(a.holes ?? []).map(ring)].join('')).join('');
+    const cid = `walk-clip-${++clipSeq}`;
+    g.append(el('clipPath', { id: cid }, el('path', { d: walkPath, 'clip-rule': 'evenodd' })));
+    g.append(el('g', { class: 'water', 'data-deck': d.id, 'clip-path': `url(#${cid})` }));
 
     const map = this.maps.get(d.id);
     const heatLayer = el('g', { class: 'heat', 'data-mode': this.mode });
@@ -268,6 +338,7 @@ export class DeckView {
     this.vb = [...vb];
     this.lastLayout = this.layout;
     this.container.append(svg);
+    this.drawWater();
     if (keep) this.restoreZoom(keep);
     else this.applyView();
   }

@@ -172,6 +172,50 @@ export function shareChart(share, marks = [], list = null) {
   return f.svg;
 }
 
+/**
+ * A damaged ship over time: heel and trim [°] on the left axis, sinkage [m] dashed on the
+ * right, from the report's `damage.history` ({t_s, heel_deg, trim_deg, sinkage_m}), up to
+ * `tmax` [s]; marks [{x, label}] as vertical lines (everyone out in 95 % of runs, the
+ * critical heel reached).
+ */
+export function floodChart(history, tmax, marks = []) {
+  const pts = history.filter((p) => p.t_s <= tmax);
+  const last = history.find((p) => p.t_s > tmax);
+  if (last) pts.push(last);
+  const deg = pts.flatMap((p) => [Math.abs(p.heel_deg), Math.abs(p.trim_deg)]);
+  const top = Math.max(5, Math.ceil(Math.max(...deg, 0) / 5) * 5);
+  const sink = Math.max(0.5, Math.ceil(Math.max(...pts.map((p) => Math.abs(p.sinkage_m)), 0) * 2) / 2);
+  const neg = pts.some((p) => p.heel_deg < -0.05 || p.trim_deg < -0.05);
+  const f = frame({ xDomain: [0, Math.max(tmax, 1)], yDomain: [neg ? -top : 0, top], xTime: true,
+    xLabel: 'time since alarm (min:s)', yLabel: 'heel, trim (°)', yFormat: (t) => `${t}°`, right: 56 });
+  const xr = f.W - f.m.r;
+  const ys = (m) => f.y(((neg ? -top : 0) + (m / sink) * (neg ? 2 * top : top)));
+  for (const t of ticks(0, sink, 4)) {
+    f.plot.append(el('text', { class: 'list-label', x: xr + 6, y: ys(t) + 4 }, `${t} m`));
+  }
+  f.plot.append(el('line', { class: 'axis', x1: xr, x2: xr, y1: f.m.t, y2: f.H - f.m.b }));
+  const line = (cls, get, label) => {
+    const d = pts.map((p) => [f.x(Math.min(p.t_s, tmax)), get(p)]);
+    if (d.length > 1) f.plot.append(el('path', { class: cls, d: path(d) }, el('title', {}, label)));
+  };
+  line('heel-line', (p) => f.y(p.heel_deg), 'heel (+ to starboard)');
+  line('trim-line', (p) => f.y(p.trim_deg), 'trim (+ by the bow)');
+  line('sinkage-line', (p) => ys(p.sinkage_m), 'sinkage at midships');
+  const end = pts.at(-1);
+  if (end) {
+    const lab = (y, text, cls) => f.plot.append(el('text', { class: cls, x: xr - 4, y: y - 5, 'text-anchor': 'end' }, text));
+    lab(f.y(end.heel_deg), 'heel', 'list-label');
+    lab(f.y(end.trim_deg), 'trim', 'mark-label');
+    lab(ys(end.sinkage_m), 'sinkage', 'mark-label');
+  }
+  for (const mk of marks) {
+    if (!(mk.x >= 0 && mk.x <= tmax)) continue;
+    f.plot.append(el('line', { class: 'mark', x1: f.x(mk.x), x2: f.x(mk.x), y1: f.m.t, y2: f.H - f.m.b }));
+    f.plot.append(el('text', { class: 'mark-label', x: f.x(mk.x) + 4, y: f.m.t + 12 }, mk.label));
+  }
+  return f.svg;
+}
+
 /** Sequential colour ramp (pale yellow → orange → dark red), t in 0..1; perceptually ordered. */
 export function heat(t) {
   t = Math.max(0, Math.min(1, t));

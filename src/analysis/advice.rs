@@ -48,6 +48,9 @@ pub struct GridPoint {
     pub initial_heel_deg: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heel_rate_deg_per_min: Option<f64>,
+    /// A damage sweep's alarm after the breach [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alarm_after_s: Option<f64>,
 }
 
 impl GridPoint {
@@ -58,7 +61,20 @@ impl GridPoint {
             sea_points: self.sea_points,
             initial_heel_deg: self.initial_heel_deg,
             heel_rate_deg_per_min: self.heel_rate_deg_per_min,
+            alarm_after_s: self.alarm_after_s,
         }
+    }
+}
+
+/// "10 min", "90 s", "1 min 30 s".
+fn alarm_words(s: f64) -> String {
+    let (m, r) = ((s / 60.0).floor(), s % 60.0);
+    if m == 0.0 {
+        format!("{r} s")
+    } else if r == 0.0 {
+        format!("{m} min")
+    } else {
+        format!("{m} min {r} s")
     }
 }
 
@@ -71,6 +87,8 @@ pub struct Condition {
     pub initial_heel_deg: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heel_rate_deg_per_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alarm_after_s: Option<f64>,
 }
 
 impl std::fmt::Display for Condition {
@@ -78,6 +96,11 @@ impl std::fmt::Display for Condition {
         write!(f, "sea state {}", self.sea_points)?;
         if let (Some(h), Some(r)) = (self.initial_heel_deg, self.heel_rate_deg_per_min) {
             write!(f, ", list from {h}° at {r}°/min")?;
+        }
+        match self.alarm_after_s {
+            Some(0.0) => write!(f, ", alarm at the breach")?,
+            Some(a) => write!(f, ", alarm {} after the breach", alarm_words(a))?,
+            None => {}
         }
         Ok(())
     }
@@ -643,6 +666,7 @@ mod tests {
                 heading_deg: 30.0,
                 initial_heel_deg: None,
                 heel_rate_deg_per_min: None,
+                alarm_after_s: None,
             },
             times_s: times.into_iter().map(Some).collect(),
         }

@@ -37,10 +37,28 @@ pub struct DeckFlooded {
     pub max_depth_m: f64,
 }
 
+/// The water of one compartment over the deck it floods, for drawing on the plan: its
+/// floor's extent and the depth plane d(x, y) = a + b x + c y [m] (dry where negative)
+/// at most `MAX_WATER_SAMPLES` times, interpolated linearly between them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WaterOnDeck {
+    pub deck: String,
+    pub compartment: String,
+    pub x_m: [f64; 2],
+    pub y_m: [f64; 2],
+    /// `[t_s, a, b, c]`, increasing in time.
+    pub planes: Vec<[f64; 4]>,
+}
+
+/// Most depth planes a compartment's water carries in a report.
+pub const MAX_WATER_SAMPLES: usize = 120;
+
 /// The damage block of a report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DamageRuns {
     pub breach: String,
+    /// The alarm after the breach [s]; every time here is since the alarm.
+    pub alarm_after_s: f64,
     /// `equilibrium`, `still_flooding`, `capsized` or `sank` (as `shipevac flood`).
     pub outcome: &'static str,
     /// When she capsized or sank [s].
@@ -58,7 +76,42 @@ pub struct DamageRuns {
     pub decks: Vec<DeckFlooded>,
     /// Heel, trim and sinkage over time.
     pub history: Vec<FloodPoint>,
+    /// The water on the decks over time: each compartment that takes 8 cm somewhere.
+    pub water: Vec<WaterOnDeck>,
     pub headline: String,
+}
+
+/// The water of every compartment that wets its deck, sampled evenly (the first and the
+/// last sample kept).
+fn water_on_decks(world: &World, f: &Flooding) -> Vec<WaterOnDeck> {
+    let sub = world.ship.subdivision.as_ref();
+    let mut out = Vec::new();
+    for (deck, areas) in world.ship.decks.iter().zip(&f.water) {
+        for a in areas.iter().filter(|a| a.max_depth_m() >= FLOODED_DEPTH_M) {
+            let (ts, ps) = (a.times(), a.planes());
+            let n = ts.len().min(MAX_WATER_SAMPLES);
+            let planes = (0..n)
+                .map(|j| {
+                    if n < 2 {
+                        0
+                    } else {
+                        j * (ts.len() - 1) / (n - 1)
+                    }
+                })
+                .map(|k| [ts[k], ps[k][0], ps[k][1], ps[k][2]])
+                .collect();
+            out.push(WaterOnDeck {
+                deck: deck.id.clone(),
+                compartment: sub
+                    .and_then(|s| s.compartments.get(a.compartment))
+                    .map_or_else(|| a.compartment.to_string(), |c| c.id.clone()),
+                x_m: a.x_m,
+                y_m: a.y_m,
+                planes,
+            });
+        }
+    }
+    out
 }
 
 /// The outcome's name and time, as `shipevac flood` prints them.
@@ -101,10 +154,12 @@ impl DamageRuns {
                 }
             })
             .collect();
+        let water = water_on_decks(world, f);
         let critical_heel_deg = f.critical_heel_rad.to_degrees();
         let headline = headline(critical_heel_deg, t_crit, aboard.as_ref(), runs, f);
         Some(DamageRuns {
             breach: f.breach.clone(),
+            alarm_after_s: f.alarm_after_s,
             outcome,
             outcome_t_s,
             critical_heel_deg,
@@ -113,6 +168,7 @@ impl DamageRuns {
             damaged_gm_m: f.gm_m,
             decks,
             history: f.history.clone(),
+            water,
             headline,
         })
     }
@@ -147,6 +203,7 @@ fn headline(
     f: &Flooding,
 ) -> String {
     let list = match t_crit {
+        Some(t) if t <= 0.0 => format!("the list is past {critical_deg:.0}° at the alarm"),
         Some(t) => format!("the list reaches {critical_deg:.0}° at {}", clock(t)),
         None => {
             let most = f

@@ -262,17 +262,24 @@ pub fn run(a: &Args) -> ExitCode {
 /// The damage block: the master's line, then the decks that take water.
 fn print_damage(d: &shipevac::analysis::damage_runs::DamageRuns) {
     println!("damage ({}, {}): {}", d.breach, d.outcome, d.headline);
+    if d.alarm_after_s > 0.0 {
+        println!(
+            "  the alarm {:.0} s after the breach: times are since the alarm",
+            d.alarm_after_s
+        );
+    }
     if let Some(gm) = d.damaged_gm_m {
         println!("  damaged GM {gm:.2} m (the roll in a sea follows it)");
     }
-    let at = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.0} s"));
     for deck in &d.decks {
+        let water = match (deck.wet_s, deck.closed_s) {
+            (None, _) => "stays dry".to_string(),
+            (Some(w), None) => format!("water from {w:.0} s, never 0.9 m deep"),
+            (Some(w), Some(c)) => format!("water from {w:.0} s, closed (0.9 m) from {c:.0} s"),
+        };
         println!(
-            "  deck {}: water from {}, closed (0.9 m) from {}, deepest {:.2} m",
-            deck.deck,
-            at(deck.wet_s),
-            at(deck.closed_s),
-            deck.max_depth_m
+            "  deck {}: {water}, deepest {:.2} m",
+            deck.deck, deck.max_depth_m
         );
     }
 }

@@ -45,6 +45,17 @@ pub struct Args {
     /// Where a hazard sweep's list stops growing [deg] (default 45, a capsize).
     #[arg(long)]
     final_heel_deg: Option<f64>,
+    /// A damage sweep: the breach (of the ship's subdivision) whose flooding gives the
+    /// list and the water on the decks (overrides the scenario's damage).
+    #[arg(long)]
+    breach: Option<String>,
+    /// With --breach: the heel the report times [deg] (default 20).
+    #[arg(long)]
+    critical_heel_deg: Option<f64>,
+    /// A damage sweep's alarms after the breach [s]: "muster now, or in ten minutes?"
+    /// (0,600); one question each.
+    #[arg(long, value_delimiter = ',')]
+    alarms_after_s: Vec<f64>,
     /// Time limit of each run [s] (overrides the scenario's): people isolated by a list
     /// stay aboard to it, so a hazard sweep's runs take that long.
     #[arg(long)]
@@ -99,7 +110,19 @@ pub fn run(a: &Args) -> ExitCode {
     if a.time_limit_s.is_some() {
         base.time_limit_s = a.time_limit_s;
     }
+    if let Some(breach) = &a.breach {
+        base.damage = Some(shipevac::scenario::DamageInput {
+            breach: breach.clone(),
+            critical_heel_deg: a
+                .critical_heel_deg
+                .unwrap_or(shipevac::analysis::list_runs::HEADLINE_HEEL_DEG),
+            alarm_after_s: 0.0,
+        });
+    } else if a.critical_heel_deg.is_some() {
+        return bad_input("--critical-heel-deg: goes with --breach");
+    }
     let grid = Grid {
+        alarms_after_s: a.alarms_after_s.clone(),
         initial_heels_deg: a.initial_heels_deg.clone(),
         heel_rates_deg_per_min: a.heel_rates_deg_min.clone(),
         final_heel_deg: a.final_heel_deg,
@@ -235,16 +258,21 @@ fn label(p: &PointSummary) -> String {
     }
 }
 
-/// A polar diagram per sea state with at least three headings.
+/// A polar diagram per sea state (and alarm, on a damage sweep) with at least three
+/// headings.
 fn polars(result: &SweepResult) -> Vec<(String, String)> {
-    let mut seas: Vec<u8> = result.grid.iter().map(|p| p.at.sea_points).collect();
+    let mut seas: Vec<(u8, Option<f64>)> = result
+        .grid
+        .iter()
+        .map(|p| (p.at.sea_points, p.at.alarm_after_s))
+        .collect();
     seas.dedup();
     seas.into_iter()
-        .filter_map(|sea| {
+        .filter_map(|(sea, alarm)| {
             let here: Vec<&PointSummary> = result
                 .grid
                 .iter()
-                .filter(|p| p.at.sea_points == sea)
+                .filter(|p| p.at.sea_points == sea && p.at.alarm_after_s == alarm)
                 .collect();
             let mut heads: Vec<f64> = here.iter().map(|p| p.at.heading_deg).collect();
             heads.sort_by(f64::total_cmp);
@@ -265,20 +293,32 @@ fn polars(result: &SweepResult) -> Vec<(String, String)> {
                     })
                 })
                 .collect();
-            let title = format!("p95 evacuation time by heading and speed, sea state {sea} points");
-            Some((format!("polar-{sea}.svg"), polar_svg(&title, &pts)))
+            let (title, file) = match alarm {
+                None => (
+                    format!("p95 evacuation time by heading and speed, sea state {sea} points"),
+                    format!("polar-{sea}.svg"),
+                ),
+                Some(a) => (
+                    format!(
+                        "p95 evacuation time by heading and speed, sea state {sea} points, \
+                         alarm {a} s after the breach"
+                    ),
+                    format!("polar-{sea}-alarm-{a}s.svg"),
+                ),
+            };
+            Some((file, polar_svg(&title, &pts)))
         })
         .collect()
 }
 
 fn runs_csv(result: &SweepResult) -> String {
     let mut csv = String::from(
-        "sea_points,speed_kn,heading_deg,initial_heel_deg,heel_rate_deg_per_min,replication,seed,evacuation_time_s,evacuated,failed,isolated,evacuated_share,lost_footing_share\n",
+        "sea_points,speed_kn,heading_deg,initial_heel_deg,heel_rate_deg_per_min,replication,seed,evacuation_time_s,evacuated,failed,isolated,evacuated_share,lost_footing_share,alarm_after_s\n",
     );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for r in &result.rows {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{}\n",
             r.at.sea_points,
             r.at.speed_kn,
             r.at.heading_deg,
@@ -292,7 +332,8 @@ fn runs_csv(result: &SweepResult) -> String {
             r.failed,
             r.isolated,
             r.evacuated_share,
-            r.lost_footing_share
+            r.lost_footing_share,
+            opt(r.at.alarm_after_s)
         ));
     }
     csv
@@ -303,6 +344,10 @@ fn print_table(result: &SweepResult) {
     print!("{:<6} {:>6} {:>8} ", "points", "kn", "heading");
     if hazard {
         print!("{:>7} {:>7} ", "heel0", "°/min");
+    }
+    let damage = result.grid.iter().any(|p| p.at.alarm_after_s.is_some());
+    if damage {
+        print!("{:>7} ", "alarm s");
     }
     println!(
         "{:>6} {:>8} {:>11} {:>11} {:>18} {:>9} {:>8}",
@@ -327,6 +372,9 @@ fn print_table(result: &SweepResult) {
         if let (Some(h), Some(r)) = (p.at.initial_heel_deg, p.at.heel_rate_deg_per_min) {
             print!("{h:>7} {r:>7} ");
         }
+        if let Some(a) = p.at.alarm_after_s {
+            print!("{a:>7} ");
+        }
         println!(
             "{:>6} {:>8} {:>11} {:>11} {:>18} {:>8.1}% {:>8.1}",
             p.replications,
@@ -345,7 +393,11 @@ fn print_table(result: &SweepResult) {
         .filter(|a| !(hazard && a.comparisons.is_empty()))
     {
         // The number first, the detail below it.
-        println!("{} points: {}", adv.sea_points, adv.headline);
+        if damage {
+            println!("{}: {}", adv.best.condition(), adv.headline);
+        } else {
+            println!("{} points: {}", adv.sea_points, adv.headline);
+        }
         println!("  {}", adv.text);
     }
 }

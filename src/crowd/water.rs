@@ -58,6 +58,8 @@ pub struct FloodPoint {
 pub struct Flooding {
     /// The breach (an id of the ship file's `subdivision.breaches`).
     pub breach: String,
+    /// How long after the breach the alarm sounded [s]: the times here are since it.
+    pub alarm_after_s: f64,
     /// The heel the master asks about [rad].
     pub critical_heel_rad: f64,
     /// When the heel first reaches it (interpolated; a capsize passes through every

@@ -121,6 +121,47 @@ pub struct FloodHistory {
     pub collapses: Vec<Collapse>,
 }
 
+impl FloodHistory {
+    /// The history as seen from time `t0` on (an alarm raised `t0` after the breach): the
+    /// last sample at or before `t0` becomes t = 0 (so the state at the alarm is at most
+    /// one step old), later ones and the outcome's and collapses' times move by −`t0`
+    /// (negative when they came before it).
+    pub fn since(&self, t0: f64) -> FloodHistory {
+        let first = self
+            .samples
+            .partition_point(|s| s.t_s <= t0)
+            .saturating_sub(1);
+        let samples = self.samples[first..]
+            .iter()
+            .enumerate()
+            .map(|(k, s)| FloodSample {
+                t_s: if k == 0 { 0.0 } else { s.t_s - t0 },
+                ..s.clone()
+            })
+            .collect();
+        let outcome = match self.outcome {
+            FloodOutcome::Capsize { t_s, heel_rad } => FloodOutcome::Capsize {
+                t_s: t_s - t0,
+                heel_rad,
+            },
+            FloodOutcome::Sinking { t_s } => FloodOutcome::Sinking { t_s: t_s - t0 },
+            o => o,
+        };
+        FloodHistory {
+            samples,
+            outcome,
+            collapses: self
+                .collapses
+                .iter()
+                .map(|c| Collapse {
+                    t_s: c.t_s - t0,
+                    ..*c
+                })
+                .collect(),
+        }
+    }
+}
+
 impl FloodCase {
     /// Check every field; the error names it (`openings[0].width_m`).
     pub fn validate(&self) -> Result<(), FloodError> {

@@ -259,6 +259,14 @@ pub struct DamageInput {
     pub breach: String,
     #[serde(default = "default_critical_heel")]
     pub critical_heel_deg: f64,
+    /// How long after the breach the alarm sounds [s] (0: at once): the flooding has run
+    /// that long when the scenario's clock, and everyone's response, starts.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub alarm_after_s: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn default_critical_heel() -> f64 {

@@ -201,6 +201,7 @@ pub fn damage_flooding(
     };
     let flooding = Flooding {
         breach: d.breach.clone(),
+        alarm_after_s: d.alarm_after_s,
         gm_m,
         critical_heel_rad: c.to_radians(),
         critical_t_s: crate::analysis::damage::critical_time(&history, c),
@@ -224,6 +225,10 @@ pub fn damage_flooding(
 /// deck-1 spaces, joined by 4 m² of fire doors, take 8,000 steps (8 s) to settle, at 1 mm
 /// 0.09 s, with the same heel, trim and sinkage to the printed digits.
 pub const DAMAGE_EQUALISED_HEAD_M: f64 = 1e-3;
+
+/// Latest alarm after the breach a damage scenario may ask about [s] (the flooding is
+/// computed that much longer).
+pub const MAX_ALARM_AFTER_S: f64 = 3600.0;
 
 /// The flooding settings of a damage scenario whose time limit is `t_end_s`.
 pub fn damage_flood_settings(t_end_s: f64) -> FloodSettings {
@@ -249,9 +254,28 @@ pub fn flood_history(
     let case = sub
         .flood_case(Some(&d.breach))
         .map_err(|e| FieldError::new("damage.breach", e))?;
-    let settings = damage_flood_settings(t_end_s);
-    let history =
-        simulate(&case, &settings).map_err(|e| FieldError::new("damage", e.to_string()))?;
+    let delay = d.alarm_after_s;
+    if !(delay.is_finite() && (0.0..=MAX_ALARM_AFTER_S).contains(&delay)) {
+        return Err(FieldError::new(
+            "damage.alarm_after_s",
+            format!("must be at least 0 and at most {MAX_ALARM_AFTER_S} s, got {delay}"),
+        ));
+    }
+    let settings = damage_flood_settings(t_end_s + delay);
+    let history = simulate(&case, &settings)
+        .map_err(|e| FieldError::new("damage", e.to_string()))?
+        .since(delay);
+    if let FloodOutcome::Capsize { t_s, .. } | FloodOutcome::Sinking { t_s } = history.outcome
+        && t_s <= 0.0
+    {
+        return Err(FieldError::new(
+            "damage.alarm_after_s",
+            format!(
+                "she is lost {:.0} s after the breach, before the alarm at {delay} s",
+                t_s + delay
+            ),
+        ));
+    }
     Ok((case, history))
 }
 

@@ -45,6 +45,9 @@ pub struct Question {
     pub heel_rate_deg_per_min: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_heel_deg: Option<f64>,
+    /// A damage sweep's alarm after the breach at this question [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alarm_after_s: Option<f64>,
     pub advice: AdviceSettings,
     /// Most runs per part, fixed when the sweep is queued so that every join of the
     /// question (in whatever version of the service) replays the same parts.
@@ -138,6 +141,7 @@ mod tests {
             initial_heel_deg: None,
             heel_rate_deg_per_min: None,
             final_heel_deg: None,
+            alarm_after_s: None,
             advice: AdviceSettings::default(),
             part_runs: 7,
         }

@@ -60,6 +60,10 @@ pub struct SweepRequest {
     pub heel_rates_deg_per_min: Vec<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_heel_deg: Option<f64>,
+    /// A damage sweep ("muster now, or in ten minutes?"): the alarm this long after the
+    /// base scenario's breach [s]; one question per sea state × alarm.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub alarms_after_s: Vec<f64>,
     /// How margins are judged (`tolerance_s`, default 10 s).
     #[serde(default)]
     pub advice: AdviceSettings,
@@ -75,6 +79,7 @@ impl SweepRequest {
             initial_heels_deg: self.initial_heels_deg.clone(),
             heel_rates_deg_per_min: self.heel_rates_deg_per_min.clone(),
             final_heel_deg: self.final_heel_deg,
+            alarms_after_s: self.alarms_after_s.clone(),
         }
     }
 
@@ -123,10 +128,13 @@ impl SweepRequest {
             .into_iter()
             .map(|c| {
                 let mut scenario = self.scenario.clone();
-                let list = match (c.initial_heel_deg, c.heel_rate_deg_per_min) {
+                let mut list = match (c.initial_heel_deg, c.heel_rate_deg_per_min) {
                     (Some(h), Some(r)) => format!(", list {h}° + {r}°/min"),
                     _ => String::new(),
                 };
+                if let Some(a) = c.alarm_after_s {
+                    list.push_str(&format!(", alarm +{a} s"));
+                }
                 scenario.name = format!(
                     "{} [{} pts{list}]",
                     if self.name.is_empty() {
@@ -144,6 +152,7 @@ impl SweepRequest {
                     initial_heel_deg: c.initial_heel_deg,
                     heel_rate_deg_per_min: c.heel_rate_deg_per_min,
                     final_heel_deg: c.initial_heel_deg.and(self.final_heel_deg),
+                    alarm_after_s: c.alarm_after_s,
                     advice: self.advice,
                     part_runs: PART_RUNS,
                 }
@@ -173,6 +182,7 @@ impl Question {
             initial_heels_deg: self.initial_heel_deg.into_iter().collect(),
             heel_rates_deg_per_min: self.heel_rate_deg_per_min.into_iter().collect(),
             final_heel_deg: self.final_heel_deg,
+            alarms_after_s: self.alarm_after_s.into_iter().collect(),
         }
     }
 
@@ -182,6 +192,7 @@ impl Question {
             sea_points: self.sea_points,
             initial_heel_deg: self.initial_heel_deg,
             heel_rate_deg_per_min: self.heel_rate_deg_per_min,
+            alarm_after_s: self.alarm_after_s,
         }
     }
 

@@ -1,5 +1,6 @@
 //! A sweep's grid: sea states × speeds × headings and, for a hazard sweep, the list's
-//! initial heels × heel rates (Kim, Kim & Han 2020's hazard map); its checks and the
+//! initial heels × heel rates (Kim, Kim & Han 2020's hazard map), for a damage sweep the
+//! alarm's delay after the breach ("muster now, or in ten minutes?"); its checks and the
 //! base scenario at each point.
 
 use serde::{Deserialize, Serialize};
@@ -7,7 +8,8 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::advice::{Condition, GridPoint};
 use crate::error::FieldError;
 use crate::scenario::handling::{
-    MAX_LIST_HEEL_DEG, check_angle_deg, check_heading_deg, check_heel_rate, check_speed_kn,
+    MAX_ALARM_AFTER_S, MAX_LIST_HEEL_DEG, check_angle_deg, check_heading_deg, check_heel_rate,
+    check_speed_kn,
 };
 use crate::scenario::{ListInput, Scenario, SeaInput};
 
@@ -35,6 +37,10 @@ pub struct Grid {
     /// heel's side]; default `MAX_LIST_HEEL_DEG`, past where anyone can move (a capsize).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_heel_deg: Option<f64>,
+    /// A damage sweep's alarms after the breach [s]: one question each, the flooding
+    /// that much further on when people start (the base scenario names the breach).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub alarms_after_s: Vec<f64>,
 }
 
 impl Grid {
@@ -47,6 +53,7 @@ impl Grid {
             initial_heels_deg: Vec::new(),
             heel_rates_deg_per_min: Vec::new(),
             final_heel_deg: None,
+            alarms_after_s: Vec::new(),
         }
     }
 
@@ -55,7 +62,7 @@ impl Grid {
         !self.initial_heels_deg.is_empty() || !self.heel_rates_deg_per_min.is_empty()
     }
 
-    /// The questions: sea state slowest, then initial heel, heel rate fastest.
+    /// The questions: sea state slowest, then initial heel, heel rate, alarm fastest.
     pub fn conditions(&self) -> Vec<Condition> {
         let lists: Vec<(Option<f64>, Option<f64>)> = if self.is_hazard() {
             let mut v = Vec::new();
@@ -68,14 +75,22 @@ impl Grid {
         } else {
             vec![(None, None)]
         };
+        let alarms: Vec<Option<f64>> = if self.alarms_after_s.is_empty() {
+            vec![None]
+        } else {
+            self.alarms_after_s.iter().copied().map(Some).collect()
+        };
         let mut v = Vec::new();
         for &sea_points in &self.sea_points {
             for &(initial_heel_deg, heel_rate_deg_per_min) in &lists {
-                v.push(Condition {
-                    sea_points,
-                    initial_heel_deg,
-                    heel_rate_deg_per_min,
-                });
+                for &alarm_after_s in &alarms {
+                    v.push(Condition {
+                        sea_points,
+                        initial_heel_deg,
+                        heel_rate_deg_per_min,
+                        alarm_after_s,
+                    });
+                }
             }
         }
         v
@@ -93,6 +108,7 @@ impl Grid {
                         heading_deg,
                         initial_heel_deg: c.initial_heel_deg,
                         heel_rate_deg_per_min: c.heel_rate_deg_per_min,
+                        alarm_after_s: c.alarm_after_s,
                     });
                 }
             }
@@ -106,6 +122,7 @@ impl Grid {
             sea_points: vec![c.sea_points],
             initial_heels_deg: c.initial_heel_deg.into_iter().collect(),
             heel_rates_deg_per_min: c.heel_rate_deg_per_min.into_iter().collect(),
+            alarms_after_s: c.alarm_after_s.into_iter().collect(),
             ..self.clone()
         }
     }
@@ -164,6 +181,14 @@ impl Grid {
         if let Some(end) = self.final_heel_deg {
             check_angle_deg(end, MAX_LIST_HEEL_DEG).map_err(|e| e.under("final_heel_deg"))?;
         }
+        for (i, &a) in self.alarms_after_s.iter().enumerate() {
+            if !(a.is_finite() && (0.0..=MAX_ALARM_AFTER_S).contains(&a)) {
+                return Err(FieldError::new(
+                    format!("alarms_after_s[{i}]"),
+                    format!("must be at least 0 and at most {MAX_ALARM_AFTER_S} s, got {a}"),
+                ));
+            }
+        }
         for (i, &points) in self.sea_points.iter().enumerate() {
             SeaInput::Points { points }
                 .spec()
@@ -189,6 +214,7 @@ impl Grid {
             &self.heel_rates_deg_per_min,
             |a, b| a == b,
         )?;
+        once("alarms_after_s", &self.alarms_after_s, |a, b| a == b)?;
         Ok(())
     }
 }
@@ -225,6 +251,20 @@ pub fn check_base(base: &Scenario, grid: &Grid) -> Result<(), FieldError> {
              speed and heading and cannot be swept (run it as a scenario)",
         ));
     }
+    if !grid.alarms_after_s.is_empty() && base.damage.is_none() {
+        return Err(FieldError::new(
+            "alarms_after_s",
+            "is when the alarm sounds after a breach: give the base scenario a damage \
+             (its breach)",
+        ));
+    }
+    if grid.is_hazard() && base.damage.is_some() {
+        return Err(FieldError::new(
+            "scenario.damage",
+            "a hazard sweep sets the list of each point; a damage case's list comes from \
+             its flooding (sweep alarms_after_s instead)",
+        ));
+    }
     if grid.is_hazard() && (base.list.is_some() || base.heel_deg != 0.0 || base.trim_deg != 0.0) {
         return Err(FieldError::new(
             "scenario.list",
@@ -246,6 +286,9 @@ pub fn point_scenario(base: &Scenario, grid: &Grid, at: GridPoint) -> Scenario {
     sc.heading_deg = at.heading_deg;
     if let Some(list) = grid.list_at(&at) {
         sc.list = Some(list);
+    }
+    if let (Some(a), Some(d)) = (at.alarm_after_s, sc.damage.as_mut()) {
+        d.alarm_after_s = a;
     }
     sc
 }

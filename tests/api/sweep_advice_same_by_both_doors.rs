@@ -136,6 +136,7 @@ fn cli_and_api_sweeps_give_the_same_advice_for_the_same_grid_and_seed() {
         initial_heels_deg: vec![],
         heel_rates_deg_per_min: vec![],
         final_heel_deg: None,
+        alarms_after_s: vec![],
         advice: AdviceSettings::default(),
     };
     let (_, cli) = same_by_both(&req, &ship);
@@ -161,6 +162,7 @@ fn auto_replications_give_the_same_runs_and_advice_by_both_doors_and_stop_within
         initial_heels_deg: vec![],
         heel_rates_deg_per_min: vec![],
         final_heel_deg: None,
+        alarms_after_s: vec![],
         advice: AdviceSettings { tolerance_s: 2.0 },
     };
     let (_, cli) = same_by_both(&req, &ship);
@@ -247,6 +249,7 @@ fn a_bad_auto_setting_is_refused_naming_its_field() {
         initial_heels_deg: vec![],
         heel_rates_deg_per_min: vec![],
         final_heel_deg: None,
+        alarms_after_s: vec![],
         advice: AdviceSettings::default(),
     };
     let e = req.validate().unwrap_err().to_string();
@@ -267,6 +270,7 @@ fn a_hazard_sweep_gives_the_same_map_by_both_doors() {
         initial_heels_deg: vec![0.0, 20.0],
         heel_rates_deg_per_min: vec![5.0, 30.0],
         final_heel_deg: Some(40.0),
+        alarms_after_s: vec![],
         advice: AdviceSettings::default(),
     };
     assert_eq!(req.job_bodies().len(), 4, "one question per cell");

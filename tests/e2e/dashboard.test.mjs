@@ -223,6 +223,56 @@ test('growing list: the officer gives heel, rate and end; the answer says who is
   await page.close();
 });
 
+test('damage: the officer picks a breach; the answer draws heel, trim and sinkage against the evacuation, and the water on the deck plan', async () => {
+  const page = await open();
+  await smallScenario(page);
+  await page.selectOption('#f-response', 'day');
+  await until(page, 'the built-in ship\'s breaches offered', () => document.querySelectorAll('#f-breach option').length >= 2
+    && !document.querySelector('#f-list-damage').disabled);
+  await page.check('input[name="list_mode"][value="damage"]');
+  assert.equal(await page.isVisible('#f-heel'), false, 'the steady heel is hidden');
+  await page.selectOption('#f-breach', 'bow-collision');
+  await page.fill('#f-critical-heel', '10');
+  await page.check('#f-replay');
+  await page.click('#submit');
+  await until(page, 'the damage answer', () => !document.querySelector('#damage-card').hidden
+    && /the list stays below 10°|the list reaches 10°/.test(document.querySelector('#damage-headline')?.textContent ?? '')
+    && document.querySelector('#job-status')?.textContent === 'done', null, 120000);
+  await until(page, 'heel, trim and sinkage drawn', () => ['heel-line', 'trim-line', 'sinkage-line']
+    .every((c) => document.querySelector(`#plot-flood path.${c}`) !== null));
+  // The bow collision floods deck 1 from about 2:12 (docs/flooding.md) and never closes it.
+  const table = await page.textContent('#damage-table');
+  assert.match(table, /Deck 1water from 2:\d\d; deepest 0\.3\d m/);
+  assert.match(table, /she settles/);
+  assert.match(await page.textContent('#inputs'), /breach bow-collision; critical heel 10°/);
+  // The replay's last frame is past 2:12 (people respond from 5 min): deck 1 shows water.
+  await page.selectOption('#deck-select', '1');
+  await until(page, 'the replay ready', () => Number(document.querySelector('#scrub').max) > 0);
+  await page.evaluate(() => {
+    const s = document.querySelector('#scrub');
+    s.value = s.max;
+    s.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  await until(page, 'water on deck 1', () => document.querySelectorAll('#deck-plan g.water polygon.water-wet').length > 0
+    && !document.querySelector('#water-note').hidden);
+  await page.locator('#deck-plan').screenshot({ path: path.join(SHOTS, '03c-deck1-water.png') });
+  await page.locator('#damage-card').screenshot({ path: path.join(SHOTS, '03d-damage.png') });
+  // At the start of the replay the deck is still dry.
+  await page.evaluate(() => {
+    const s = document.querySelector('#scrub');
+    s.value = '0';
+    s.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  await until(page, 'deck 1 dry at the alarm', () => document.querySelectorAll('#deck-plan g.water polygon').length === 0);
+  // Asking again puts the damage case back in the form.
+  await page.click('#ask-again');
+  await until(page, 'the damage back in the form', () => document.querySelector('#f-breach').value === 'bow-collision'
+    && document.querySelector('input[name="list_mode"][value="damage"]').checked
+    && document.querySelector('#f-critical-heel').value === '10');
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
 test('bad values: the server message appears by the field it names', async () => {
   const page = await open();
   await smallScenario(page);

@@ -49,6 +49,46 @@ fn damage_list_is_the_floodings_heel_and_trim() {
 }
 
 #[test]
+fn an_alarm_after_the_breach_starts_the_crowd_on_the_flooding_that_far_on() {
+    // "Muster now, or in a minute?": with the alarm 60 s after the breach the crowd's
+    // clock starts on the list the flooding has reached by then, and everything the
+    // report times (the critical heel, the history) is a minute earlier on it.
+    let ship = load_ship("builtin:costa-allegra").unwrap();
+    let at = |alarm: f64| {
+        let sc = scenario(&format!(
+            r#", "damage": {{"breach": "{BREACH}", "critical_heel_deg": 5,
+                "alarm_after_s": {alarm}}}"#
+        ));
+        sc.world(ship.clone()).unwrap()
+    };
+    let (now, later) = (at(0.0), at(60.0));
+    let flood = |w: &shipevac::crowd::World| w.motion.as_ref().unwrap().flooding.clone().unwrap();
+    let (f0, f60) = (flood(&now), flood(&later));
+    let list = |w: &shipevac::crowd::World, t: f64| w.motion.as_ref().unwrap().list.at(t).0;
+    // the state at the alarm is at most one flooding step old
+    for t in [0.0, 30.0, 120.0, 600.0] {
+        let (a, b) = (list(&now, t + 60.0), list(&later, t));
+        assert!(
+            (a - b).abs() < 0.05_f64.to_radians(),
+            "{t} s: {a} against {b}"
+        );
+    }
+    assert!(list(&later, 0.0).to_degrees() > 5.0, "past 5° a minute in");
+    let (c0, c60) = (f0.critical_t_s.unwrap(), f60.critical_t_s.unwrap());
+    println!("5° at {c0:.1} s after a prompt alarm; {c60:.1} s after one a minute late");
+    assert!(c0 > 30.0 && c60 <= 0.0 + 1e-9, "{c0} {c60}");
+    assert!(f60.history[0].heel_deg > 5.0);
+    // and out of the accepted range, the field is named
+    let e = scenario(&format!(
+        r#", "damage": {{"breach": "{BREACH}", "alarm_after_s": -1}}"#
+    ))
+    .world(ship.clone())
+    .err()
+    .expect("refused");
+    assert_eq!(e.path, "damage.alarm_after_s");
+}
+
+#[test]
 fn damage_refusals_name_the_field() {
     let ship = load_ship("builtin:costa-allegra").unwrap();
     let err = |extra: &str, ship: shipevac::ship::layout::Ship| {
@@ -183,4 +223,64 @@ fn the_bow_collision_puts_water_on_deck_1_and_people_wade_through_it() {
     assert!(deck1.closed_s.is_none());
     assert!(d.time_to_critical_heel_s.is_none());
     assert_eq!(report.failures.trapped_by_water, 0.0);
+}
+
+/// "Muster now, or in two minutes?" as a sweep: one question per alarm, each with the
+/// paired advice over the options, each point's crowd starting on the flooding that far on.
+#[test]
+fn a_damage_sweep_asks_one_question_per_alarm() {
+    use shipevac::analysis::advice::AdviceSettings;
+    use shipevac::sweep::{Grid, point_scenario};
+    let ship = load_ship("builtin:costa-allegra").unwrap();
+    let mut base = scenario(&format!(
+        r#", "damage": {{"breach": "{BREACH}", "critical_heel_deg": 5}}, "replications": 3"#
+    ));
+    base.time_limit_s = Some(300.0);
+    let grid = Grid {
+        alarms_after_s: vec![0.0, 120.0],
+        ..Grid::new(vec![0], vec![0.0, 10.0], vec![0.0])
+    };
+    grid.validate().unwrap();
+    shipevac::sweep::check_base(&base, &grid).unwrap();
+    let heel_at_alarm = |alarm: f64| {
+        let at = grid
+            .points()
+            .into_iter()
+            .find(|p| p.alarm_after_s == Some(alarm))
+            .unwrap();
+        let w = point_scenario(&base, &grid, at)
+            .world(ship.clone())
+            .unwrap();
+        w.motion.as_ref().unwrap().list.at(0.0).0.to_degrees()
+    };
+    // upright at a prompt alarm; two minutes on, the wing voids have her past 5°
+    let (h0, h120) = (heel_at_alarm(0.0), heel_at_alarm(120.0));
+    println!("heel at the alarm: {h0:.2}° now, {h120:.2}° two minutes on");
+    assert!(h0.abs() < 0.01 && h120 > 5.0, "{h0} {h120}");
+    let r =
+        shipevac::sweep::run(&base, &ship, &grid, &AdviceSettings::default(), &|_, _| {}).unwrap();
+    assert_eq!(r.grid.len(), 4);
+    assert_eq!(r.advice.len(), 2);
+    let said: Vec<String> = r
+        .advice
+        .iter()
+        .map(|a| a.best.condition().to_string())
+        .collect();
+    assert_eq!(
+        said,
+        [
+            "sea state 0, alarm at the breach",
+            "sea state 0, alarm 2 min after the breach"
+        ]
+    );
+    // alarms without a breach, or a breach swept as a hazard map, are refused by name
+    let mut intact = base.clone();
+    intact.damage = None;
+    let e = shipevac::sweep::check_base(&intact, &grid).unwrap_err();
+    assert_eq!(e.path, "alarms_after_s");
+    let bad = Grid {
+        alarms_after_s: vec![0.0, -5.0],
+        ..grid.clone()
+    };
+    assert_eq!(bad.validate().unwrap_err().path, "alarms_after_s[1]");
 }
