@@ -934,7 +934,9 @@ function renderDamage(d, summary) {
   $('damage-headline').textContent = `${d.headline[0].toUpperCase()}${d.headline.slice(1)}.`;
   const p95 = summary?.evacuation_time_s?.p95;
   const tEnd = d.history.at(-1)?.t_s ?? 0;
-  const tmax = Math.max(60, Math.min(tEnd, 1.25 * Math.max(p95 ?? 0, d.time_to_critical_heel_s ?? 0) || tEnd));
+  // Up to just past everyone out (and the critical heel); the whole flooding when
+  // someone was left aboard.
+  const tmax = p95 == null ? Math.max(60, tEnd) : Math.max(60, 1.15 * Math.max(p95, d.time_to_critical_heel_s ?? 0));
   const marks = [];
   if (p95 != null) marks.push({ x: p95, label: `everyone out (p95) ${fmtClock(p95)}` });
   if (d.time_to_critical_heel_s != null) marks.push({ x: d.time_to_critical_heel_s, label: `${d.critical_heel_deg}° at ${fmtClock(d.time_to_critical_heel_s)}` });
@@ -942,10 +944,12 @@ function renderDamage(d, summary) {
   const outcome = { equilibrium: 'she settles (equilibrium)', still_flooding: 'still flooding at the time limit', capsized: 'she capsizes', sank: 'she sinks' }[d.outcome] ?? d.outcome;
   const last = d.history.at(-1);
   const a = d.aboard_at_critical_heel;
+  // No "-0.0": a value that rounds to zero is zero.
+  const fix = (v, k) => (Math.abs(v) < 0.5 * 10 ** -k ? 0 : v).toFixed(k);
   const rows = [
     ['Alarm', d.alarm_after_s > 0 ? `${fmtClock(d.alarm_after_s)} after the breach; the times here are since the alarm` : 'at the breach'],
     ['Outcome', `${outcome}${d.outcome_t_s != null ? ` at ${fmtClock(d.outcome_t_s)}` : ''}`],
-    ['At the end', last ? `heel ${last.heel_deg.toFixed(1)}°, trim ${last.trim_deg.toFixed(2)}°, sinkage ${last.sinkage_m.toFixed(2)} m (${fmtClock(last.t_s)})` : '–'],
+    ['At the end', last ? `heel ${fix(last.heel_deg, 1)}°, trim ${fix(last.trim_deg, 2)}°, sinkage ${fix(last.sinkage_m, 2)} m (${d.outcome === 'equilibrium' ? 'settled by' : 'at'} ${fmtClock(last.t_s)})` : '–'],
     [`List reaches ${d.critical_heel_deg}°`, d.time_to_critical_heel_s != null ? fmtClock(d.time_to_critical_heel_s) : 'never (within the time limit)'],
     ['Aboard then', a ? `${a.mean.toFixed(1)} on average (95 % interval ${a.ci95?.[0] != null ? `${a.ci95[0].toFixed(1)}–${a.ci95[1].toFixed(1)}` : 'too few runs'}; at most ${a.max}; ${a.runs} runs)` : '–'],
     ['Damaged GM', d.damaged_gm_m != null ? `${d.damaged_gm_m.toFixed(2)} m (she rolls at it)` : '–'],

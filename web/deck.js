@@ -221,11 +221,9 @@ export class DeckView {
     for (const o of d.obstacles ?? []) base.append(el('polygon', { class: 'obst', points: pts(o) }));
     for (const r of d.handrails ?? []) base.append(el('polyline', { class: 'rail', points: pts(r), fill: 'none' }));
     g.append(base);
-    // The water on this deck (a damage case), clipped to where people walk.
-    const walkPath = d.walkable.map((a) => [ring(a.outer), ...(a.holes ?? []).map(ring)].join('')).join('');
-    const cid = `walk-clip-${++clipSeq}`;
-    g.append(el('clipPath', { id: cid }, el('path', { d: walkPath, 'clip-rule': 'evenodd' })));
-    g.append(el('g', { class: 'water', 'data-deck': d.id, 'clip-path': `url(#${cid})` }));
+    // The water on this deck (a damage case): over the whole floor of each compartment,
+    // casings and cabins included, as the flooding has it.
+    g.append(el('g', { class: 'water', 'data-deck': d.id }));
 
     const map = this.maps.get(d.id);
     const heatLayer = el('g', { class: 'heat', 'data-mode': this.mode });

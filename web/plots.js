@@ -182,6 +182,8 @@ export function floodChart(history, tmax, marks = []) {
   const pts = history.filter((p) => p.t_s <= tmax);
   const last = history.find((p) => p.t_s > tmax);
   if (last) pts.push(last);
+  // After the last point the ship holds where the flooding left her (an equilibrium).
+  else if (pts.length && pts.at(-1).t_s < tmax) pts.push({ ...pts.at(-1), t_s: tmax });
   const deg = pts.flatMap((p) => [Math.abs(p.heel_deg), Math.abs(p.trim_deg)]);
   const top = Math.max(5, Math.ceil(Math.max(...deg, 0) / 5) * 5);
   const sink = Math.max(0.5, Math.ceil(Math.max(...pts.map((p) => Math.abs(p.sinkage_m)), 0) * 2) / 2);

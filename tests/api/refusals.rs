@@ -425,6 +425,25 @@ async fn a_sweep_grid_or_base_scenario_out_of_range_is_422_naming_the_field() {
                 "invalid",
                 Some("scenario.list"),
             ),
+            // A damage sweep: alarms need the base scenario's breach, and in range.
+            (
+                SWEEPS,
+                sweep(&|w| w["alarms_after_s"] = json!([0, 600])).to_string(),
+                422,
+                "invalid",
+                Some("alarms_after_s"),
+            ),
+            (
+                SWEEPS,
+                sweep(&|w| {
+                    w["alarms_after_s"] = json!([0, 3601]);
+                    w["scenario"]["damage"] = json!({"breach": "two-compartments-amidships"});
+                })
+                .to_string(),
+                422,
+                "invalid",
+                Some("alarms_after_s[1]"),
+            ),
         ],
     )
     .await;

@@ -236,7 +236,7 @@ test('damage: the officer picks a breach; the answer draws heel, trim and sinkag
   await page.check('#f-replay');
   await page.click('#submit');
   await until(page, 'the damage answer', () => !document.querySelector('#damage-card').hidden
-    && /the list stays below 10°|the list reaches 10°/.test(document.querySelector('#damage-headline')?.textContent ?? '')
+    && /the list stays below 10°|the list reaches 10°/i.test(document.querySelector('#damage-headline')?.textContent ?? '')
     && document.querySelector('#job-status')?.textContent === 'done', null, 120000);
   await until(page, 'heel, trim and sinkage drawn', () => ['heel-line', 'trim-line', 'sinkage-line']
     .every((c) => document.querySelector(`#plot-flood path.${c}`) !== null));
