@@ -196,9 +196,8 @@ fn the_bow_collision_puts_water_on_deck_1() {
     // The fore peak and the stores aft of it flood and she trims by the bow until the
     // sea comes in through the hole in deck 1's side: water spreads aft along deck 1
     // through the corridors' fire doors (docs/flooding.md, "The built-in ship damaged").
-    // Known defect: the generated hull's sections at the fine ends are narrower than
-    // deck 1's plan (3.6 m against the corridors 12.6 m apart in the stem's tenth), so
-    // the water lies in the centre casing there and nobody wades in it.
+    // Known defect (docs/flooding.md): the generated hull runs 11 m further forward than
+    // deck 1's plan, so the water lies forward of where anyone walks.
     let ship = load_ship("builtin:costa-allegra").unwrap();
     let alone = shipevac::analysis::damage::assess(
         &ship,
