@@ -1,6 +1,7 @@
 //! Turning replications into answers: statistics, densities of evacuation time, density
 //! and bottleneck maps, the IMO assessment, advice on speed and heading.
 
+pub mod abandonment;
 pub mod adaptive;
 pub mod advice;
 pub mod ci;

@@ -12,6 +12,7 @@ use shipevac::ship::{generator, render, validate};
 use super::{BAD_INPUT, bad_input, write_out};
 
 mod import;
+mod muster;
 
 #[derive(Subcommand)]
 pub enum Command {
@@ -47,6 +48,21 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Print the muster list (stations, people assigned, capacity, craft) and E + L per
+    /// station and for the ship at a list and trim (docs/abandonment.md); exit 2 if the
+    /// ship is invalid or has no muster list.
+    Muster {
+        ship: String,
+        /// List [deg], starboard down positive (to port negative).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        heel_deg: f64,
+        /// Trim [deg], bow down positive.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        trim_deg: f64,
+        /// Print the plan as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Make a ship file from general-arrangement drawings (DXF), one deck per drawing
     /// or per region; exit 2 with every problem, its layer, handle and coordinates.
     Import(import::Args),
@@ -63,6 +79,12 @@ pub fn run(c: Command) -> ExitCode {
             out,
         } => render_ship(&ship, &decks, routes, scale, &out),
         Command::Generate { params, out } => generate(params.as_deref(), &out),
+        Command::Muster {
+            ship,
+            heel_deg,
+            trim_deg,
+            json,
+        } => muster::run(&ship, heel_deg, trim_deg, json),
         Command::Import(a) => import::run(a),
     }
 }

@@ -1,7 +1,9 @@
 //! Ships compiled into the binary, named `builtin:NAME` in scenarios.
 
 use crate::error::FieldError;
-use crate::ship::generator::{ExitPlan, ShipParams, costa_allegra_subdivision, generate};
+use crate::ship::generator::{
+    ExitPlan, ShipParams, costa_allegra_muster, costa_allegra_subdivision, generate,
+};
 use crate::ship::layout::Ship;
 
 /// Names of the built-in ships.
@@ -30,6 +32,8 @@ pub fn get(name: &str) -> Result<Ship, FieldError> {
                 .map_err(|e| FieldError::new("ship", format!("builtin:{name}: {e}")))?;
             // her documented stand-in subdivision, for flooding (docs/flooding.md)
             ship.subdivision = Some(costa_allegra_subdivision(&p, &ship));
+            // her documented stand-in muster list (docs/abandonment.md)
+            ship.muster = Some(costa_allegra_muster(&p, &ship));
             Ok(ship)
         }
         None => Err(FieldError::new(

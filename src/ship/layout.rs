@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Aabb, Segment, Vec2, ring_edges};
+use crate::ship::muster::Muster;
 use crate::ship::subdivision::Subdivision;
 
 /// A ship: a set of decks in the ship frame (x forward, y to port, z up; metres) and
@@ -23,6 +24,10 @@ pub struct Ship {
     /// The watertight subdivision, for flooding (`docs/ship-format.md`, "Subdivision").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subdivision: Option<Subdivision>,
+    /// The muster list: assembly stations, who musters where, survival craft, crew duty
+    /// stations (`docs/ship-format.md`, "Muster list").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muster: Option<Muster>,
 }
 
 /// A main vertical zone: the part of every deck between two fire-zone bulkheads.

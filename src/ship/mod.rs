@@ -8,6 +8,7 @@ pub mod dxf;
 pub mod generator;
 mod keyed;
 pub mod layout;
+pub mod muster;
 pub mod quadtree;
 pub mod render;
 pub mod routes;

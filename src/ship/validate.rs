@@ -271,6 +271,9 @@ pub fn validate(ship: &Ship) -> Result<(), Problems> {
     if let Some(sub) = &ship.subdivision {
         crate::ship::subdivision::check(ship, sub, &mut r.0);
     }
+    if let Some(m) = &ship.muster {
+        crate::ship::muster::check(ship, m, &mut r.0);
+    }
     if r.0.is_empty() {
         Ok(())
     } else {

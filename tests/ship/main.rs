@@ -3,4 +3,5 @@
 mod builtin;
 mod check_errors;
 mod dxf_import;
+mod muster;
 mod render;

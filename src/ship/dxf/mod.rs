@@ -394,6 +394,7 @@ pub fn import_checked(
         stairs: stairs.into_iter().map(|(s, _, _)| s).collect(),
         vertical_zones: Vec::new(),
         subdivision: None,
+        muster: None,
     };
     match check(&ship) {
         Ok(summary) => Ok(Imported {

@@ -30,6 +30,7 @@
 
 mod builder;
 mod deck;
+mod muster;
 mod params;
 mod public_rooms;
 mod subdivision;
@@ -41,6 +42,7 @@ use builder::{DeckBuilder, mm, seg};
 use deck::build_deck;
 use params::WALL;
 
+pub use muster::costa_allegra as costa_allegra_muster;
 pub use params::{DeckUse, ExitPlan, MUSTER_M2_PER_PERSON, ShipParams};
 pub use subdivision::costa_allegra as costa_allegra_subdivision;
 
@@ -101,6 +103,7 @@ pub fn generate(p: &ShipParams) -> Result<Ship, FieldError> {
         stairs,
         vertical_zones: vertical_zones(p),
         subdivision: None,
+        muster: None,
     })
 }
 
