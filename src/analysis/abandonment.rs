@@ -187,6 +187,14 @@ pub fn plan_with(
     if !(trim_rad.is_finite() && trim_rad.abs() < half_pi) {
         return Err(format!("trim: must be within ±90°, got {} rad", trim_rad));
     }
+    for (i, c) in m.craft.iter().enumerate() {
+        let r = c.rate_per_min.unwrap_or(p.lifeboat_boarding_per_s * 60.0);
+        if !(r.is_finite() && r > 0.0) {
+            return Err(format!(
+                "muster.craft[{i}].rate_per_min: must be > 0 persons/min, got {r}"
+            ));
+        }
+    }
     let loads = muster::loads(ship, m);
     let high = if heel_rad > 0.0 {
         Some(Side::Port)
@@ -543,5 +551,9 @@ mod tests {
         let (s, m) = ship(1, 10, 1, 20.0);
         assert!(plan(&s, &m, f64::NAN, 0.0).is_err());
         assert!(plan(&s, &m, 0.0, 2.0).is_err());
+        let mut zero = m.clone();
+        zero.craft[0].rate_per_min = Some(0.0);
+        let e = plan(&s, &zero, 0.0, 0.0).unwrap_err();
+        assert!(e.starts_with("muster.craft[0].rate_per_min"), "{e}");
     }
 }

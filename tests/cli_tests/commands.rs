@@ -162,3 +162,60 @@ fn bench_scaling_measures_every_crowd_size_and_every_ship_size() {
     assert!(rows[4..].windows(2).all(|w| w[1][1] > w[0][1]), "{out}");
     assert!(rows[4..].iter().all(|r| r[2] > 0.0 && r[3] > 0.0), "{out}");
 }
+
+#[test]
+fn ship_muster_json_has_the_documented_fields_and_a_list_loses_the_high_side() {
+    let (code, out, err) = shipevac(&["ship", "muster", "builtin:costa-allegra", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "per_station",
+        "craft",
+        "persons",
+        "places",
+        "places_left",
+        "places_short",
+        "lost_craft",
+        "e_s",
+        "l_s",
+        "total_s",
+        "limit_s",
+        "within_limit",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k} in {out}");
+    }
+    assert_eq!(v["within_limit"], true);
+    let (code, out, err) = shipevac(&[
+        "ship",
+        "muster",
+        "builtin:costa-allegra",
+        "--heel-deg",
+        "-22",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let lost = v["lost_craft"].as_array().unwrap();
+    assert!(!lost.is_empty() && lost.iter().all(|c| c.as_str().unwrap().ends_with("-s")));
+    assert_eq!(
+        v["places_left"].as_u64().unwrap() * 2,
+        v["places"].as_u64().unwrap()
+    );
+    // a ship without a muster list, and a list beyond 90°, exit 2 with the reason
+    let p = write(
+        "no-muster.json",
+        r#"{"name": "x", "decks": [{"id": "d", "z": 0, "walkable": [{"outer": [[0,0],[4,0],[4,4],[0,4]]}]}]}"#,
+    );
+    let (code, _, err) = shipevac(&["ship", "muster", &p]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no muster list"), "{err}");
+    let (code, _, err) = shipevac(&[
+        "ship",
+        "muster",
+        "builtin:costa-allegra",
+        "--heel-deg",
+        "95",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--heel-deg"), "{err}");
+}

@@ -25,8 +25,9 @@
 //!
 //! By job: `params` the parameters, their defaults and checks and the hull form;
 //! `builder` the drawing primitives of a deck; `deck` one deck's lobbies, corridors and
-//! cabins; `public_rooms` the restaurants, lounges, shops and their furniture; this file
-//! puts the decks, stairs and fire zones together.
+//! cabins; `public_rooms` the restaurants, lounges, shops and their furniture;
+//! `subdivision` and `muster` the built-in ship's stand-in subdivision and muster list;
+//! this file puts the decks, stairs and fire zones together.
 
 mod builder;
 mod deck;
