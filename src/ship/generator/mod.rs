@@ -25,11 +25,13 @@
 //!
 //! By job: `params` the parameters, their defaults and checks and the hull form;
 //! `builder` the drawing primitives of a deck; `deck` one deck's lobbies, corridors and
-//! cabins; `public_rooms` the restaurants, lounges, shops and their furniture; this file
-//! puts the decks, stairs and fire zones together.
+//! cabins; `public_rooms` the restaurants, lounges, shops and their furniture;
+//! `subdivision` and `muster` the built-in ship's stand-in subdivision and muster list;
+//! this file puts the decks, stairs and fire zones together.
 
 mod builder;
 mod deck;
+mod muster;
 mod params;
 mod public_rooms;
 mod subdivision;
@@ -41,6 +43,7 @@ use builder::{DeckBuilder, mm, seg};
 use deck::build_deck;
 use params::WALL;
 
+pub use muster::costa_allegra as costa_allegra_muster;
 pub use params::{DeckUse, ExitPlan, MUSTER_M2_PER_PERSON, ShipParams};
 pub use subdivision::costa_allegra as costa_allegra_subdivision;
 
@@ -101,6 +104,7 @@ pub fn generate(p: &ShipParams) -> Result<Ship, FieldError> {
         stairs,
         vertical_zones: vertical_zones(p),
         subdivision: None,
+        muster: None,
     })
 }
 
