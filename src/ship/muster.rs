@@ -1,7 +1,7 @@
 //! The muster list in the ship file (issue 33, item 1): assembly stations and who musters
 //! at each, the survival craft each station embarks into, and the crew's duty stations.
 //! Checked with paths like the rest of the file (`muster.stations[2]: …`); the
-//! embarkation and launching model that reads it is [`crate::analysis::abandonment`].
+//! embarkation and launching model that reads it is `analysis::abandonment`.
 //!
 //! Ship frame of `DESIGN.md` (x forward, y to port, z up from the waterline; metres). A
 //! craft's side is the sign of its embarkation point's y (port > 0, starboard < 0).
