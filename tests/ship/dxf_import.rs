@@ -55,7 +55,7 @@ fn imported_walkable_areas_equal_the_drawing_scripts_analytic_areas() {
     let dir = tempfile::tempdir().unwrap();
     let all = expected();
     let mut decks_seen = 0;
-    for name in ["mm-deck", "two-decks", "side-by-side"] {
+    for name in ["mm-deck", "two-decks", "side-by-side", "blocks"] {
         let case = &all[name];
         let out = dir.path().join(format!("{name}.json"));
         let (code, err, ship) = import(case, &out);
@@ -79,7 +79,87 @@ fn imported_walkable_areas_equal_the_drawing_scripts_analytic_areas() {
             assert_eq!(ship.stairs.len() as u64, n.as_u64().unwrap(), "{name}");
         }
     }
-    assert_eq!(decks_seen, 5);
+    assert_eq!(decks_seen, 8);
+}
+
+#[test]
+fn decks_drawn_as_blocks_and_a_layout_import_moved_by_their_insert_and_validate() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("blocks.json");
+    let (code, err, ship) = import(&expected()["blocks"], &out);
+    assert_eq!(code, 0, "{err}");
+    let ship = ship.unwrap();
+    let ids: Vec<&str> = ship.decks.iter().map(|d| d.id.as_str()).collect();
+    assert_eq!(ids, ["A", "B", "C"]);
+    // Deck B's block is drawn turned by -90° and inserted turned by +90° at (100, 50),
+    // its map origin: its exit lies where the script drew it, at x = 40, y 3..5.
+    let e = &ship.decks[1].exits[0].segment;
+    for p in [e.a, e.b] {
+        assert!((p.x - 40.0).abs() < 1e-9, "{p:?}");
+        assert!(
+            (p.y - 3.0).abs() < 1e-9 || (p.y - 5.0).abs() < 1e-9,
+            "{p:?}"
+        );
+    }
+    // The stair from block A's edge reaches block B's: its head on B at x = 24.
+    let s = &ship.stairs[0];
+    assert_eq!((s.from.deck.as_str(), s.to.deck.as_str()), ("A", "B"));
+    assert!((s.to.segment.a.x - 24.0).abs() < 1e-9, "{:?}", s.to.segment);
+    assert_eq!((s.width, s.run, s.rise), (2.0, 4.0, 3.0));
+    let o = Command::new(env!("CARGO_BIN_EXE_shipevac"))
+        .args(["ship", "validate"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn a_block_or_layout_the_drawing_lacks_is_named_by_its_layer_map_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let map: Value = serde_json::from_str(
+        r#"{"ignore": ["TITLE"], "decks": [
+            {"id": "A", "z": 0, "block": "DECK_A"},
+            {"id": "B", "z": 3, "block": "DECK_X"},
+            {"id": "C", "z": 6, "layout": "Deck 9"}]}"#,
+    )
+    .unwrap();
+    let path = dir.path().join("map.json");
+    std::fs::write(&path, map.to_string()).unwrap();
+    let case = serde_json::json!({
+        "files": ["blocks.dxf"],
+        "args": ["--layers", path.to_str().unwrap()],
+    });
+    let (code, err, ship) = import(&case, &dir.path().join("s.json"));
+    assert_eq!(code, 2, "{err}");
+    assert!(ship.is_none());
+    assert!(!err.contains("panicked"), "{err}");
+    let line = err
+        .lines()
+        .find(|l| l.contains("decks[1].block"))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(line.starts_with("blocks.dxf"), "{line}");
+    assert!(line.contains("no block \"DECK_X\""), "{line}");
+    assert!(
+        line.contains("\"DECK_B\""),
+        "lists the blocks there are: {line}"
+    );
+    let line = err
+        .lines()
+        .find(|l| l.contains("decks[2].layout"))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(line.contains("no layout \"Deck 9\""), "{line}");
+    assert!(line.contains("\"Deck 4\""), "{line}");
+    // Deck B's INSERT, no longer a deck, is a block in the model space on WALKABLE.
+    assert!(
+        err.contains("block \"DECK_B\" on a WALKABLE layer"),
+        "{err}"
+    );
 }
 
 #[test]

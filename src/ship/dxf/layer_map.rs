@@ -99,6 +99,11 @@ pub struct DeckSpec {
     /// The part of the model space it fills, two opposite corners in drawing units; for
     /// drawings that put several decks side by side.
     pub region: Option<[[f64; 2]; 2]>,
+    /// The block (BLOCK definition) it is drawn as: its entities, moved by its INSERT when
+    /// it is inserted once in the model space, else in block coordinates.
+    pub block: Option<String>,
+    /// The paper-space layout (tab) it is drawn in: that layout's entities.
+    pub layout: Option<String>,
     /// Where the ship frame's origin lies on this deck, in drawing units (overrides the
     /// map's `origin`).
     pub origin: Option<[f64; 2]>,

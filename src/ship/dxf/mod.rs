@@ -123,7 +123,24 @@ fn base(name: &str) -> &str {
 /// A deck to build: which drawing, which spec.
 struct Planned {
     drawing: usize,
+    /// Its index in the map's `decks`, if the map names it.
+    index: Option<usize>,
     spec: DeckSpec,
+}
+
+impl Planned {
+    /// Whether it is (a region of) the model space, not a block or a layout.
+    fn in_model_space(&self) -> bool {
+        self.spec.block.is_none() && self.spec.layout.is_none()
+    }
+
+    /// The layer map's path of one of its fields (`decks[1].block`).
+    fn path(&self, field: &str) -> String {
+        match self.index {
+            Some(k) => format!("layer map decks[{k}].{field}"),
+            None => format!("deck {:?}: {field}", self.spec.id),
+        }
+    }
 }
 
 /// Which decks the drawings hold, in ship order.
@@ -135,12 +152,15 @@ fn plan(drawings: &[Drawing], opts: &Options, f: &mut Findings) -> Vec<Planned> 
             .enumerate()
             .map(|(i, d)| Planned {
                 drawing: i,
+                index: None,
                 spec: DeckSpec {
                     id: stem(d.name).to_string(),
                     name: String::new(),
                     z: (drawings.len() == 1).then_some(0.0),
                     file: None,
                     region: None,
+                    block: None,
+                    layout: None,
                     origin: None,
                 },
             })
@@ -153,9 +173,31 @@ fn plan(drawings: &[Drawing], opts: &Options, f: &mut Findings) -> Vec<Planned> 
                 None => None,
                 Some(file) => drawings.iter().position(|d| base(d.name) == base(file)),
             };
+            let given = [
+                ("region", s.region.is_some()),
+                ("block", s.block.is_some()),
+                ("layout", s.layout.is_some()),
+            ];
+            if given.iter().filter(|(_, g)| *g).count() > 1 {
+                let keys: Vec<&str> = given.iter().filter(|(_, g)| *g).map(|(k, _)| *k).collect();
+                f.problem(
+                    Finding::file(
+                        first,
+                        format!(
+                            "layer map decks[{k}] ({:?}): give one of \"region\", \"block\" \
+                             and \"layout\", not {}",
+                            s.id,
+                            keys.join(" and ")
+                        ),
+                    )
+                    .mended_by("layers"),
+                );
+                continue;
+            }
             match drawing {
                 Some(drawing) => v.push(Planned {
                     drawing,
+                    index: Some(k),
                     spec: s.clone(),
                 }),
                 None => f.problem(
@@ -198,20 +240,22 @@ fn plan(drawings: &[Drawing], opts: &Options, f: &mut Findings) -> Vec<Planned> 
     }
     for (i, d) in drawings.iter().enumerate() {
         let n = out.iter().filter(|p| p.drawing == i).count();
+        let ms = |p: &&Planned| p.drawing == i && p.in_model_space();
+        let n_ms = out.iter().filter(ms).count();
         if n == 0 {
             f.problem(
                 Finding::file(d.name, "the layer map names no deck in this drawing")
                     .mended_by("layers"),
             );
-        } else if n > 1
-            && out
-                .iter()
-                .any(|p| p.drawing == i && p.spec.region.is_none())
-        {
+        } else if n_ms > 1 && out.iter().filter(ms).any(|p| p.spec.region.is_none()) {
+            let n = n_ms;
             f.problem(
                 Finding::file(
                     d.name,
-                    format!("{n} decks in this drawing: give each a \"region\" in the layer map"),
+                    format!(
+                        "{n} decks in this drawing's model space: give each a \"region\" (or \
+                         a \"block\" or \"layout\") in the layer map"
+                    ),
                 )
                 .mended_by("layers"),
             );
@@ -236,8 +280,43 @@ fn plan(drawings: &[Drawing], opts: &Options, f: &mut Findings) -> Vec<Planned> 
     out
 }
 
+/// The block or layout `name` (compared without case, as CAD does) of the drawing
+/// `file`; or a problem at the layer map's `path`, listing the ones there are.
+fn find_part<'a>(
+    parts: &'a [read::Part],
+    name: &str,
+    file: &str,
+    path: &str,
+    f: &mut Findings,
+) -> Option<&'a read::Part> {
+    let found = parts.iter().find(|p| p.name.eq_ignore_ascii_case(name));
+    if found.is_none() {
+        let names: Vec<String> = parts.iter().map(|p| format!("{:?}", p.name)).collect();
+        f.problem(
+            Finding::file(
+                file,
+                format!(
+                    "{path}: no {} {name:?} in this drawing (it has {})",
+                    if path.ends_with("block") {
+                        "block"
+                    } else {
+                        "layout"
+                    },
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                ),
+            )
+            .mended_by("layers"),
+        );
+    }
+    found
+}
+
 /// Unknown layers of a drawing: one problem per layer, at its first entity.
-fn unknown_layers(shapes: &[Shape], map: &LayerMap, f: &mut Findings) {
+fn unknown_layers<'a>(shapes: impl Iterator<Item = &'a Shape>, map: &LayerMap, f: &mut Findings) {
     let mut seen: Vec<(&str, usize, &Shape)> = Vec::new();
     for s in shapes {
         if map.role(&s.src.layer).is_some() || map.ignored(&s.src.layer) {
@@ -325,9 +404,23 @@ pub fn import_checked(
                 ),
             ));
         }
-        unknown_layers(&r.shapes, &opts.map, &mut f);
         let mine: Vec<&Planned> = planned.iter().filter(|p| p.drawing == i).collect();
-        let mut placed = vec![false; r.shapes.len()];
+        // The INSERTs of the decks' blocks (and their attributes) are those decks, not
+        // model-space entities.
+        let deck_block = |s: &Shape| {
+            r.blocks.iter().any(|b| {
+                b.inserts.iter().any(|(src, _)| src.handle == s.src.handle)
+                    && mine.iter().any(|p| {
+                        p.spec
+                            .block
+                            .as_ref()
+                            .is_some_and(|n| n.eq_ignore_ascii_case(&b.name))
+                    })
+            })
+        };
+        let model: Vec<&Shape> = r.shapes.iter().filter(|s| !deck_block(s)).collect();
+        unknown_layers(model.iter().copied(), &opts.map, &mut f);
+        let mut placed = vec![false; model.len()];
         for p in &mine {
             let origin = p.spec.origin.unwrap_or(opts.map.origin);
             let frame = Frame {
@@ -336,22 +429,64 @@ pub fn import_checked(
                 bow,
                 port,
             };
-            let shapes: Vec<&Shape> = r
-                .shapes
-                .iter()
-                .enumerate()
-                .filter(|(k, s)| {
-                    let inside = p.spec.region.is_none_or(|[a, b]| {
-                        let q = s.anchor();
-                        (q.x - a[0]) * (q.x - b[0]) <= 0.0 && (q.y - a[1]) * (q.y - b[1]) <= 0.0
-                    });
-                    if inside {
-                        placed[*k] = true;
-                    }
-                    inside
-                })
-                .map(|(_, s)| s)
-                .collect();
+            let shapes: Vec<&Shape> = if let Some(name) = &p.spec.block {
+                let Some(part) = find_part(&r.blocks, name, d.name, &p.path("block"), &mut f)
+                else {
+                    continue;
+                };
+                if part.inserts.len() > 1 {
+                    let (src, at) = &part.inserts[1];
+                    f.problem(
+                        Finding::entity(
+                            src,
+                            *at,
+                            format!(
+                                "{}: block {:?} is inserted {} times in the model space; a \
+                                 deck is one INSERT of its block (or none)",
+                                p.path("block"),
+                                part.name,
+                                part.inserts.len()
+                            ),
+                        )
+                        .mended_by("layers"),
+                    );
+                    continue;
+                }
+                if let Some(why) = &part.refusal {
+                    let (src, at) = &part.inserts[0];
+                    f.problem(Finding::entity(
+                        src,
+                        *at,
+                        format!("block {:?} {why}", part.name),
+                    ));
+                    continue;
+                }
+                unknown_layers(part.shapes.iter(), &opts.map, &mut f);
+                part.shapes.iter().collect()
+            } else if let Some(name) = &p.spec.layout {
+                let Some(part) = find_part(&r.layouts, name, d.name, &p.path("layout"), &mut f)
+                else {
+                    continue;
+                };
+                unknown_layers(part.shapes.iter(), &opts.map, &mut f);
+                part.shapes.iter().collect()
+            } else {
+                model
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, s)| {
+                        let inside = p.spec.region.is_none_or(|[a, b]| {
+                            let q = s.anchor();
+                            (q.x - a[0]) * (q.x - b[0]) <= 0.0 && (q.y - a[1]) * (q.y - b[1]) <= 0.0
+                        });
+                        if inside {
+                            placed[*k] = true;
+                        }
+                        inside
+                    })
+                    .map(|(_, s)| *s)
+                    .collect()
+            };
             let info = DeckInfo {
                 id: p.spec.id.clone(),
                 name: p.spec.name.clone(),
@@ -360,12 +495,18 @@ pub fn import_checked(
             drafts.push(deck::build(info, &shapes, &opts.map, frame, &mut f));
         }
         if !mine.is_empty() {
-            for (s, _) in r.shapes.iter().zip(&placed).filter(|(_, p)| !**p) {
+            let regions = mine.iter().any(|p| p.in_model_space());
+            for (s, _) in model.iter().zip(&placed).filter(|(_, p)| !**p) {
                 if opts.map.role(&s.src.layer).is_some() {
                     f.problem(Finding::entity(
                         &s.src,
                         s.anchor(),
-                        "entity lies in no deck's region (its first point decides)",
+                        if regions {
+                            "entity lies in no deck's region (its first point decides)"
+                        } else {
+                            "entity lies in the model space, where no deck is (the decks of \
+                             this drawing are blocks or layouts)"
+                        },
                     ));
                 }
             }

@@ -1,7 +1,7 @@
 //! A DXF drawing's bytes to flat shapes in the drawing's own coordinates and units:
 //! polylines, lines, arcs and circles as point lists (arcs and bulges flattened), texts
-//! and block attributes as labelled points. The `dxf` crate parses; this only walks the
-//! model space.
+//! and block attributes as labelled points. The `dxf` crate parses; this walks the model
+//! space, the named blocks (moved by their one INSERT) and the paper-space layouts.
 
 use dxf::entities::{Entity, EntityType};
 use dxf::enums::Units;
@@ -40,11 +40,75 @@ impl Shape {
     }
 }
 
-/// What a drawing holds for the import: its length unit and its model-space shapes.
+/// What a drawing holds for the import: its length unit, its model-space shapes, its
+/// blocks and its paper-space layouts.
 pub struct Read {
     /// `$INSUNITS`.
     pub units: Units,
     pub shapes: Vec<Shape>,
+    /// The named blocks (not the anonymous `*…` ones), each in model-space coordinates
+    /// when it is inserted once in the model space, else in its own.
+    pub blocks: Vec<Part>,
+    /// The paper-space layouts (not `Model`).
+    pub layouts: Vec<Part>,
+}
+
+/// A block's or a layout's shapes.
+pub struct Part {
+    pub name: String,
+    pub shapes: Vec<Shape>,
+    /// For a block, its INSERTs in the model space: the entity and its insertion point.
+    pub inserts: Vec<(Source, Vec2)>,
+    /// Why the block's one INSERT cannot be applied (an array, a tilted extrusion, a zero
+    /// scale), if it cannot.
+    pub refusal: Option<String>,
+}
+
+/// An INSERT's transform: block point → model-space point (DXF: scale about the block's
+/// base point, rotate, move to the insertion point; in the INSERT's OCS).
+struct Place {
+    base: Vec2,
+    at: Vec2,
+    scale: Vec2,
+    cos: f64,
+    sin: f64,
+    ocs: Ocs,
+}
+
+impl Place {
+    fn map(&self, p: Vec2) -> Vec2 {
+        let d = p - self.base;
+        let (x, y) = (d.x * self.scale.x, d.y * self.scale.y);
+        let q = Vec2::new(x * self.cos - y * self.sin, x * self.sin + y * self.cos);
+        self.ocs.map(self.at + q)
+    }
+
+    fn of(i: &dxf::entities::Insert, base: Vec2) -> Result<Place, String> {
+        if i.column_count > 1 || i.row_count > 1 {
+            return Err(format!(
+                "inserted as an array ({} × {}): a deck is one insert",
+                i.column_count, i.row_count
+            ));
+        }
+        let ocs = Ocs::new(&i.extrusion_direction)
+            .ok_or("inserted with an extrusion off the plan's z axis")?;
+        let scale = Vec2::new(i.x_scale_factor, i.y_scale_factor);
+        if !(scale.x.is_finite() && scale.y.is_finite() && scale.x != 0.0 && scale.y != 0.0) {
+            return Err(format!(
+                "inserted with a zero or invalid scale ({}, {})",
+                scale.x, scale.y
+            ));
+        }
+        let (sin, cos) = i.rotation.to_radians().sin_cos();
+        Ok(Place {
+            base,
+            at: pt(&i.location),
+            scale,
+            cos,
+            sin,
+            ocs,
+        })
+    }
 }
 
 /// Parse `bytes` as a DXF drawing (ASCII or binary) named `file`, flattening arcs to
@@ -65,14 +129,107 @@ pub fn read(
         .map_err(|e| Box::new(Finding::file(file, format!("not a readable DXF file: {e}"))))?;
     let units = drawing.header.default_drawing_units;
     let tol = chord(units);
-    let mut shapes = Vec::new();
-    for e in drawing.entities() {
-        if e.common.is_in_paper_space {
+    let (paper, model): (Vec<&Entity>, Vec<&Entity>) =
+        drawing.entities().partition(|e| e.common.is_in_paper_space);
+    let shapes = flat(file, model.iter().copied(), tol, None, None);
+    let mut blocks = Vec::new();
+    for b in drawing.blocks().filter(|b| !b.name.starts_with('*')) {
+        let inserts: Vec<(&Entity, &dxf::entities::Insert)> = model
+            .iter()
+            .filter_map(|e| match &e.specific {
+                EntityType::Insert(i) if i.name.eq_ignore_ascii_case(&b.name) => Some((*e, i)),
+                _ => None,
+            })
+            .collect();
+        let mut refusal = None;
+        let mut place = None;
+        if let [(e, i)] = inserts[..] {
+            match Place::of(i, pt(&b.base_point)) {
+                Ok(p) => place = Some((p, e.common.layer.as_str())),
+                Err(m) => refusal = Some(m),
+            }
+        }
+        // Chords short enough after the insert's scale.
+        let tol_here = place.as_ref().map_or(tol, |(p, _)| {
+            tol / p.scale.x.abs().max(p.scale.y.abs()).max(1e-12)
+        });
+        let shapes = flat(
+            file,
+            b.entities.iter(),
+            tol_here,
+            place.as_ref().map(|(p, _)| p),
+            place.as_ref().map(|(_, l)| *l),
+        );
+        blocks.push(Part {
+            name: b.name.clone(),
+            shapes,
+            inserts: inserts
+                .iter()
+                .map(|(e, i)| {
+                    let src = Source {
+                        file: file.to_string(),
+                        layer: e.common.layer.clone(),
+                        handle: e.common.handle.as_string(),
+                    };
+                    (src, pt(&i.location))
+                })
+                .collect(),
+            refusal,
+        });
+    }
+    let mut layouts = Vec::new();
+    for o in drawing.objects() {
+        let dxf::objects::ObjectType::Layout(l) = &o.specific else {
+            continue;
+        };
+        let record = drawing
+            .block_records()
+            .find(|r| r.handle == l.__table_record_handle || r.__layout_handle == o.common.handle);
+        let Some(record) = record else { continue };
+        if record.name.eq_ignore_ascii_case("*Model_Space") {
             continue;
         }
+        let mut entities: Vec<&Entity> = drawing
+            .blocks()
+            .filter(|b| b.name.eq_ignore_ascii_case(&record.name))
+            .flat_map(|b| b.entities.iter())
+            .collect();
+        if record.name.eq_ignore_ascii_case("*Paper_Space") {
+            entities.extend(paper.iter().copied());
+        }
+        layouts.push(Part {
+            name: l.layout_name.clone(),
+            shapes: flat(file, entities.into_iter(), tol, None, None),
+            inserts: Vec::new(),
+            refusal: None,
+        });
+    }
+    Ok(Read {
+        units,
+        shapes,
+        blocks,
+        layouts,
+    })
+}
+
+/// The shapes of `entities`, moved by `place` (an INSERT's transform), the ones on layer
+/// `0` taking the layer `layer0` (the INSERT's), as CAD draws them.
+fn flat<'a>(
+    file: &str,
+    entities: impl Iterator<Item = &'a Entity>,
+    tol: f64,
+    place: Option<&Place>,
+    layer0: Option<&str>,
+) -> Vec<Shape> {
+    let mut shapes = Vec::new();
+    for e in entities {
+        let layer = match layer0 {
+            Some(l) if e.common.layer == "0" => l.to_string(),
+            _ => e.common.layer.clone(),
+        };
         let src = Source {
             file: file.to_string(),
-            layer: e.common.layer.clone(),
+            layer,
             handle: e.common.handle.as_string(),
         };
         let kinds =
@@ -82,10 +239,34 @@ pub fn read(
                 layer: layer.unwrap_or_else(|| src.layer.clone()),
                 ..src.clone()
             },
-            kind,
+            kind: match place {
+                Some(p) => moved(kind, p),
+                None => kind,
+            },
         }));
     }
-    Ok(Read { units, shapes })
+    shapes
+}
+
+fn moved(kind: Kind, p: &Place) -> Kind {
+    match kind {
+        Kind::Path { points, closed } => Kind::Path {
+            points: points.into_iter().map(|q| p.map(q)).collect(),
+            closed,
+        },
+        Kind::Text { at, text } => Kind::Text {
+            at: p.map(at),
+            text,
+        },
+        Kind::Block { at, name } => Kind::Block {
+            at: p.map(at),
+            name,
+        },
+        Kind::Other { at, what } => Kind::Other {
+            at: p.map(at),
+            what,
+        },
+    }
 }
 
 /// Whether the last code/value pair of an ASCII DXF is `0` / `EOF`.
@@ -290,6 +471,31 @@ fn type_name(e: &EntityType) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_insert_scales_about_the_base_point_turns_and_moves() {
+        let i = dxf::entities::Insert {
+            location: dxf::Point::new(100.0, 50.0, 0.0),
+            rotation: 90.0,
+            x_scale_factor: 2.0,
+            y_scale_factor: -1.0,
+            ..Default::default()
+        };
+        let p = Place::of(&i, Vec2::new(5.0, 5.0)).unwrap();
+        // (6, 7) − base = (1, 2); scaled (2, −2); turned 90° (2, 2); moved (102, 52).
+        let q = p.map(Vec2::new(6.0, 7.0));
+        assert!((q - Vec2::new(102.0, 52.0)).norm() < 1e-12, "{q:?}");
+        let array = dxf::entities::Insert {
+            column_count: 3,
+            ..Default::default()
+        };
+        assert!(Place::of(&array, Vec2::ZERO).unwrap_err().contains("array"));
+        let flat = dxf::entities::Insert {
+            y_scale_factor: 0.0,
+            ..Default::default()
+        };
+        assert!(Place::of(&flat, Vec2::ZERO).is_err());
+    }
 
     #[test]
     fn mtext_loses_its_formatting() {

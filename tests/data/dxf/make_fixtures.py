@@ -110,6 +110,56 @@ def side_by_side():
     }
 
 
+def blocks():
+    """Metres, three decks not in the model space: deck A drawn as the block DECK_A,
+    defined but never inserted (block coordinates), with a rectangular casing (a hole)
+    and the foot of a stair; deck B the block DECK_B, drawn turned by -90 degrees about
+    its base point (5, 5) and inserted at (100, 50) turned by +90 degrees, so it lies
+    bow +x again, 100 m and 50 m off (its map origin), with a round casing (a hole), the
+    stair's head and the exit, its outline on layer 0 (it takes the INSERT's layer,
+    WALKABLE); deck C drawn in the paper-space layout "Deck 4" (not the active one)."""
+    doc, msp = new(6)
+    a = doc.blocks.new("DECK_A")
+    a.add_lwpolyline([(0, 0), (20, 0), (20, 10), (0, 10)], close=True, dxfattribs=on("WALKABLE"))
+    a.add_lwpolyline([(8, 4), (12, 4), (12, 6), (8, 6)], close=True, dxfattribs=on("WALKABLE"))
+    a.add_lwpolyline([(20, 3), (24, 3), (24, 5), (20, 5)], close=True, dxfattribs=on("STAIR"))
+    a.add_line((20, 3), (20, 5), dxfattribs=on("STAIR"))  # foot, on deck A
+    a.add_line((24, 3), (24, 5), dxfattribs=on("STAIR"))  # head, on deck B
+    a.add_text("B", dxfattribs=on("STAIR_TO")).set_placement((21, 3.8))
+
+    def turned(x, y):  # deck B's own coordinates to its block's
+        return (5 + y, 5 - x)
+
+    b = doc.blocks.new("DECK_B", base_point=(5, 5))
+    b.add_lwpolyline([turned(*p) for p in [(24, 0), (40, 0), (40, 8), (24, 8)]], close=True,
+                     dxfattribs=on("0"))
+    b.add_circle(turned(32, 4), 1.0, dxfattribs=on("WALKABLE"))
+    b.add_line(turned(40, 3), turned(40, 5), dxfattribs=on("EXIT"))
+    msp.add_blockref("DECK_B", (100, 50), dxfattribs={"layer": "WALKABLE", "rotation": 90})
+    msp.add_text("GA plan, decks as blocks", dxfattribs=on("TITLE")).set_placement((0, -10))
+    c = doc.layouts.new("Deck 4")
+    c.add_lwpolyline([(0, 0), (10, 0), (10, 6), (0, 6)], close=True, dxfattribs=on("WALKABLE"))
+    c.add_line((10, 2), (10, 4), dxfattribs=on("EXIT"))
+    save(doc, "blocks.dxf")
+    layer_map = {
+        "name": "decks as blocks",
+        "ignore": ["TITLE"],
+        "decks": [
+            {"id": "A", "z": 0.0, "block": "DECK_A"},
+            {"id": "B", "z": 3.0, "block": "deck_b", "origin": [100, 50]},
+            {"id": "C", "z": 6.0, "layout": "Deck 4"},
+        ],
+    }
+    with open(os.path.join(HERE, "blocks.json"), "w") as f:
+        json.dump(layer_map, f, indent=1)
+    return {
+        "files": ["blocks.dxf"],
+        "args": ["--layers", "blocks.json"],
+        "decks": {"A": 20 * 10 - 4 * 2, "B": 16 * 8 - math.pi * 1.0 ** 2, "C": 10 * 6},
+        "stairs": 1,
+    }
+
+
 def broken():
     """Metres: an outline open by 0.5 m, a bow-tie obstacle, an exit off the walkable
     area, a layer with no role."""
@@ -136,7 +186,7 @@ def broken():
 
 if __name__ == "__main__":
     cases = {"mm-deck": mm_deck(), "two-decks": two_decks(), "side-by-side": side_by_side(),
-             "broken": broken()}
+             "blocks": blocks(), "broken": broken()}
     cases["ezdxf"] = ezdxf.__version__
     with open(os.path.join(HERE, "expected.json"), "w") as f:
         json.dump(cases, f, indent=1)
