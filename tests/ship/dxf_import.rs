@@ -155,10 +155,14 @@ fn a_block_or_layout_the_drawing_lacks_is_named_by_its_layer_map_path() {
         .unwrap_or_else(|| panic!("{err}"));
     assert!(line.contains("no layout \"Deck 9\""), "{line}");
     assert!(line.contains("\"Deck 4\""), "{line}");
-    // Deck B's INSERT, no longer a deck, is a block in the model space on WALKABLE.
+    // Deck B's INSERT, no longer a deck, is a model-space entity where no deck is.
+    let line = err
+        .lines()
+        .find(|l| l.contains("where no deck is"))
+        .unwrap_or_else(|| panic!("{err}"));
     assert!(
-        err.contains("block \"DECK_B\" on a WALKABLE layer"),
-        "{err}"
+        line.contains("layer WALKABLE") && line.contains("at (100, 50)"),
+        "{line}"
     );
 }
 
