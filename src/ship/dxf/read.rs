@@ -66,6 +66,7 @@ pub struct Part {
 
 /// An INSERT's transform: block point → model-space point (DXF: scale about the block's
 /// base point, rotate, move to the insertion point; in the INSERT's OCS).
+#[derive(Debug)]
 struct Place {
     base: Vec2,
     at: Vec2,
@@ -279,6 +280,7 @@ fn ends_with_eof(bytes: &[u8]) -> bool {
 /// Maps points of an entity's object coordinate system to the plan (world x, y). Plans
 /// are drawn in the x–y plane, extruded along +z or, mirrored, along −z; anything else is
 /// not a plan.
+#[derive(Debug)]
 struct Ocs {
     mirrored: bool,
 }
