@@ -213,7 +213,10 @@ export function floodChart(history, tmax, marks = []) {
   for (const mk of marks) {
     if (!(mk.x >= 0 && mk.x <= tmax)) continue;
     f.plot.append(el('line', { class: 'mark', x1: f.x(mk.x), x2: f.x(mk.x), y1: f.m.t, y2: f.H - f.m.b }));
-    f.plot.append(el('text', { class: 'mark-label', x: f.x(mk.x) + 4, y: f.m.t + 12 }, mk.label));
+    // Labels right of their line, or left of it in the right third (kept on the chart).
+    const left = f.x(mk.x) > f.m.l + (2 / 3) * (f.W - f.m.l - f.m.r);
+    f.plot.append(el('text', { class: 'mark-label', x: f.x(mk.x) + (left ? -4 : 4), y: f.m.t + 12,
+      'text-anchor': left ? 'end' : 'start' }, mk.label));
   }
   return f.svg;
 }
