@@ -27,13 +27,20 @@ fn sinkage_m(z_f: f64) -> f64 {
 /// Ten walkers at exactly 1 m/s, forward of the flooded length, setting off at
 /// `response_s`, and the damage when `breach`.
 fn scenario(at_x: f64, response_s: f64, breach: bool) -> Scenario {
+    walkers(
+        |k| (at_x + (k / 5) as f64 * 1.2, -2.4 + (k % 5) as f64 * 1.2),
+        response_s,
+        breach,
+    )
+}
+
+/// Ten walkers at exactly 1 m/s on the tween deck, walker k at `at(k)`, setting off at
+/// `response_s`, and the breach `side` when `breach`.
+fn walkers(at: impl Fn(usize) -> (f64, f64), response_s: f64, breach: bool) -> Scenario {
     let points: Vec<String> = (0..10)
         .map(|k| {
-            format!(
-                r#"{{"deck": "tween", "at": [{}, {}]}}"#,
-                at_x + (k / 5) as f64 * 1.2,
-                -2.4 + (k % 5) as f64 * 1.2
-            )
+            let (x, y) = at(k);
+            format!(r#"{{"deck": "tween", "at": [{x}, {y}]}}"#)
         })
         .collect();
     let damage = if breach {
@@ -117,29 +124,11 @@ fn people_in_waist_deep_water_are_trapped_by_water_where_they_stand() {
 /// Ten walkers at 1 m/s in the starboard corridor of the wing barge, 2 × 5 of them from
 /// x = 22 m, setting off at `response_s`.
 fn wing_scenario(response_s: f64, breach: bool) -> Scenario {
-    let points: Vec<String> = (0..10)
-        .map(|k| {
-            format!(
-                r#"{{"deck": "tween", "at": [{}, {}]}}"#,
-                22.0 + (k / 5) as f64 * 1.2,
-                -3.3 + (k % 5) as f64 * 0.6
-            )
-        })
-        .collect();
-    let damage = if breach {
-        r#", "damage": {"breach": "side"}"#
-    } else {
-        ""
-    };
-    parse_json(&format!(
-        r#"{{"ship": "inline", "population": {{"groups": [{{"count": 10,
-              "demographic": {{"custom": {{"flat": [1.0, 1.0], "stairs_down": [0.8, 0.8],
-              "stairs_up": [0.6, 0.6]}}}},
-              "placement": {{"points": [{}]}}, "response": {{"fixed": {response_s}}}}}]}},
-            "seed": 5, "time_limit_s": 900 {damage}}}"#,
-        points.join(",")
-    ))
-    .unwrap()
+    walkers(
+        |k| (22.0 + (k / 5) as f64 * 1.2, -3.3 + (k % 5) as f64 * 0.6),
+        response_s,
+        breach,
+    )
 }
 
 #[test]
