@@ -46,8 +46,11 @@ pub struct AgentOutcome {
     pub moving_since_s: Option<f64>,
     /// When the agent reached safety [s].
     pub exit_time_s: Option<f64>,
-    /// Id of the exit used.
+    /// Id of the exit used (or of the assembly or duty station reached).
     pub exit: Option<String>,
+    /// Sent to another assembly station than their own: theirs could not be reached.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub reassigned: bool,
     pub failure: Option<FailureReason>,
     /// Where an isolated person was at the time limit.
     #[serde(skip_serializing_if = "Option::is_none")]

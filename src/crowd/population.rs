@@ -10,6 +10,7 @@ use crate::error::FieldError;
 use crate::geometry::{Aabb, Vec2, ring_contains};
 use crate::ship::layout::{PoiKind, Polygon, Ship};
 use crate::ship::routes::Routes;
+use crate::ship::targets::Destination;
 use crate::ship::validate::is_free;
 
 /// IMO MSC.1/Circ.1533 Annex 3 population groups.
@@ -279,6 +280,11 @@ pub struct AgentSpec {
     pub group: usize,
     pub demographic: &'static str,
     pub route_group: Option<String>,
+    /// Where they go: the exits of their route group, unless the scenario sends people
+    /// to the muster list's stations (`World::draw_population`).
+    pub destination: Destination,
+    /// The cabin or public space they start in: (deck, POI index), if any.
+    pub poi: Option<(usize, usize)>,
     pub deck: usize,
     pub pos: Vec2,
     pub radius: f64,
@@ -437,36 +443,36 @@ pub fn draw(
                 _ => group.map(ImoGroup::speeds).expect("IMO group"),
             };
             let radius = draw_range(rng, RADIUS_RANGE);
-            let (deck, pos) = match &g.placement {
+            let (deck, pos, poi) = match &g.placement {
                 Placement::Points(pts) => {
                     let d = ship.deck_index(&pts[k].deck).expect("validated deck");
-                    (d, pts[k].at)
+                    (d, pts[k].at, poi_at(ship, d, pts[k].at))
                 }
                 Placement::Cabins => {
                     let (d, poi) = cabin_queue.pop().expect("validated berth count");
-                    (
-                        d,
-                        placer.place(d, &[&ship.decks[d].pois[poi].polygon], radius, rng),
-                    )
+                    let at = placer.place(d, &[&ship.decks[d].pois[poi].polygon], radius, rng);
+                    (d, at, Some((d, poi)))
                 }
                 Placement::Pois(ids) => {
-                    let regions: Vec<(usize, &Polygon)> = ship
+                    let regions: Vec<(usize, usize, &Polygon)> = ship
                         .decks
                         .iter()
                         .enumerate()
                         .flat_map(|(d, deck)| {
                             deck.pois
                                 .iter()
-                                .filter(|p| ids.contains(&p.id))
-                                .map(move |p| (d, &p.polygon))
+                                .enumerate()
+                                .filter(|(_, p)| ids.contains(&p.id))
+                                .map(move |(i, p)| (d, i, &p.polygon))
                         })
                         .collect();
-                    let (d, poly) = regions[rng.random_range(0..regions.len())];
-                    (d, placer.place(d, &[poly], radius, rng))
+                    let (d, i, poly) = regions[rng.random_range(0..regions.len())];
+                    (d, placer.place(d, &[poly], radius, rng), Some((d, i)))
                 }
                 Placement::Region { deck, polygon } => {
                     let d = ship.deck_index(deck).expect("validated deck");
-                    (d, placer.place(d, &[polygon], radius, rng))
+                    let at = placer.place(d, &[polygon], radius, rng);
+                    (d, at, poi_at(ship, d, at))
                 }
             };
             placer.occupy(deck, pos, radius);
@@ -474,6 +480,8 @@ pub fn draw(
                 group: gi,
                 demographic: group.map_or("custom", ImoGroup::name),
                 route_group: g.route_group.clone(),
+                destination: Destination::Exits(g.route_group.clone()),
+                poi,
                 deck,
                 pos,
                 radius,
@@ -486,6 +494,17 @@ pub fn draw(
         }
     }
     agents
+}
+
+/// The cabin or public space of deck `d` holding `p`, if any.
+fn poi_at(ship: &Ship, d: usize, p: Vec2) -> Option<(usize, usize)> {
+    ship.decks[d]
+        .pois
+        .iter()
+        .position(|q| {
+            matches!(q.kind, PoiKind::Cabin | PoiKind::Public) && ring_contains(&q.polygon, p)
+        })
+        .map(|i| (d, i))
 }
 
 fn draw_range(rng: &mut ChaCha8Rng, [a, b]: [f64; 2]) -> f64 {

@@ -12,6 +12,7 @@ use std::sync::Arc;
 use crate::crowd::water::{Flooding, IMPASSABLE_DEPTH_M};
 use crate::flood::deck_water::depth_m;
 use crate::ship::routes::{RouteField, Routes};
+use crate::ship::targets::Destination;
 
 /// Most route epochs a flooding gets after the dry one (each costs a Dijkstra over the
 /// whole ship per route group).
@@ -29,7 +30,7 @@ pub struct WaterRoutes {
 impl WaterRoutes {
     /// The epochs of `flooding` on `routes`, with fields for each of `keys`; `None` when
     /// no leaf of any deck is ever closed by water.
-    pub fn of(routes: &Routes, keys: &[Option<String>], flooding: &Flooding) -> Option<Self> {
+    pub fn of(routes: &Routes, keys: &[Destination], flooding: &Flooding) -> Option<Self> {
         // (node, deck, area, centre) of every leaf over a floor that can take water
         let mut wet = Vec::new();
         for (d, areas) in flooding.water.iter().enumerate() {

@@ -20,6 +20,7 @@ use std::sync::Arc;
 use crate::sea::{HullModel, MotionRecord, SeaSpec};
 use crate::ship::layout::Ship;
 use crate::ship::routes::{GridParams, RouteField, Routes};
+use crate::ship::targets::Destination;
 use crate::ship::validate::is_free;
 
 /// Simulation settings of a scenario.
@@ -43,6 +44,23 @@ pub struct SimSettings {
     /// Sampling interval of the replay frames [s]; `None` records none.
     pub trajectory_dt: Option<f64>,
     pub grid: GridParams,
+    /// Where people go: the ship's exits, or the muster list's assembly stations.
+    pub evacuate_to: EvacuateTo,
+}
+
+/// Where the evacuation ends.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EvacuateTo {
+    /// The nearest exit open to one's route group (rooms, the IMO verification tests,
+    /// the seed paper's evacuation).
+    #[default]
+    Exits,
+    /// The assembly station the ship's muster list assigns to one's cabin or public
+    /// space (the nearest station when none is assigned, or when one's own cannot be
+    /// reached: counted as reassigned); crew to their duty stations (MSC.1/Circ.1533's
+    /// assembly analysis).
+    AssemblyStations,
 }
 
 impl Default for SimSettings {
@@ -55,6 +73,7 @@ impl Default for SimSettings {
             curve_dt: 1.0,
             trajectory_dt: None,
             grid: GridParams::default(),
+            evacuate_to: EvacuateTo::Exits,
         }
     }
 }
@@ -106,9 +125,12 @@ pub struct World {
     pub groups: Vec<GroupSpec>,
     pub params: SocialForceParams,
     pub settings: SimSettings,
-    /// Route field index of each population group.
-    pub(super) group_field: Vec<usize>,
+    /// The destinations route fields lead to, sorted; `fields` and every epoch of
+    /// `water_routes` hold one field per destination, in this order.
+    pub(super) keys: Arc<Vec<Destination>>,
     pub(super) fields: Arc<Vec<RouteField>>,
+    /// The assembly station each cabin and public space musters at: (deck, POI) → station.
+    muster_of: Arc<std::collections::HashMap<(usize, usize), usize>>,
     /// The fields as the flooding's water closes and opens parts of the decks (a damage
     /// case whose water gets too deep to walk in somewhere).
     pub(super) water_routes: Option<Arc<WaterRoutes>>,
@@ -232,6 +254,14 @@ impl World {
         if let Some(m) = motion {
             m.validate()?;
         }
+        if settings.evacuate_to == EvacuateTo::AssemblyStations
+            && ship.muster.as_ref().is_none_or(|m| m.stations.is_empty())
+        {
+            return Err(FieldError::new(
+                "sim.evacuate_to",
+                "assembly_stations needs a ship with a muster list (`muster.stations`)",
+            ));
+        }
         population::validate(groups, ship)
     }
 
@@ -269,17 +299,14 @@ impl World {
                     .collect()
             })
             .collect();
-        let keys = route_keys(&groups);
-        let routes = Routes::build(&ship, settings.grid, &keys);
+        let keys = route_keys(&ship, &groups, settings.evacuate_to);
+        let routes = Routes::build_to(&ship, settings.grid, &keys);
         let water_routes = water_routes(&routes, &keys, motion.as_ref());
         let fields: Vec<RouteField> = keys
             .iter()
-            .map(|k| routes.field(k).expect("built").clone())
+            .map(|k| routes.field_to(k).expect("built").clone())
             .collect();
-        let group_field = groups
-            .iter()
-            .map(|g| keys.iter().position(|k| *k == g.route_group).expect("key"))
-            .collect();
+        let muster_of = Arc::new(muster_of(&ship));
         let landing_normals = ship
             .stairs
             .iter()
@@ -298,8 +325,9 @@ impl World {
             groups,
             params,
             settings,
-            group_field,
+            keys: Arc::new(keys),
             fields: Arc::new(fields),
+            muster_of,
             water_routes,
             landing_normals: Arc::new(landing_normals),
             motion,
@@ -324,7 +352,7 @@ impl World {
         let water_routes = if same_water {
             self.water_routes.clone()
         } else {
-            water_routes(&self.routes, &route_keys(&self.groups), motion.as_ref())
+            water_routes(&self.routes, &self.keys, motion.as_ref())
         };
         Ok(World {
             motion,
@@ -349,11 +377,65 @@ impl World {
             .any(|g| !matches!(g.response, population::ResponseTime::Fixed(r) if r == 0.0))
     }
 
-    /// The people of one replication, as drawn from its seed.
+    /// The people of one replication, as drawn from its seed, each with where they go.
     pub fn draw_population(&self, seed: u64) -> Vec<AgentSpec> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        population::draw(&self.groups, &self.ship, &self.routes, &mut rng)
+        let mut people = population::draw(&self.groups, &self.ship, &self.routes, &mut rng);
+        if self.settings.evacuate_to == EvacuateTo::AssemblyStations {
+            self.send_to_stations(&mut people);
+        }
+        people
     }
+
+    /// Passengers to the station their cabin or public space musters at (the nearest
+    /// without one); crew to the duty stations, in turn by each station's crew number
+    /// (to the nearest assembly station when the list has none).
+    fn send_to_stations(&self, people: &mut [AgentSpec]) {
+        let posts = &self.routes.targets.posts;
+        let rota: Vec<usize> = posts
+            .iter()
+            .enumerate()
+            .flat_map(|(k, p)| std::iter::repeat_n(k, p.crew as usize))
+            .collect();
+        let mut crew_seen = 0;
+        for a in people.iter_mut() {
+            let is_crew = a.demographic.starts_with("crew_");
+            a.destination = if is_crew && !rota.is_empty() {
+                crew_seen += 1;
+                Destination::CrewPost(rota[(crew_seen - 1) % rota.len()])
+            } else {
+                a.poi
+                    .and_then(|p| self.muster_of.get(&p).copied())
+                    .map_or(Destination::AnyStation, Destination::Station)
+            };
+        }
+    }
+
+    /// The index of a destination's field among `keys`.
+    pub(super) fn key_of(&self, dest: &Destination) -> Option<usize> {
+        self.keys.binary_search(dest).ok()
+    }
+
+    /// The destination of the field at `key`.
+    pub(super) fn destination(&self, key: usize) -> &Destination {
+        &self.keys[key]
+    }
+}
+
+/// The station each assigned cabin and public space musters at.
+fn muster_of(ship: &Ship) -> std::collections::HashMap<(usize, usize), usize> {
+    let mut out = std::collections::HashMap::new();
+    let Some(m) = &ship.muster else {
+        return out;
+    };
+    for (d, deck) in ship.decks.iter().enumerate() {
+        for (p, poi) in deck.pois.iter().enumerate() {
+            if let Some(k) = m.stations.iter().position(|s| s.assigned.contains(&poi.id)) {
+                out.insert((d, p), k);
+            }
+        }
+    }
+    out
 }
 
 /// Unit normal of a segment pointing into the free space of its deck.
@@ -367,9 +449,26 @@ fn inward_normal(ship: &Ship, deck: usize, seg: &Segment) -> Vec2 {
     }
 }
 
-/// The route keys of a population: each group's route group, sorted, once each.
-fn route_keys(groups: &[GroupSpec]) -> Vec<Option<String>> {
-    let mut keys: Vec<Option<String>> = groups.iter().map(|g| g.route_group.clone()).collect();
+/// The destinations of a population, sorted, once each: each group's route group to the
+/// exits, or every assembly station, the nearest of them and every duty station.
+fn route_keys(ship: &Ship, groups: &[GroupSpec], to: EvacuateTo) -> Vec<Destination> {
+    let mut keys: Vec<Destination> = match to {
+        EvacuateTo::Exits => groups
+            .iter()
+            .map(|g| Destination::Exits(g.route_group.clone()))
+            .collect(),
+        EvacuateTo::AssemblyStations => {
+            let (stations, posts) = ship
+                .muster
+                .as_ref()
+                .map_or((0, 0), |m| (m.stations.len(), m.crew_stations.len()));
+            (0..stations)
+                .map(Destination::Station)
+                .chain([Destination::AnyStation])
+                .chain((0..posts).map(Destination::CrewPost))
+                .collect()
+        }
+    };
     keys.sort();
     keys.dedup();
     keys
@@ -378,7 +477,7 @@ fn route_keys(groups: &[GroupSpec]) -> Vec<Option<String>> {
 /// The route epochs of a damage case whose water closes parts of the decks.
 fn water_routes(
     routes: &Routes,
-    keys: &[Option<String>],
+    keys: &[Destination],
     motion: Option<&DeckMotion>,
 ) -> Option<Arc<WaterRoutes>> {
     let flooding = motion?.flooding.as_ref()?;

@@ -14,6 +14,7 @@ pub mod render;
 pub mod routes;
 pub mod spatial;
 pub mod subdivision;
+pub mod targets;
 pub mod validate;
 
 pub use layout::{Deck, Ship};

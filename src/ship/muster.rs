@@ -35,7 +35,7 @@ pub struct Muster {
     /// station.
     #[serde(default)]
     pub craft: Vec<SurvivalCraft>,
-    /// Crew duty stations (data only for now: the crowd does not yet send crew there).
+    /// Crew duty stations: where crew go with `sim.evacuate_to: "assembly_stations"`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub crew_stations: Vec<CrewStation>,
 }

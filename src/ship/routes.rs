@@ -10,6 +10,7 @@ use crate::geometry::{Segment, Vec2};
 use crate::ship::deck_map::{DeckMap, Opening};
 use crate::ship::layout::Ship;
 use crate::ship::quadtree::QuadTree;
+use crate::ship::targets::{Destination, Targets};
 use rayon::prelude::*;
 
 use crate::ship::keyed::KeyedLists;
@@ -101,7 +102,11 @@ pub struct Routes {
     exit_nodes: Vec<Vec<u32>>,
     /// Route groups the ship's exits are restricted to.
     exit_groups: Vec<Vec<Option<Vec<String>>>>,
-    fields: BTreeMap<Option<String>, RouteField>,
+    /// The muster list's assembly and duty stations, and the leaves each is reached in.
+    pub targets: Targets,
+    station_seeds: Vec<Vec<u32>>,
+    post_seeds: Vec<Vec<u32>>,
+    fields: BTreeMap<Destination, RouteField>,
 }
 
 const UNREACHED: u32 = u32::MAX;
@@ -110,6 +115,12 @@ impl Routes {
     /// Build the graph for a validated ship, and a field for each route group in `groups`
     /// (`None` is the field for agents with no group, who may use unrestricted exits only).
     pub fn build(ship: &Ship, grid: GridParams, groups: &[Option<String>]) -> Self {
+        let dests: Vec<Destination> = groups.iter().cloned().map(Destination::from).collect();
+        Self::build_to(ship, grid, &dests)
+    }
+
+    /// Build the graph for a validated ship, and a field for each destination in `dests`.
+    pub fn build_to(ship: &Ship, grid: GridParams, dests: &[Destination]) -> Self {
         // Each deck's map and quadtree depend on that deck alone: built on all cores,
         // collected in deck order.
         let built: Vec<(DeckMap, QuadTree)> = (0..ship.decks.len())
@@ -204,6 +215,24 @@ impl Routes {
         }
         let incoming =
             KeyedLists::from_pairs(nodes.len(), edges.iter().map(|&(u, v, w)| (v, (u, w))));
+        let targets = Targets::of(ship);
+        let station_seeds = targets
+            .stations
+            .iter()
+            .map(|s| area_seeds(&decks[s.deck], s))
+            .collect();
+        let post_seeds = targets
+            .posts
+            .iter()
+            .map(|c| {
+                let dr = &decks[c.deck];
+                dr.tree
+                    .locate_near(c.at, 4)
+                    .map(|l| (dr.first_node + l as usize) as u32)
+                    .into_iter()
+                    .collect()
+            })
+            .collect();
         let mut routes = Routes {
             decks,
             nodes,
@@ -211,12 +240,15 @@ impl Routes {
             stair_nodes,
             exit_nodes,
             exit_groups,
+            targets,
+            station_seeds,
+            post_seeds,
             fields: BTreeMap::new(),
         };
-        for g in groups {
-            if !routes.fields.contains_key(g) {
-                let f = routes.dijkstra(g.as_deref());
-                routes.fields.insert(g.clone(), f);
+        for d in dests {
+            if !routes.fields.contains_key(d) {
+                let f = routes.dijkstra_with(d, None);
+                routes.fields.insert(d.clone(), f);
             }
         }
         routes
@@ -224,14 +256,44 @@ impl Routes {
 
     /// The field for a route group built by `build`.
     pub fn field(&self, group: &Option<String>) -> Option<&RouteField> {
-        self.fields.get(group)
+        self.fields.get(&Destination::Exits(group.clone()))
     }
 
-    /// The field for `group` with the nodes marked in `blocked` (by node index) closed:
+    /// The field for a destination built by `build_to`.
+    pub fn field_to(&self, dest: &Destination) -> Option<&RouteField> {
+        self.fields.get(dest)
+    }
+
+    /// The field for `dest` with the nodes marked in `blocked` (by node index) closed:
     /// no route passes through them (a deck area under water too deep to walk in).
-    pub fn field_avoiding(&self, group: &Option<String>, blocked: &[bool]) -> RouteField {
+    pub fn field_avoiding(&self, dest: &Destination, blocked: &[bool]) -> RouteField {
         debug_assert_eq!(blocked.len(), self.nodes.len());
-        self.dijkstra_with(group.as_deref(), Some(blocked))
+        self.dijkstra_with(dest, Some(blocked))
+    }
+
+    /// The nodes a destination's routes end in: its open exits, or the leaves of its
+    /// stations.
+    fn sinks(&self, dest: &Destination) -> Vec<u32> {
+        match dest {
+            Destination::Exits(group) => {
+                let mut out = Vec::new();
+                for (d, ids) in self.exit_nodes.iter().enumerate() {
+                    for (e, &node) in ids.iter().enumerate() {
+                        let open = match &self.exit_groups[d][e] {
+                            None => true,
+                            Some(gs) => group.as_ref().is_some_and(|g| gs.contains(g)),
+                        };
+                        if open {
+                            out.push(node);
+                        }
+                    }
+                }
+                out
+            }
+            Destination::Station(k) => self.station_seeds.get(*k).cloned().unwrap_or_default(),
+            Destination::AnyStation => self.station_seeds.concat(),
+            Destination::CrewPost(k) => self.post_seeds.get(*k).cloned().unwrap_or_default(),
+        }
     }
 
     /// Index in the node list of leaf `leaf` of deck `deck`.
@@ -239,29 +301,21 @@ impl Routes {
         self.decks[deck].first_node + leaf
     }
 
-    fn dijkstra(&self, group: Option<&str>) -> RouteField {
-        self.dijkstra_with(group, None)
-    }
-
-    fn dijkstra_with(&self, group: Option<&str>, blocked: Option<&[bool]>) -> RouteField {
+    fn dijkstra_with(&self, dest: &Destination, blocked: Option<&[bool]>) -> RouteField {
         let n = self.nodes.len();
         let mut cost = vec![f64::INFINITY; n];
         let mut next = vec![UNREACHED; n];
         let mut leaves_by = vec![UNREACHED; n];
         let mut heap = BinaryHeap::new();
-        for (d, ids) in self.exit_nodes.iter().enumerate() {
-            for (e, &node) in ids.iter().enumerate() {
-                let open = match &self.exit_groups[d][e] {
-                    None => true,
-                    Some(gs) => group.is_some_and(|g| gs.iter().any(|x| x == g)),
-                };
-                if open {
-                    cost[node as usize] = 0.0;
-                    next[node as usize] = node;
-                    leaves_by[node as usize] = node;
-                    heap.push(Item(0.0, node));
-                }
+        for node in self.sinks(dest) {
+            // A station's leaf under deep water is no place to assemble.
+            if blocked.is_some_and(|b| b[node as usize]) || cost[node as usize] == 0.0 {
+                continue;
             }
+            cost[node as usize] = 0.0;
+            next[node as usize] = node;
+            leaves_by[node as usize] = node;
+            heap.push(Item(0.0, node));
         }
         while let Some(Item(c, v)) = heap.pop() {
             if c > cost[v as usize] {
@@ -433,6 +487,28 @@ impl Routes {
         }
         None
     }
+}
+
+/// The leaves of a station's area: those whose centre is inside it, or else the leaf
+/// nearest its vertex mean (a station smaller than the leaves around it).
+fn area_seeds(dr: &DeckRoutes, s: &crate::ship::targets::StationArea) -> Vec<u32> {
+    let inside: Vec<u32> = dr
+        .tree
+        .leaves_in_box(s.bounds.min, s.bounds.max)
+        .into_iter()
+        .filter(|&l| crate::geometry::ring_contains(&s.polygon, dr.tree.cells[l as usize].centre))
+        .map(|l| (dr.first_node + l as usize) as u32)
+        .collect();
+    if !inside.is_empty() {
+        return inside;
+    }
+    let n = s.polygon.len().max(1) as f64;
+    let c = s.polygon.iter().fold(Vec2::ZERO, |a, &p| a + p) * (1.0 / n);
+    dr.tree
+        .locate_near(c, 4)
+        .map(|l| (dr.first_node + l as usize) as u32)
+        .into_iter()
+        .collect()
 }
 
 /// What a body keeps off walls beyond its radius when it can [m].

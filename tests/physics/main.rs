@@ -3,6 +3,7 @@
 //! the IMO verification and assessment, and the paired advice on a small simulation.
 //! Each module says what it checks and against which reference.
 
+mod assembly;
 mod damage;
 mod deck_motion;
 mod deck_water;

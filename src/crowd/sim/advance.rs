@@ -3,6 +3,7 @@
 use super::{PROGRESS_TAU, Sim, State};
 use crate::geometry::{Segment, Vec2};
 use crate::ship::deck_map::Opening;
+use crate::ship::targets::Destination;
 
 /// An agent passes an opening when its centre crosses the opening's line or comes within
 /// this margin of it [m].
@@ -108,9 +109,40 @@ impl Sim<'_> {
         if admitted.is_some() {
             self.end_spell(i);
         }
+        if admitted.is_none() && self.arrived(i, d, q, t) {
+            self.end_spell(i);
+            return Some(State::Done);
+        }
         admitted.map(|op| match op {
             Opening::Exit(_) => State::Done,
             _ => State::OnStair,
         })
+    }
+
+    /// Whether agent i, heading for an assembly or duty station, has reached it at `q` on
+    /// deck `d`; if so they are done, at time t.
+    fn arrived(&mut self, i: usize, d: usize, q: Vec2, t: f64) -> bool {
+        let w = self.w;
+        let dest = w.destination(self.field_key[i]);
+        let Some(id) = w.routes.targets.reached(dest, d, q) else {
+            return false;
+        };
+        self.state[i] = State::Done;
+        self.out[i].exit_time_s = Some(t);
+        self.out[i].exit = Some(id.to_string());
+        let targets = &w.routes.targets;
+        let k = match dest {
+            Destination::CrewPost(k) => targets.stations.len() + k,
+            _ => targets
+                .stations
+                .iter()
+                .position(|s| s.id == id)
+                .expect("a station"),
+        };
+        let st = &mut self.target_stats[k];
+        st.count += 1;
+        st.first_s.get_or_insert(t);
+        st.last_s = Some(t);
+        true
     }
 }

@@ -33,9 +33,11 @@ use crate::crowd::neighbours::NeighbourGrid;
 use crate::crowd::openings::OnStair;
 use crate::crowd::outcome::{AgentOutcome, DeckMii, FlowStats, Outcome};
 use crate::crowd::population::AgentSpec;
+use crate::crowd::world::EvacuateTo;
 use crate::geometry::Vec2;
 use crate::sea::MotionSeries;
 use crate::ship::deck_map::Opening;
+use crate::ship::targets::Destination;
 use walls::WALL_PUSH_CUT;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +110,10 @@ pub(super) struct Sim<'w> {
     /// Next time each exit (per deck) may let someone through [s].
     pub(super) exit_free_at: Vec<Vec<f64>>,
     pub(super) exit_stats: Vec<Vec<FlowStats>>,
+    /// Per agent: the index of the route field it follows (`World::keys`).
+    pub(super) field_key: Vec<usize>,
+    /// Arrivals at each assembly station, then at each duty station.
+    pub(super) target_stats: Vec<FlowStats>,
     /// Per stair: next admission time and queue, for going up (0) and down (1).
     pub(super) stair_free_at: Vec<[f64; 2]>,
     pub(super) stair_queue: Vec<[VecDeque<OnStair>; 2]>,
@@ -157,7 +163,7 @@ impl<'w> Sim<'w> {
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(1);
         let n = specs.len();
-        let out = specs
+        let out: Vec<AgentOutcome> = specs
             .iter()
             .map(|s| AgentOutcome {
                 group: s.group,
@@ -168,6 +174,7 @@ impl<'w> Sim<'w> {
                 moving_since_s: None,
                 exit_time_s: None,
                 exit: None,
+                reassigned: false,
                 failure: None,
                 isolated_at: None,
                 trapped_at: None,
@@ -216,8 +223,48 @@ impl<'w> Sim<'w> {
                 max_waiting: 0,
             })
             .collect();
+        let targets = &w.routes.targets;
+        let target_stats = targets
+            .stations
+            .iter()
+            .map(|s| (s.deck, &s.id))
+            .chain(targets.posts.iter().map(|p| (p.deck, &p.id)))
+            .filter(|_| w.settings.evacuate_to == EvacuateTo::AssemblyStations)
+            .map(|(d, id)| FlowStats {
+                place: w.ship.decks[d].id.clone(),
+                id: id.clone(),
+                count: 0,
+                first_s: None,
+                last_s: None,
+                max_waiting: 0,
+            })
+            .collect();
+        let mut out = out;
+        let field_key = specs
+            .iter()
+            .zip(out.iter_mut())
+            .map(|(s, o)| {
+                let key = w
+                    .key_of(&s.destination)
+                    .expect("a field for every destination");
+                // Someone whose own station cannot be reached from where they start goes
+                // to the nearest that can.
+                let own = w.routes.cost_at(&w.fields[key], s.deck, s.pos);
+                match (&s.destination, own, w.key_of(&Destination::AnyStation)) {
+                    (Destination::Station(_), None, Some(any))
+                        if w.routes.cost_at(&w.fields[any], s.deck, s.pos).is_some() =>
+                    {
+                        o.reassigned = true;
+                        any
+                    }
+                    _ => key,
+                }
+            })
+            .collect();
         let ns = w.ship.stairs.len();
         Sim {
+            field_key,
+            target_stats,
             w,
             state: vec![State::Waiting; n],
             deck: specs.iter().map(|s| s.deck as u32).collect(),

@@ -193,7 +193,12 @@ impl Sim<'_> {
             time_limited,
             evacuated_curve: curve,
             curve_dt: curve_every as f64 * dt,
-            exits: self.exit_stats.into_iter().flatten().collect(),
+            exits: self
+                .exit_stats
+                .into_iter()
+                .flatten()
+                .chain(self.target_stats)
+                .collect(),
             stairs: self.stair_stats,
             sim_time_s: t_end,
             steps: step,

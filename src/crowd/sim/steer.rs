@@ -3,6 +3,7 @@
 use super::{FRUSTRATED_BELOW, Sim, State};
 use crate::crowd::outcome::FailureReason;
 use crate::ship::routes::RouteField;
+use crate::ship::targets::Destination;
 
 impl Sim<'_> {
     /// Desired direction and frustration of every walker, read by its neighbours' forces.
@@ -20,19 +21,29 @@ impl Sim<'_> {
     /// Strategic/tactical stage: the next visible waypoint down the route.
     pub(in crate::crowd) fn replan(&mut self, i: usize, steps_since: u32) {
         let w = self.w;
-        let key = w.group_field[self.specs[i].group];
         let (deck, pos, radius) = (self.deck[i] as usize, self.pos[i], self.specs[i].radius);
-        let steer = |fields: &[RouteField]| {
+        let steer = |fields: &[RouteField], key: usize| {
             w.routes
                 .steer_body(&fields[key], &w.ship, deck, pos, radius)
         };
         let fields = w.fields_at(self.now);
-        let mut steer_now = steer(fields);
+        let mut key = self.field_key[i];
+        let mut steer_now = steer(fields, key);
+        if steer_now.is_none()
+            && matches!(w.destination(key), Destination::Station(_))
+            && let Some(any) = w.key_of(&Destination::AnyStation)
+            && let Some(s) = steer(fields, any)
+        {
+            // Their own station cut off (by water): the nearest other, counted as such.
+            (key, steer_now) = (any, Some(s));
+            self.field_key[i] = any;
+            self.out[i].reassigned = true;
+        }
         if steer_now.is_none() && !std::ptr::eq(fields, w.fields.as_slice()) {
             // Water has closed the way. Standing where the water closes the route field
             // (its leaf's centre too deep) but not too deep oneself: out along the route
             // one knew. Elsewhere: cut off, waiting for the water to fall or the end.
-            let dry = steer(&w.fields);
+            let dry = steer(&w.fields, key);
             let cell_closed = w.routes.cost_at(&fields[key], deck, pos).is_none()
                 && w.routes.cost_at(&w.fields[key], deck, pos).is_some();
             if cell_closed && !self.deep_water[i] {
