@@ -6,6 +6,7 @@
 //! does no I/O.
 
 pub mod analysis;
+pub mod assessment;
 pub mod benchmarks;
 pub mod crowd;
 pub mod error;

@@ -33,6 +33,9 @@ enum Command {
     Worker(cli::worker::Args),
     /// Sweep sea state × speed × heading: runs.csv, summary.json (with advice), figures.
     Sweep(cli::sweep::Args),
+    /// The IMO assessment of a ship on its muster list: the four cases, R, T, E, L, the
+    /// total, n and the verdict.
+    Assess(cli::assess::Args),
     /// Flood a ship through a named breach: list, trim, sinkage over time, stability left.
     Flood(cli::flood::Args),
     /// Ship files: validate, draw deck plans, generate a parametric cruise ship.
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::Worker(a) => cli::worker::run(a),
         Command::Sweep(a) => cli::sweep::run(&a),
         Command::Flood(a) => cli::flood::run(&a),
+        Command::Assess(a) => cli::assess::run(&a),
         Command::Ship(c) => cli::ship::run(c),
     }
 }

@@ -5,6 +5,7 @@
 //! Each command's `Args` has no doc comment of its own (`//` instead): clap would show
 //! it as the command's description, which `main.rs` gives on the variant.
 
+pub mod assess;
 pub mod bench;
 pub mod flood;
 pub mod motion;

@@ -10,7 +10,7 @@ use crate::geometry::{Segment, Vec2};
 use crate::ship::deck_map::{DeckMap, Opening};
 use crate::ship::layout::Ship;
 use crate::ship::quadtree::QuadTree;
-use crate::ship::targets::{Destination, Targets};
+use crate::ship::targets::{Destination, STAND_CLEARANCE_M, Targets};
 use rayon::prelude::*;
 
 use crate::ship::keyed::KeyedLists;
@@ -221,14 +221,17 @@ impl Routes {
             .iter()
             .map(|s| area_seeds(&decks[s.deck], s))
             .collect();
+        let mut targets = targets;
         let post_seeds = targets
             .posts
-            .iter()
+            .iter_mut()
             .map(|c| {
                 let dr = &decks[c.deck];
-                dr.tree
-                    .locate_near(c.at, 4)
-                    .map(|l| (dr.first_node + l as usize) as u32)
+                let leaf = standing_leaf(dr, c.at);
+                if let Some(l) = leaf {
+                    c.stand = dr.tree.cells[l as usize].centre;
+                }
+                leaf.map(|l| (dr.first_node + l as usize) as u32)
                     .into_iter()
                     .collect()
             })
@@ -487,6 +490,34 @@ impl Routes {
         }
         None
     }
+}
+
+/// Search radius for where one can stand at a duty station [m].
+const STAND_SEARCH_M: f64 = 5.0;
+
+/// The leaf one stands in at a duty station at `at`: the nearest whose centre keeps
+/// `STAND_CLEARANCE_M` from every wall within the search radius, else the nearest leaf.
+fn standing_leaf(dr: &DeckRoutes, at: Vec2) -> Option<u32> {
+    let r = Vec2::new(STAND_SEARCH_M, STAND_SEARCH_M);
+    let clear = |p: Vec2| {
+        dr.map
+            .walls_near(p)
+            .iter()
+            .all(|&w| dr.map.walls[w as usize].seg.distance_to(p) >= STAND_CLEARANCE_M)
+    };
+    let mut near: Vec<(f64, u32)> = dr
+        .tree
+        .leaves_in_box(at - r, at + r)
+        .into_iter()
+        .map(|l| ((dr.tree.cells[l as usize].centre - at).norm(), l))
+        .filter(|&(d, _)| d <= STAND_SEARCH_M)
+        .collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    near.iter()
+        .find(|&&(_, l)| clear(dr.tree.cells[l as usize].centre))
+        .or(near.first())
+        .map(|&(_, l)| l)
+        .or_else(|| dr.tree.locate_near(at, 4))
 }
 
 /// The leaves of a station's area: those whose centre is inside it, or else the leaf

@@ -2,13 +2,18 @@
 //! stations and crew duty stations as targets of the route graph. A passenger has
 //! arrived when their centre is inside their station's area (the circular's travel time
 //! ends on arrival at the assembly station); a crew member when within `POST_REACH_M` of
-//! their duty station.
+//! where one can stand at their duty station.
 
 use crate::geometry::{Aabb, Vec2, ring_contains};
 use crate::ship::layout::{Polygon, Ship};
 
-/// A crew member is at their duty station within this distance of its point [m].
+/// A crew member is at their duty station within this distance of where one can stand
+/// at it [m].
 pub const POST_REACH_M: f64 = 1.0;
+/// Where one can stand at a duty station: the nearest route leaf whose centre keeps this
+/// far from walls and obstacles (a large body, 0.35 m, and a margin) [m]; a station's
+/// point may lie in the shell or behind a counter.
+pub const STAND_CLEARANCE_M: f64 = 0.45;
 
 /// What a route field leads to.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -46,6 +51,8 @@ pub struct CrewPost {
     pub id: String,
     pub deck: usize,
     pub at: Vec2,
+    /// Where they stand (`STAND_CLEARANCE_M`): `at` until the route graph finds it.
+    pub stand: Vec2,
     /// Crew the muster list puts there.
     pub crew: u32,
 }
@@ -85,6 +92,7 @@ impl Targets {
                         id: c.id.clone(),
                         deck: ship.deck_index(&c.deck)?,
                         at: c.at,
+                        stand: c.at,
                         crew: c.crew,
                     })
                 })
@@ -112,7 +120,7 @@ impl Targets {
                 .map(|k| self.stations[k].id.as_str()),
             Destination::CrewPost(k) => {
                 let c = &self.posts[k];
-                (c.deck == deck && (p - c.at).norm() <= POST_REACH_M).then_some(c.id.as_str())
+                (c.deck == deck && (p - c.stand).norm() <= POST_REACH_M).then_some(c.id.as_str())
             }
         }
     }

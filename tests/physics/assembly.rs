@@ -185,3 +185,103 @@ fn assembly_stations_need_a_muster_list() {
     assert_eq!(e.path, "sim.evacuate_to");
     assert!(e.message.contains("muster list"), "{}", e.message);
 }
+
+/// The built-in ship's four cases end to end, 3 runs each: the terms add up, the
+/// response term is the case's, the secondary cases lose one whole stairway, and 3 runs
+/// give no verdict. (`the_built_in_ship_at_50_runs_a_case` runs the full 50.)
+#[test]
+fn the_four_cases_of_the_built_in_ship() {
+    use shipevac::analysis::imo::ImoVerdict;
+    use shipevac::assessment::{AssessmentRequest, Case, assess};
+    let ship = shipevac::ship::builtin::get("costa-allegra").unwrap();
+    let req = AssessmentRequest {
+        runs: 3,
+        ..Default::default()
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let r = assess(&ship, "builtin:costa-allegra", &req, &|_| {}, &never)
+        .expect("valid")
+        .expect("not cancelled");
+    assert_eq!(r.cases.len(), 4);
+    assert_eq!(r.verdict, ImoVerdict::NotAssessed);
+    let plan = r.abandonment.as_ref().expect("E + L from the muster list");
+    for c in &r.cases {
+        println!(
+            "{}: R {:?} T {:?} E {:.0} L {:.0} total {:?} of {} — {}",
+            c.name, c.r_s, c.t_s, c.e_s, c.l_s, c.total_s, c.limit_s, c.text
+        );
+        assert_eq!(
+            (c.runs, c.runs_left_behind, c.people),
+            (3, 0, 1512),
+            "{}",
+            c.name
+        );
+        let (r_s, t_s) = (c.r_s.unwrap(), c.t_s.unwrap());
+        assert!((r_s + t_s - c.assembly_s.unwrap()).abs() < 1e-9);
+        // R is a response drawn from the case's distribution (night 420–700 s, day 300–500).
+        let (lo, hi) = if c.case == Case::Night || c.case == Case::NightSecondary {
+            (420.0, 700.0)
+        } else {
+            (300.0, 500.0)
+        };
+        assert!((lo..=hi).contains(&r_s), "{}: R {r_s}", c.name);
+        // Walking to deck 4 from as far as deck 1 or 8 takes minutes, not seconds.
+        assert!(t_s > 120.0 && t_s < 1800.0, "{}: T {t_s}", c.name);
+        assert_eq!((c.e_s, c.l_s), (plan.e_s, plan.l_s));
+        let total = 1.25 * (r_s + t_s) + 2.0 / 3.0 * (c.e_s + c.l_s);
+        assert!((c.total_s.unwrap() - total).abs() < 1e-9);
+        assert!(
+            c.text.starts_with("not assessed (3 of 50 runs"),
+            "{}",
+            c.text
+        );
+        // Everyone reaches a station or duty station, counted there.
+        let arrived: f64 = c.stations.iter().map(|s| s.people).sum();
+        assert!((arrived - 1512.0).abs() < 1e-9, "{}: {arrived}", c.name);
+        if c.case == Case::NightSecondary || c.case == Case::DaySecondary {
+            assert_eq!(c.unavailable.len(), 7, "one stairway, deck 1 to 8");
+        } else {
+            assert!(c.unavailable.is_empty());
+        }
+    }
+}
+
+/// The figures for the note: the four cases at 50 runs (about 10 min on two
+/// cores). `cargo test --release --test physics the_built_in_ship_at_50 -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn the_built_in_ship_at_50_runs_a_case() {
+    use shipevac::assessment::{AssessmentRequest, assess};
+    let ship = shipevac::ship::builtin::get("costa-allegra").unwrap();
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let t0 = std::time::Instant::now();
+    let r = assess(
+        &ship,
+        "builtin:costa-allegra",
+        &AssessmentRequest::default(),
+        &|_| {},
+        &never,
+    )
+    .unwrap()
+    .unwrap();
+    for c in &r.cases {
+        println!(
+            "{}: R {:.0} T {:.0} E {:.0} L {:.0} total {:.0} of {:.0}: {}",
+            c.name,
+            c.r_s.unwrap_or(f64::NAN),
+            c.t_s.unwrap_or(f64::NAN),
+            c.e_s,
+            c.l_s,
+            c.total_s.unwrap_or(f64::NAN),
+            c.limit_s,
+            c.text
+        );
+    }
+    println!("{} in {:.0} s", r.text, t0.elapsed().as_secs_f64());
+    assert!(
+        r.cases
+            .iter()
+            .all(|c| c.runs == 50 && c.runs_left_behind == 0)
+    );
+}
