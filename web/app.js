@@ -732,7 +732,8 @@ function renderImo(imo) {
   statsTable(t, [
     ['R: awareness (response) time', fmtDuration(imo.response_s)],
     ['T: travel time (p95 of all runs)', imo.travel_s == null ? 'not reached' : fmtDuration(imo.travel_s)],
-    ['E + L: embarkation and launching', fmtDuration(imo.embarkation_launching_s)],
+    ['E + L: embarkation and launching', `${fmtDuration(imo.embarkation_launching_s)}${
+      { given: ' (given, from trials)', 'muster list': ' (from the muster list\u2019s craft)', default: ' (the 30 min default)' }[imo.embarkation_launching_from] ?? ''}`],
     ['1.25 × (R + T)', rt == null ? '–' : fmtDuration(rt)],
     ['2/3 × (E + L)', fmtDuration(el2)],
     [`Total: 1.25 (R + T) + 2/3 (E + L)${estimate}`, imo.total_s == null ? '–' : fmtDuration(imo.total_s)],
@@ -1147,7 +1148,7 @@ function adviceText(adv, base) {
   else if (b.speed_kn > base.speed_kn) parts.push(`speed up to ${b.speed_kn} kn`);
   if (b.heading_deg !== base.heading_deg) parts.push(`put the waves ${b.heading_deg}° off the bow`);
   const change = parts.join(' and ');
-  const sea = `${adv.sea_points} points`;
+  const sea = questionWords({ sea_points: adv.sea_points, alarm_after_s: adv.best.alarm_after_s });
   const pending = adv.resolved ? '' : ' (not resolved yet)';
   if (isBase(b) || !change) return `${lead}, ${sea}: ${keep}, the fastest option${pending}.`;
   // The present course's verdict against the best; absent when it is not in the grid.
@@ -1163,9 +1164,15 @@ function adviceText(adv, base) {
   return `${lead}, ${sea}: ${b.speed_kn} kn with the waves ${b.heading_deg}° off the bow may be faster, not resolved yet; ${keep}.`;
 }
 
+/** A sweep's question: its sea state and, on a damage sweep, its alarm after the breach. */
+const questionKey = (p) => (p.alarm_after_s == null ? `${p.sea_points}` : `${p.sea_points}|${p.alarm_after_s}`);
+const alarmWords = (a) => (a === 0 ? 'muster at the breach' : `muster ${a % 60 === 0 ? `${a / 60} min` : fmtDuration(a)} after the breach`);
+const questionWords = (p) => `${p.sea_points} points${p.alarm_after_s != null ? `, ${alarmWords(p.alarm_after_s)}` : ''}`;
+const adviceOf = (v, key) => v.advice.find((a) => questionKey({ sea_points: a.sea_points, alarm_after_s: a.best.alarm_after_s }) === key);
+
 function renderSweep(v, base) {
   $('sweep-out').hidden = false;
-  const seas = [...new Set(v.points.map((p) => p.sea_points))];
+  const keys = [...new Set(v.points.map(questionKey))];
   const speeds = [...new Set(v.points.map((p) => p.speed_kn))].sort((a, b) => a - b);
   const heads = [...new Set(v.points.map((p) => p.heading_deg))].sort((a, b) => a - b);
   const t = $('sweep-table');
@@ -1173,9 +1180,9 @@ function renderSweep(v, base) {
   cap.className = 'sr-only';
   cap.textContent = '95th-percentile evacuation time with its 95 % interval by sea state, speed (rows) and wave heading (columns)';
   const rows = [cap];
-  for (const sea of seas) {
-    const adv = v.advice.find((a) => a.sea_points === sea);
-    const here = v.points.filter((p) => p.sea_points === sea);
+  for (const key of keys) {
+    const adv = adviceOf(v, key);
+    const here = v.points.filter((p) => questionKey(p) === key);
     const p95s = here.map((p) => p.p95_s).filter((x) => x != null);
     // Green → red over the spread of the p95s, but never over less than three times the
     // tolerance: options the advice counts as the same stay alike in colour, not 39 s
@@ -1183,7 +1190,10 @@ function renderSweep(v, base) {
     const lo = Math.min(...p95s);
     const span = Math.max(Math.max(...p95s) - lo, 3 * (v.tolerance_s ?? 10));
     const head = document.createElement('tr');
-    const corner = document.createElement('th'); corner.textContent = `${sea} pts: speed \\ waves`; head.append(corner);
+    const alarm = here[0].alarm_after_s;
+    const corner = document.createElement('th');
+    corner.textContent = `${here[0].sea_points} pts${alarm != null ? `, ${alarmWords(alarm)}` : ''}: speed \\ waves`;
+    head.append(corner);
     for (const h of heads) { const th = document.createElement('th'); th.scope = 'col'; th.textContent = `${h}°`; head.append(th); }
     rows.push(head);
     for (const s of speeds) {
@@ -1233,10 +1243,15 @@ function renderSweep(v, base) {
   sweepState.v = v; sweepState.base = base;
   const ps = $('polar-sea');
   const want = ps.value;
-  const opts = seas.map((sea) => { const o = document.createElement('option'); o.value = String(sea); o.textContent = `${sea} points`; return o; });
+  const opts = keys.map((key) => {
+    const o = document.createElement('option');
+    o.value = key;
+    o.textContent = questionWords(v.points.find((p) => questionKey(p) === key));
+    return o;
+  });
   if (ps.options.length !== opts.length || [...ps.options].some((o, i) => o.value !== opts[i].value)) {
     ps.replaceChildren(...opts);
-    if (seas.map(String).includes(want)) ps.value = want;
+    if (keys.includes(want)) ps.value = want;
   }
   renderPolar();
   $('print-sweep').hidden = false;
@@ -1254,10 +1269,11 @@ const VERDICT = {
 function renderPolar() {
   const { v, base } = sweepState;
   if (!v) return;
-  const sea = Number($('polar-sea').value);
-  const here = v.points.filter((p) => p.sea_points === sea);
+  const key = $('polar-sea').value;
+  const here = v.points.filter((p) => questionKey(p) === key);
+  if (!here.length) return;
   const speeds = [...new Set(here.map((p) => p.speed_kn))].sort((a, b) => a - b);
-  const adv = v.advice.find((a) => a.sea_points === sea);
+  const adv = adviceOf(v, key);
   const series = speeds.map((s) => ({ label: `${s} kn`, points: here.filter((p) => p.speed_kn === s) }));
   const bestSeries = adv ? speeds.indexOf(adv.best.speed_kn) : -1;
   $('polar').replaceChildren(polarChart(series, adv?.best ?? null, bestSeries, {
@@ -1269,7 +1285,7 @@ function renderPolar() {
   const h = document.createElement('p');
   h.className = 'polar-head';
   if (!adv) {
-    h.textContent = `${sea} points: waiting for this sea state's runs (${here.filter((p) => p.status === 'done').length} of ${here.length} options done).`;
+    h.textContent = `${questionWords(here[0])}: waiting for these runs (${here.filter((p) => p.status === 'done').length} of ${here.length} options done).`;
     box.append(h);
     return;
   }
@@ -1325,6 +1341,8 @@ function sweepInputs(v, base, id) {
     ['Sea states', list('sea_points').map((x) => `${x} points`).join(', ')],
     ['Speeds', list('speed_kn').map((x) => `${x} kn`).join(', ')],
     ['Wave headings', list('heading_deg').map((x) => `${x}°`).join(', ')],
+    ...(v.points.some((p) => p.alarm_after_s != null)
+      ? [['Muster after the breach', list('alarm_after_s').map((x) => `${x / 60} min`).join(', ')]] : []),
     ['Now (base scenario)', `${base.speed_kn} kn, waves ${base.heading_deg}° off the bow`],
     ['People', populationWords(base.population)],
     ['Replications per option', repsWords(base.replications)],
@@ -1345,6 +1363,8 @@ async function openSweep(id) {
     $('s-points').value = list('sea_points');
     $('s-speeds').value = list('speed_kn');
     $('s-headings').value = list('heading_deg');
+    $('s-alarms').value = v.points.some((p) => p.alarm_after_s != null)
+      ? [...new Set(v.points.map((p) => p.alarm_after_s / 60))].join(', ') : '';
     $('s-tol').value = String(v.tolerance_s);
     if (typeof base.replications === 'number') $('s-reps').value = String(base.replications);
     else if (base.replications?.auto) $('s-reps').value = 'auto';
@@ -1383,6 +1403,8 @@ function initCompare() {
     };
     const tol = num($('s-tol'));
     if (tol != null) req.advice = { tolerance_s: tol };
+    const alarms = list($('s-alarms').value);
+    if (alarms.length) req.alarms_after_s = alarms.map((m) => (Number.isFinite(m) ? m * 60 : m));
     $('sweep-submit').disabled = true;
     try {
       const r = await api('/sweeps', { method: 'POST', body: JSON.stringify(req) });

@@ -9,32 +9,22 @@ use serde::{Deserialize, Serialize};
 use crate::error::FieldError;
 
 /// Inputs of the assessment that the simulation does not produce.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AssessmentInput {
     /// R: awareness / response time added to the simulated time [s]. `None`: 10 min
     /// (the night case of the simplified analysis) when everyone starts at once in the
     /// simulation, 0 when the simulated population has its own response times.
     pub response_s: Option<f64>,
-    /// E + L: embarkation and launching time [s] (30 min when unknown).
-    pub embarkation_launching_s: f64,
+    /// E + L: embarkation and launching time [s], from trials. `None`: the muster list's
+    /// (`analysis::abandonment`) when the runs went to its stations, else 30 min.
+    pub embarkation_launching_s: Option<f64>,
     /// n: the limit [min]. `None`: 60 min, or 80 min for ships with more than three main
     /// vertical zones (`main_vertical_zones`).
     pub limit_min: Option<f64>,
     /// Number of main vertical zones of the ship. `None`: the ship's `vertical_zones`,
     /// or 3 when it draws none.
     pub main_vertical_zones: Option<u32>,
-}
-
-impl Default for AssessmentInput {
-    fn default() -> Self {
-        AssessmentInput {
-            response_s: None,
-            embarkation_launching_s: 30.0 * 60.0,
-            limit_min: None,
-            main_vertical_zones: None,
-        }
-    }
 }
 
 /// Fewest runs for a verdict (Circ.1533: at least 50 simulations a case).
@@ -60,6 +50,9 @@ pub struct Assessment {
     pub travel_s: Option<f64>,
     /// E + L [s]
     pub embarkation_launching_s: f64,
+    /// Where E + L comes from: "given" (the user's, from trials), "muster list" (its
+    /// survival craft, `analysis::abandonment`) or "default" (30 min).
+    pub embarkation_launching_from: &'static str,
     /// 1.25 (R + T) + 2/3 (E + L) [s]; `null` with T.
     pub total_s: Option<f64>,
     /// n [s]
@@ -72,12 +65,18 @@ pub struct Assessment {
     /// Runs that left someone aboard: the arrangement fails whatever the total
     /// (Circ.1238: everyone must get out).
     pub runs_left_behind: u32,
+    /// People without a place in the survival craft that are left at the list (E + L
+    /// from the muster list): a fail whatever the total.
+    pub places_short: u64,
     /// Pass: within the limit with everybody out in every run, from at least `min_runs`.
     pub verdict: ImoVerdict,
     /// The verdict in words: "pass (36 min of 60)", "not assessed (20 of 50 runs; estimate
     /// 36 min of 60)".
     pub text: String,
 }
+
+/// E + L when neither the user nor a muster list gives it [s] (Circ.1238: 30 min).
+pub const DEFAULT_EL_S: f64 = 30.0 * 60.0;
 
 /// Zones a ship's plans draw when it draws none (the assessment's former default).
 const DEFAULT_ZONES: u32 = 3;
@@ -93,7 +92,9 @@ impl AssessmentInput {
                 format!("must be within 0–7200 s, got {r}"),
             ));
         }
-        if !ok(self.embarkation_launching_s, 7200.0) {
+        if let Some(el) = self.embarkation_launching_s
+            && !ok(el, 7200.0)
+        {
             return Err(FieldError::new(
                 "assessment.embarkation_launching_s",
                 "must be within 0–7200 s",
@@ -122,6 +123,28 @@ impl AssessmentInput {
         runs: u32,
         runs_left_behind: u32,
     ) -> Assessment {
+        self.assess_with_places(
+            travel_s,
+            simulated_response,
+            ship_zones,
+            runs,
+            runs_left_behind,
+            0,
+        )
+    }
+
+    /// `assess`, with `places_short` people left without a place in the survival craft
+    /// (the muster list's craft lost at the list, `analysis::abandonment`): the ship then
+    /// fails whatever the total (SOLAS III/21.1.4: everyone launched).
+    pub fn assess_with_places(
+        &self,
+        travel_s: Option<f64>,
+        simulated_response: bool,
+        ship_zones: usize,
+        runs: u32,
+        runs_left_behind: u32,
+        places_short: u64,
+    ) -> Assessment {
         let response_s = self
             .response_s
             .unwrap_or(if simulated_response { 0.0 } else { 600.0 });
@@ -133,9 +156,10 @@ impl AssessmentInput {
             .limit_min
             .unwrap_or(if zones > 3 { 80.0 } else { 60.0 });
         let limit_s = limit_min * 60.0;
-        let total_s =
-            travel_s.map(|t| 1.25 * (response_s + t) + 2.0 / 3.0 * self.embarkation_launching_s);
-        let within = total_s.is_some_and(|t| t <= limit_s) && runs_left_behind == 0;
+        let el = self.embarkation_launching_s.unwrap_or(DEFAULT_EL_S);
+        let total_s = travel_s.map(|t| 1.25 * (response_s + t) + 2.0 / 3.0 * el);
+        let within =
+            total_s.is_some_and(|t| t <= limit_s) && runs_left_behind == 0 && places_short == 0;
         let verdict = if runs < MIN_RUNS {
             ImoVerdict::NotAssessed
         } else if within {
@@ -148,11 +172,16 @@ impl AssessmentInput {
             Some(t) => format!("{} min of {}", min(t), min(limit_s)),
             None => "T not reached".to_string(),
         };
-        let aboard = match runs_left_behind {
+        let mut aboard = match runs_left_behind {
             0 => String::new(),
             1 => "; people left aboard in 1 run".to_string(),
             k => format!("; people left aboard in {k} runs"),
         };
+        if places_short > 0 {
+            aboard.push_str(&format!(
+                "; {places_short} without a place in the survival craft"
+            ));
+        }
         let text = match verdict {
             ImoVerdict::NotAssessed => {
                 format!("not assessed ({runs} of {MIN_RUNS} runs; estimate {arithmetic}{aboard})")
@@ -163,13 +192,19 @@ impl AssessmentInput {
         Assessment {
             response_s,
             travel_s,
-            embarkation_launching_s: self.embarkation_launching_s,
+            embarkation_launching_s: el,
+            embarkation_launching_from: if self.embarkation_launching_s.is_some() {
+                "given"
+            } else {
+                "default"
+            },
             total_s,
             limit_s,
             main_vertical_zones: zones,
             runs,
             min_runs: MIN_RUNS,
             runs_left_behind,
+            places_short,
             verdict,
             text,
         }
@@ -205,6 +240,13 @@ mod tests {
         assert_eq!(
             c.text,
             "not assessed (20 of 50 runs; estimate 42 min of 60)"
+        );
+        // Craft lost at the list leave people without a place: a fail with its reason.
+        let e = input.assess_with_places(Some(438.0), false, 0, 50, 0, 12);
+        assert_eq!(e.verdict, ImoVerdict::Fail);
+        assert_eq!(
+            e.text,
+            "fail (42 min of 60; 12 without a place in the survival craft, 50 runs)"
         );
         // T not reached: no total, and a fail from 50 runs.
         let d = input.assess(None, false, 0, 50, 5);

@@ -202,6 +202,27 @@ fn bottleneck_maps(world: &World, sums: &ShipDensity, assembly_s: f64) -> Bottle
     Bottlenecks { maps, ranked }
 }
 
+/// The ship's muster list's E + L plan, when the runs went to its stations and the user
+/// gave no E + L: its survival craft at the list and trim of the moment everyone is
+/// assembled (the p95 time; the start when not reached), craft past their limits lost.
+fn muster_plan(
+    world: &World,
+    assessment: &AssessmentInput,
+    p95_s: Option<f64>,
+) -> Option<crate::analysis::abandonment::AbandonPlan> {
+    let muster = world.ship.muster.as_ref()?;
+    if assessment.embarkation_launching_s.is_some()
+        || world.settings.evacuate_to != crate::crowd::world::EvacuateTo::AssemblyStations
+    {
+        return None;
+    }
+    let (heel, trim) = world
+        .motion
+        .as_ref()
+        .map_or((0.0, 0.0), |m| m.list_at(p95_s.unwrap_or(0.0)));
+    crate::analysis::abandonment::plan(&world.ship, muster, heel, trim).ok()
+}
+
 /// Build the report of the runs `outcomes` (replication k at index k), whose density
 /// records were summed into `density`.
 pub fn build(
@@ -224,13 +245,26 @@ pub fn build(
         .map(|o| o.evacuated as f64 / o.people.max(1) as f64)
         .collect();
     let imo = summary.evacuation_time_s.map(|t| {
-        assessment.assess(
+        let plan = muster_plan(world, assessment, t.p95);
+        let input = AssessmentInput {
+            embarkation_launching_s: assessment
+                .embarkation_launching_s
+                .or(plan.as_ref().map(|p| p.total_s)),
+            ..*assessment
+        };
+        let mut a = input.assess_with_places(
             t.p95,
             world.simulates_response(),
             world.ship.vertical_zones.len(),
             t.runs as u32,
             t.incomplete_runs as u32,
-        )
+            plan.as_ref().map_or(0, |p| p.places_short.ceil() as u64),
+        );
+        let muster_el = plan.map(|p| p.total_s);
+        if assessment.embarkation_launching_s.is_none() && muster_el.is_some() {
+            a.embarkation_launching_from = "muster list";
+        }
+        a
     });
     // Bottleneck maps average over the assembly time: the mean of the complete runs, or
     // the time limit when none finished.

@@ -74,8 +74,12 @@ pub struct CaseResult {
     pub assembly_s: Option<f64>,
     pub r_s: Option<f64>,
     pub t_s: Option<f64>,
-    pub e_s: f64,
-    pub l_s: f64,
+    /// E and L from the muster list; `None` when E + L was given from trials.
+    pub e_s: Option<f64>,
+    pub l_s: Option<f64>,
+    pub embarkation_launching_s: f64,
+    /// People without a place in the survival craft at the list and trim.
+    pub places_short: u64,
     /// 1.25 (R + T) + 2/3 (E + L) [s].
     pub total_s: Option<f64>,
     pub limit_s: f64,
@@ -146,7 +150,7 @@ impl AssessmentRequest {
     fn input(&self, embarkation_launching_s: f64) -> AssessmentInput {
         AssessmentInput {
             response_s: None,
-            embarkation_launching_s,
+            embarkation_launching_s: Some(embarkation_launching_s),
             limit_min: self.limit_min,
             main_vertical_zones: self.main_vertical_zones,
         }
@@ -222,9 +226,19 @@ pub fn assess(
             .expect("checked"),
         ),
     };
-    let (e_s, l_s) = match (&plan, req.embarkation_launching_s) {
-        (Some(p), _) => (p.e_s, p.l_s),
-        (None, Some(el)) => (el, 0.0),
+    let el = match (&plan, req.embarkation_launching_s) {
+        (Some(p), _) => ElTerms {
+            e_s: Some(p.e_s),
+            l_s: Some(p.l_s),
+            total_s: p.total_s,
+            places_short: p.places_short.ceil() as u64,
+        },
+        (None, Some(total_s)) => ElTerms {
+            e_s: None,
+            l_s: None,
+            total_s,
+            places_short: 0,
+        },
         (None, None) => unreachable!("one or the other"),
     };
     let mut results = Vec::new();
@@ -258,7 +272,7 @@ pub fn assess(
             &case_ship,
             &ev.outcomes,
             req,
-            (e_s, l_s),
+            &el,
             unavailable,
         ));
     }
@@ -299,6 +313,14 @@ pub fn assess(
     }))
 }
 
+/// E + L of every case: the muster list's terms, or the user's total from trials.
+struct ElTerms {
+    e_s: Option<f64>,
+    l_s: Option<f64>,
+    total_s: f64,
+    places_short: u64,
+}
+
 fn verdict_word(v: ImoVerdict) -> &'static str {
     match v {
         ImoVerdict::Pass => "pass",
@@ -334,7 +356,7 @@ fn case_result(
     ship: &Ship,
     outcomes: &[Outcome],
     req: &AssessmentRequest,
-    (e_s, l_s): (f64, f64),
+    el: &ElTerms,
     unavailable: Vec<String>,
 ) -> CaseResult {
     let runs = outcomes.len() as u32;
@@ -354,9 +376,16 @@ fn case_result(
     let (r_s, t_s) = (last.map(|l| l.0), last.map(|l| l.1));
     let a = AssessmentInput {
         response_s: Some(r_s.unwrap_or(0.0)),
-        ..req.input(e_s + l_s)
+        ..req.input(el.total_s)
     }
-    .assess(t_s, true, ship.vertical_zones.len(), runs, left);
+    .assess_with_places(
+        t_s,
+        true,
+        ship.vertical_zones.len(),
+        runs,
+        left,
+        el.places_short,
+    );
     let n = outcomes.len().max(1) as f64;
     let people = outcomes.first().map_or(0, |o| o.agents.len());
     let reassigned = outcomes
@@ -404,8 +433,10 @@ fn case_result(
         assembly_s: assembly,
         r_s,
         t_s,
-        e_s,
-        l_s,
+        e_s: el.e_s,
+        l_s: el.l_s,
+        embarkation_launching_s: el.total_s,
+        places_short: el.places_short,
         total_s: a.total_s,
         limit_s: a.limit_s,
         verdict: a.verdict,

@@ -107,11 +107,17 @@ fn print(r: &AssessmentReport) {
             c.runs,
             mmss(c.r_s),
             mmss(c.t_s),
-            mmss(Some(c.e_s)),
-            mmss(Some(c.l_s)),
+            mmss(c.e_s),
+            mmss(c.l_s),
             mmss(c.total_s),
             mmss(Some(c.limit_s)),
             c.text
+        );
+    }
+    if let (None, Some(c)) = (&r.abandonment, r.cases.first()) {
+        println!(
+            "E + L from trials: {}",
+            mmss(Some(c.embarkation_launching_s))
         );
     }
     for c in r.cases.iter().filter(|c| !c.unavailable.is_empty()) {

@@ -207,7 +207,7 @@ fn the_four_cases_of_the_built_in_ship() {
     let plan = r.abandonment.as_ref().expect("E + L from the muster list");
     for c in &r.cases {
         println!(
-            "{}: R {:?} T {:?} E {:.0} L {:.0} total {:?} of {} — {}",
+            "{}: R {:?} T {:?} E {:?} L {:?} total {:?} of {} — {}",
             c.name, c.r_s, c.t_s, c.e_s, c.l_s, c.total_s, c.limit_s, c.text
         );
         assert_eq!(
@@ -227,8 +227,12 @@ fn the_four_cases_of_the_built_in_ship() {
         assert!((lo..=hi).contains(&r_s), "{}: R {r_s}", c.name);
         // Walking to deck 4 from as far as deck 1 or 8 takes minutes, not seconds.
         assert!(t_s > 120.0 && t_s < 1800.0, "{}: T {t_s}", c.name);
-        assert_eq!((c.e_s, c.l_s), (plan.e_s, plan.l_s));
-        let total = 1.25 * (r_s + t_s) + 2.0 / 3.0 * (c.e_s + c.l_s);
+        assert_eq!((c.e_s, c.l_s), (Some(plan.e_s), Some(plan.l_s)));
+        assert_eq!(
+            (c.embarkation_launching_s, c.places_short),
+            (plan.total_s, 0)
+        );
+        let total = 1.25 * (r_s + t_s) + 2.0 / 3.0 * plan.total_s;
         assert!((c.total_s.unwrap() - total).abs() < 1e-9);
         assert!(
             c.text.starts_with("not assessed (3 of 50 runs"),
@@ -271,8 +275,8 @@ fn the_built_in_ship_at_50_runs_a_case() {
             c.name,
             c.r_s.unwrap_or(f64::NAN),
             c.t_s.unwrap_or(f64::NAN),
-            c.e_s,
-            c.l_s,
+            c.e_s.unwrap_or(f64::NAN),
+            c.l_s.unwrap_or(f64::NAN),
             c.total_s.unwrap_or(f64::NAN),
             c.limit_s,
             c.text
@@ -284,4 +288,36 @@ fn the_built_in_ship_at_50_runs_a_case() {
             .iter()
             .all(|c| c.runs == 50 && c.runs_left_behind == 0)
     );
+}
+
+/// A scenario that goes to the stations takes its IMO block's E + L from the muster
+/// list's craft (upright: the built-in ship's slowest station, 7:06 + 2:22), unless the
+/// user gives E + L from trials; to the exits it stays the 30 min default.
+#[test]
+fn the_imo_block_takes_e_plus_l_from_the_muster_list() {
+    use shipevac::analysis::abandonment;
+    let ship = shipevac::ship::builtin::get("costa-allegra").unwrap();
+    let plan = abandonment::plan(&ship, ship.muster.as_ref().unwrap(), 0.0, 0.0).unwrap();
+    let imo = |to: &str, given: &str| {
+        let sc: Scenario = parse_json(&format!(
+            r#"{{"population": {{"count": 40}}, "sim": {{"evacuate_to": "{to}"}},
+                "assessment": {{"embarkation_launching_s": {given}}}, "seed": 2}}"#
+        ))
+        .unwrap();
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let r = shipevac::scenario::evaluate(&sc, ship.clone(), &|_| {}, &never).unwrap();
+        let a = r.imo.expect("an assessment");
+        (a.embarkation_launching_s, a.embarkation_launching_from)
+    };
+    assert_eq!(
+        imo("assembly_stations", "null"),
+        (plan.total_s, "muster list")
+    );
+    assert!(
+        (plan.total_s - (426.0 + 142.0)).abs() < 1.0,
+        "{}",
+        plan.total_s
+    );
+    assert_eq!(imo("assembly_stations", "900"), (900.0, "given"));
+    assert_eq!(imo("exits", "null"), (1800.0, "default"));
 }
