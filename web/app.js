@@ -1148,7 +1148,9 @@ function adviceText(adv, base) {
   else if (b.speed_kn > base.speed_kn) parts.push(`speed up to ${b.speed_kn} kn`);
   if (b.heading_deg !== base.heading_deg) parts.push(`put the waves ${b.heading_deg}° off the bow`);
   const change = parts.join(' and ');
-  const sea = questionWords({ sea_points: adv.sea_points, alarm_after_s: adv.best.alarm_after_s });
+  // Short words for the alarm: the sentence stays at most 25 words.
+  const alarm = adv.best.alarm_after_s;
+  const sea = `${adv.sea_points} points${alarm == null ? '' : alarm === 0 ? ', muster at once' : `, muster +${Math.round(alarm / 60)} min`}`;
   const pending = adv.resolved ? '' : ' (not resolved yet)';
   if (isBase(b) || !change) return `${lead}, ${sea}: ${keep}, the fastest option${pending}.`;
   // The present course's verdict against the best; absent when it is not in the grid.
@@ -1161,7 +1163,7 @@ function adviceText(adv, base) {
   if (verdict === 'no_clear_difference') {
     return `${lead} at best, ${sea}: ${keep}; changing makes no clear difference.`;
   }
-  return `${lead}, ${sea}: ${b.speed_kn} kn with the waves ${b.heading_deg}° off the bow may be faster, not resolved yet; ${keep}.`;
+  return `${lead}, ${sea}: ${b.speed_kn} kn, waves ${b.heading_deg}° off the bow, may be faster (not resolved yet); ${keep}.`;
 }
 
 /** A sweep's question: its sea state and, on a damage sweep, its alarm after the breach. */

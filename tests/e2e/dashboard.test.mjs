@@ -370,42 +370,6 @@ test('sweep: p95 over speed × heading for two sea states, the advice highlighte
   await page.close();
 });
 
-test('damage sweep: "muster now, or in ten minutes?" — one table, advice and polar per alarm', async () => {
-  const page = await open();
-  await smallScenario(page);
-  await until(page, 'the built-in ship\'s breaches offered', () => document.querySelectorAll('#f-breach option').length >= 2
-    && !document.querySelector('#f-list-damage').disabled);
-  await page.check('input[name="list_mode"][value="damage"]');
-  await page.selectOption('#f-breach', 'two-compartments-amidships');
-  await page.fill('#s-points', '5');
-  await page.fill('#s-speeds', '10');
-  await page.fill('#s-headings', '0, 90');
-  await page.fill('#s-alarms', '0, 10');
-  await page.fill('#s-reps', '2');
-  await page.click('#sweep-submit');
-  await page.waitForFunction(() => /4 of 4 points done/.test(document.querySelector('#sweep-status')?.textContent ?? ''),
-    null, { timeout: 180000 });
-  await until(page, 'a table, a best and an advice per alarm', () => {
-    const heads = [...document.querySelectorAll('#sweep-table tr:first-child th:first-child, #sweep-table th:not([scope])')]
-      .map((t) => t.textContent);
-    return document.querySelectorAll('#sweep-table td').length === 4
-      && document.querySelectorAll('#sweep-table td.best').length === 2
-      && document.querySelectorAll('#advice > div').length === 2
-      && heads.some((h) => /muster at the breach/.test(h)) && heads.some((h) => /muster 10 min after the breach/.test(h));
-  });
-  const advice = await page.$$eval('#advice > div > p:first-child', (ps) => ps.map((p) => p.textContent));
-  assert.ok(advice.some((a) => /muster at the breach/.test(a)) && advice.some((a) => /muster 10 min after the breach/.test(a)), advice.join(' | '));
-  for (const h of advice) assert.ok(h.split(/\s+/).length <= 25, `${h.split(/\s+/).length} words: ${h}`);
-  const opts = await page.$$eval('#polar-sea option', (o) => o.map((x) => [x.value, x.textContent]));
-  assert.deepEqual(opts.map((o) => o[0]), ['5|0', '5|600']);
-  await page.selectOption('#polar-sea', '5|600');
-  await until(page, 'the polar of the late alarm', () => /muster 10 min after the breach/.test(document.querySelector('#polar-advice .polar-head')?.textContent ?? '')
-    && document.querySelectorAll('#polar svg circle.best-ring').length === 1);
-  assert.match(await page.textContent('#sweep-inputs'), /Muster after the breach0 min, 10 min/);
-  assert.deepEqual(pageErrors, []);
-  await page.close();
-});
-
 test('night watch theme is remembered; tablet layout has no horizontal overflow', async () => {
   let page = await open();
   await page.click('#theme-toggle');
@@ -833,4 +797,40 @@ test('screenshots: laptop and tablet, light and dark, no horizontal overflow', a
     }
   }
   assert.deepEqual(pageErrors, []);
+});
+
+test('damage sweep: "muster now, or in ten minutes?" — one table, advice and polar per alarm', async () => {
+  const page = await open();
+  await smallScenario(page);
+  await until(page, 'the built-in ship\'s breaches offered', () => document.querySelectorAll('#f-breach option').length >= 2
+    && !document.querySelector('#f-list-damage').disabled);
+  await page.check('input[name="list_mode"][value="damage"]');
+  await page.selectOption('#f-breach', 'two-compartments-amidships');
+  await page.fill('#s-points', '5');
+  await page.fill('#s-speeds', '10');
+  await page.fill('#s-headings', '0, 90');
+  await page.fill('#s-alarms', '0, 10');
+  await page.fill('#s-reps', '2');
+  await page.click('#sweep-submit');
+  await page.waitForFunction(() => /4 of 4 points done/.test(document.querySelector('#sweep-status')?.textContent ?? ''),
+    null, { timeout: 180000 });
+  await until(page, 'a table, a best and an advice per alarm', () => {
+    const heads = [...document.querySelectorAll('#sweep-table tr:first-child th:first-child, #sweep-table th:not([scope])')]
+      .map((t) => t.textContent);
+    return document.querySelectorAll('#sweep-table td').length === 4
+      && document.querySelectorAll('#sweep-table td.best').length === 2
+      && document.querySelectorAll('#advice > div').length === 2
+      && heads.some((h) => /muster at the breach/.test(h)) && heads.some((h) => /muster 10 min after the breach/.test(h));
+  });
+  const advice = await page.$$eval('#advice > div > p:first-child', (ps) => ps.map((p) => p.textContent));
+  assert.ok(advice.some((a) => /muster at once/.test(a)) && advice.some((a) => /muster \+10 min/.test(a)), advice.join(' | '));
+  for (const h of advice) assert.ok(h.split(/\s+/).length <= 25, `${h.split(/\s+/).length} words: ${h}`);
+  const opts = await page.$$eval('#polar-sea option', (o) => o.map((x) => [x.value, x.textContent]));
+  assert.deepEqual(opts.map((o) => o[0]), ['5|0', '5|600']);
+  await page.selectOption('#polar-sea', '5|600');
+  await until(page, 'the polar of the late alarm', () => /muster \+10 min/.test(document.querySelector('#polar-advice .polar-head')?.textContent ?? '')
+    && document.querySelectorAll('#polar svg circle.best-ring').length === 1);
+  assert.match(await page.textContent('#sweep-inputs'), /Muster after the breach0 min, 10 min/);
+  assert.deepEqual(pageErrors, []);
+  await page.close();
 });

@@ -163,7 +163,7 @@ impl<'w> Sim<'w> {
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(1);
         let n = specs.len();
-        let out: Vec<AgentOutcome> = specs
+        let mut out: Vec<AgentOutcome> = specs
             .iter()
             .map(|s| AgentOutcome {
                 group: s.group,
@@ -239,7 +239,6 @@ impl<'w> Sim<'w> {
                 max_waiting: 0,
             })
             .collect();
-        let mut out = out;
         let field_key = specs
             .iter()
             .zip(out.iter_mut())
