@@ -31,6 +31,8 @@ pub struct RunDigest {
     pub held_s: Vec<f64>,
     /// People who failed: no route, time limit, no footing, isolated, trapped by water.
     pub failures: [usize; 5],
+    /// People sent to another assembly station than their own (theirs unreachable).
+    pub reassigned: usize,
     /// Where each isolated person was at the time limit: (deck index, x, y).
     pub isolated_at: Vec<Place>,
     /// Where each person trapped by water was at the time limit.
@@ -77,6 +79,7 @@ impl RunDigest {
                 failed_by(FailureReason::Isolated),
                 failed_by(FailureReason::TrappedByWater),
             ],
+            reassigned: o.agents.iter().filter(|a| a.reassigned).count(),
             isolated_at: o.agents.iter().filter_map(|a| a.isolated_at).collect(),
             trapped_at: o.agents.iter().filter_map(|a| a.trapped_at).collect(),
             motion: o.motion,

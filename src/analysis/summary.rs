@@ -210,6 +210,10 @@ pub struct RunSummary {
     /// How the runs went as the list grew, when it changes (a `list` or a motion record).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub list: Option<ListSummary>,
+    /// When the runs went to the muster list's stations (`sim.evacuate_to`): mean per run
+    /// of the people sent to another station than their own, theirs out of reach.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reassigned: Option<f64>,
     pub runs: Vec<RunLine>,
 }
 
@@ -266,6 +270,9 @@ impl RunSummary {
                     .collect::<Vec<_>>(),
                 &runs.iter().map(|r| r.evacuation_time_s).collect::<Vec<_>>(),
             ),
+            reassigned: (world.settings.evacuate_to
+                == crate::crowd::world::EvacuateTo::AssemblyStations)
+                .then(|| outcomes.iter().map(|o| o.reassigned as f64).sum::<f64>() / n),
             runs,
         }
     }

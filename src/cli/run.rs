@@ -385,6 +385,11 @@ fn print_summary(s: &RunSummary) {
         "evacuated {:.1}, failed {:.1} per run",
         s.evacuated, s.failed
     );
+    if let Some(k) = s.reassigned.filter(|&k| k > 0.0) {
+        println!(
+            "sent to another muster station than their own (theirs out of reach): {k:.1} per run"
+        );
+    }
     if s.holding.share > 0.0 {
         println!(
             "lost footing: {:.1} % of people, {:.1} s on average, {:.1} s at most",

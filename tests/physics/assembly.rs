@@ -171,6 +171,14 @@ fn someone_whose_station_cannot_be_reached_goes_to_the_nearest_that_can() {
             .filter(|a| a.group == 1)
             .all(|a| !a.reassigned)
     );
+    // The report counts them: five a run.
+    let sc = scenario("assembly_stations", true, 0);
+    let ShipRef::Inline(ship) = &sc.ship else {
+        unreachable!()
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let r = shipevac::scenario::evaluate(&sc, (**ship).clone(), &|_| {}, &never).unwrap();
+    assert_eq!(r.summary.reassigned, Some(5.0));
 }
 
 #[test]
