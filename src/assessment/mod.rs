@@ -141,10 +141,12 @@ impl AssessmentRequest {
                 ));
             }
         }
-        self.input(0.0).validate().map_err(|e| FieldError {
-            path: e.path.trim_start_matches("assessment.").to_string(),
-            message: e.message,
-        })
+        self.input(self.embarkation_launching_s.unwrap_or(0.0))
+            .validate()
+            .map_err(|e| FieldError {
+                path: e.path.trim_start_matches("assessment.").to_string(),
+                message: e.message,
+            })
     }
 
     fn input(&self, embarkation_launching_s: f64) -> AssessmentInput {

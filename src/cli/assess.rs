@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     trim_deg: f64,
     /// E + L measured in trials [min], instead of the muster list's model.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     embarkation_launching_min: Option<f64>,
     /// Print the whole assessment as JSON.
     #[arg(long)]
@@ -68,7 +68,12 @@ pub fn run(a: &Args) -> ExitCode {
     let report = match assessment::assess(&ship, &a.ship, &req, &|_| {}, &never) {
         Ok(r) => r.expect("nothing cancels a CLI run"),
         Err(mut e) => {
-            e.path = format!("--{}", e.path.replace('_', "-"));
+            // The request's fields are the flags' (E + L is given in minutes there).
+            e.path = match e.path.as_str() {
+                "embarkation_launching_s" => "--embarkation-launching-min".into(),
+                "" | "ship" => a.ship.clone(),
+                p => format!("--{}", p.replace('_', "-")),
+            };
             return bad_input(e);
         }
     };

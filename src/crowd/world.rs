@@ -389,7 +389,7 @@ impl World {
 
     /// Passengers to the station their cabin or public space musters at (the nearest
     /// without one); crew to the duty stations, in turn by each station's crew number
-    /// (to the nearest assembly station when the list has none).
+    /// (as passengers when the list has none).
     fn send_to_stations(&self, people: &mut [AgentSpec]) {
         let posts = &self.routes.targets.posts;
         let rota: Vec<usize> = posts

@@ -3,7 +3,7 @@
 //! graph the crowd uses), stairs joining existing decks in the right order, capacities
 //! consistent with floor areas. `shipevac ship validate` prints the result.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 
 use serde::Serialize;
 
@@ -13,6 +13,7 @@ use crate::ship::generator::MUSTER_M2_PER_PERSON;
 use crate::ship::layout::{Deck, PoiKind, Ship};
 use crate::ship::routes::{GridParams, Node, RouteField, Routes, aim_point};
 use crate::ship::spatial::DeckIndex;
+use crate::ship::targets::Destination;
 use crate::ship::validate::{Problem, Problems, validate};
 
 /// Least floor area per berth of a cabin [m²] (assumed: a berth is about 0.8 m × 1.9 m,
@@ -142,6 +143,9 @@ pub fn check_within(
         Ok(()) => Vec::new(),
         Err(p) => p.0,
     };
+    // The muster list's stations are route targets once its own checks passed (its
+    // indices are then the targets').
+    let muster_ok = !problems.iter().any(|p| p.path.starts_with("muster"));
     let mut add = |path: String, message: String| {
         if !problems.iter().any(|p| p.path == path) {
             problems.push(Problem { path, message });
@@ -236,8 +240,29 @@ pub fn check_within(
             }
         }
         let groups: Vec<Option<String>> = groups.into_iter().collect();
-        let routes = Routes::build(ship, grid, &groups);
+        let stations = match &ship.muster {
+            Some(m) if muster_ok => m.stations.len(),
+            _ => 0,
+        };
+        let dests: Vec<Destination> = groups
+            .iter()
+            .cloned()
+            .map(Destination::Exits)
+            .chain((0..stations).map(Destination::Station))
+            .collect();
+        let routes = Routes::build_to(ship, grid, &dests);
         route_nodes = routes.nodes.len();
+        let station_of: HashMap<&str, (usize, usize)> = ship
+            .muster
+            .iter()
+            .flat_map(|m| m.stations.iter().take(stations).enumerate())
+            .flat_map(|(k, st)| {
+                st.assigned
+                    .iter()
+                    .enumerate()
+                    .map(move |(a, id)| (id.as_str(), (k, a)))
+            })
+            .collect();
         let fields: Vec<&RouteField> = groups.iter().filter_map(|g| routes.field(g)).collect();
         for (i, deck) in ship.decks.iter().enumerate() {
             for (j, poi) in deck.pois.iter().enumerate() {
@@ -257,6 +282,19 @@ pub fn check_within(
                     );
                     continue;
                 };
+                if let Some(&(k, a)) = station_of.get(poi.id.as_str()) {
+                    let field = routes.field_to(&Destination::Station(k)).expect("built");
+                    if routes.cost_at(field, i, p).is_none() {
+                        let station = &ship.muster.as_ref().expect("assigned").stations[k];
+                        add(
+                            format!("muster.stations[{k}].assigned[{a}]"),
+                            format!(
+                                "{what} {:?} has no route to its assembly station {:?}",
+                                poi.id, station.id
+                            ),
+                        );
+                    }
+                }
                 let best = fields
                     .iter()
                     .filter_map(|f| routes.cost_at(f, i, p).map(|c| (c, *f)))

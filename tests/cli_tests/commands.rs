@@ -219,3 +219,23 @@ fn ship_muster_json_has_the_documented_fields_and_a_list_loses_the_high_side() {
     assert_eq!(code, 2);
     assert!(err.contains("--heel-deg"), "{err}");
 }
+
+#[test]
+fn assess_refuses_what_it_cannot_assess_naming_the_flag() {
+    let p = write(
+        "assess-no-muster.json",
+        r#"{"name": "x", "decks": [{"id": "d", "z": 0, "walkable": [{"outer": [[0,0],[4,0],[4,4],[0,4]]}]}]}"#,
+    );
+    let (code, _, err) = shipevac(&["assess", &p]);
+    assert_eq!(code, 2);
+    assert!(err.contains("muster list"), "{err}");
+    for (flag, value) in [
+        ("--runs", "0"),
+        ("--heel-deg", "60"),
+        ("--embarkation-launching-min", "-5"),
+    ] {
+        let (code, _, err) = shipevac(&["assess", "builtin:costa-allegra", flag, value]);
+        assert_eq!(code, 2, "{flag} {value}: {err}");
+        assert!(err.contains(flag), "{flag}: {err}");
+    }
+}

@@ -212,3 +212,32 @@ fn builtin_muster_list_validates_and_places_everyone() {
         assert!(!b.within_limit);
     }
 }
+
+#[test]
+fn a_space_with_no_route_to_its_station_is_refused_naming_the_assignment() {
+    // Station "fwd" moved to a separate space (x 50–60) no walk from the bar reaches.
+    let text = SHIP
+        .replace(
+            r#""walkable": [{"outer": [[0, -5], [40, -5], [40, 5], [0, 5]]}]"#,
+            r#""walkable": [{"outer": [[0, -5], [40, -5], [40, 5], [0, 5]]}, {"outer": [[50, -5], [60, -5], [60, 5], [50, 5]]}]"#,
+        )
+        .replace(
+            r#"[[20, -5], [30, -5], [30, 0], [20, 0]]"#,
+            r#"[[50, -5], [60, -5], [60, 0], [50, 0]]"#,
+        )
+        .replace(r#""at": [25, -5]"#, r#""at": [55, -5]"#)
+        .replace(r#""at": [25, -2]"#, r#""at": [55, -2]"#);
+    let ps = problems(&text);
+    assert!(
+        has(
+            &ps,
+            "muster.stations[1].assigned[0]",
+            &["public space \"bar\" has no route to its assembly station \"fwd\""]
+        ),
+        "{ps:#?}"
+    );
+    assert!(
+        !ps.iter().any(|p| p.path.starts_with("muster.stations[0]")),
+        "{ps:#?}"
+    );
+}
