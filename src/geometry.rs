@@ -252,6 +252,12 @@ pub fn ring_edges(ring: &[Vec2]) -> impl Iterator<Item = Segment> + '_ {
     (0..n).map(move |i| Segment::new(ring[i], ring[(i + 1) % n]))
 }
 
+/// The mean of a ring's vertices [m] (the origin for none).
+pub fn vertex_mean(ring: &[Vec2]) -> Vec2 {
+    let n = ring.len().max(1) as f64;
+    ring.iter().fold(Vec2::ZERO, |a, &p| a + p) * (1.0 / n)
+}
+
 /// Signed area of a ring [m²], > 0 counter-clockwise (shoelace formula).
 pub fn ring_area(ring: &[Vec2]) -> f64 {
     ring_edges(ring).map(|s| s.a.cross(s.b)).sum::<f64>() * 0.5

@@ -81,13 +81,7 @@ impl Case {
 
 /// Passengers (full berthing) and crew (the duty stations') of a ship.
 pub fn head_count(ship: &Ship) -> (usize, usize) {
-    let berths = ship
-        .decks
-        .iter()
-        .flat_map(|d| &d.pois)
-        .filter(|p| p.kind == PoiKind::Cabin)
-        .map(|p| p.berths as usize)
-        .sum();
+    let berths = ship.berths();
     let crew = ship
         .muster
         .as_ref()

@@ -311,13 +311,7 @@ pub fn validate(groups: &[GroupSpec], ship: &Ship) -> Result<(), FieldError> {
             format!("{total} people exceed the limit of {MAX_AGENTS}"),
         ));
     }
-    let berths: usize = ship
-        .decks
-        .iter()
-        .flat_map(|d| &d.pois)
-        .filter(|p| p.kind == PoiKind::Cabin)
-        .map(|p| p.berths as usize)
-        .sum();
+    let berths = ship.berths();
     let in_cabins: usize = groups
         .iter()
         .filter(|g| g.placement == Placement::Cabins)
@@ -643,7 +637,7 @@ impl<'a> Placer<'a> {
 
 /// The free vertex-average of a region, or its first free vertex-ward point.
 fn centroid_fallback(deck: &crate::ship::layout::Deck, poly: &Polygon) -> Vec2 {
-    let c = poly.iter().fold(Vec2::ZERO, |a, &p| a + p) * (1.0 / poly.len() as f64);
+    let c = crate::geometry::vertex_mean(poly);
     if is_free(deck, c) {
         return c;
     }

@@ -306,7 +306,12 @@ impl World {
             .iter()
             .map(|k| routes.field_to(k).expect("built").clone())
             .collect();
-        let muster_of = Arc::new(muster_of(&ship));
+        let muster_of = Arc::new(
+            ship.muster
+                .as_ref()
+                .map(|m| crate::ship::muster::station_of_poi(&ship, m))
+                .unwrap_or_default(),
+        );
         let landing_normals = ship
             .stairs
             .iter()
@@ -420,22 +425,6 @@ impl World {
     pub(super) fn destination(&self, key: usize) -> &Destination {
         &self.keys[key]
     }
-}
-
-/// The station each assigned cabin and public space musters at.
-fn muster_of(ship: &Ship) -> std::collections::HashMap<(usize, usize), usize> {
-    let mut out = std::collections::HashMap::new();
-    let Some(m) = &ship.muster else {
-        return out;
-    };
-    for (d, deck) in ship.decks.iter().enumerate() {
-        for (p, poi) in deck.pois.iter().enumerate() {
-            if let Some(k) = m.stations.iter().position(|s| s.assigned.contains(&poi.id)) {
-                out.insert((d, p), k);
-            }
-        }
-    }
-    out
 }
 
 /// Unit normal of a segment pointing into the free space of its deck.

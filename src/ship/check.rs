@@ -368,8 +368,7 @@ fn routable(ship: &Ship) -> bool {
 /// A free point inside `poly`: its vertex centroid, else the first free point of a 9 × 9
 /// grid over its box.
 fn free_point(deck: &DeckIndex, poly: &[Vec2]) -> Option<Vec2> {
-    let n = poly.len() as f64;
-    let c = poly.iter().fold(Vec2::ZERO, |s, &p| s + p) * (1.0 / n);
+    let c = crate::geometry::vertex_mean(poly);
     if ring_contains(poly, c) && deck.is_free(c) {
         return Some(c);
     }

@@ -200,4 +200,14 @@ impl Ship {
     pub fn deck_index(&self, id: &str) -> Option<usize> {
         self.decks.iter().position(|d| d.id == id)
     }
+
+    /// Berths of all its cabins.
+    pub fn berths(&self) -> usize {
+        self.decks
+            .iter()
+            .flat_map(|d| &d.pois)
+            .filter(|p| p.kind == PoiKind::Cabin)
+            .map(|p| p.berths as usize)
+            .sum()
+    }
 }

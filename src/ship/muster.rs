@@ -218,6 +218,24 @@ fn poi_lookup(ship: &Ship) -> HashMap<&str, Option<(usize, usize)>> {
     m
 }
 
+/// The station each assigned cabin and public space musters at: (deck index, POI index)
+/// → station index. Ids naming nothing (or two decks' POIs) are left out; the check
+/// reports them.
+pub fn station_of_poi(ship: &Ship, m: &Muster) -> HashMap<(usize, usize), usize> {
+    let pois = poi_lookup(ship);
+    let mut out = HashMap::new();
+    for (k, s) in m.stations.iter().enumerate() {
+        for at in s
+            .assigned
+            .iter()
+            .filter_map(|id| pois.get(id.as_str()).copied().flatten())
+        {
+            out.entry(at).or_insert(k);
+        }
+    }
+    out
+}
+
 /// The people, capacity and craft places of every station, in file order. Unknown POIs
 /// and stations count nothing (the check reports them).
 pub fn loads(ship: &Ship, muster: &Muster) -> Vec<StationLoad> {

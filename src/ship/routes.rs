@@ -533,10 +533,8 @@ fn area_seeds(dr: &DeckRoutes, s: &crate::ship::targets::StationArea) -> Vec<u32
     if !inside.is_empty() {
         return inside;
     }
-    let n = s.polygon.len().max(1) as f64;
-    let c = s.polygon.iter().fold(Vec2::ZERO, |a, &p| a + p) * (1.0 / n);
     dr.tree
-        .locate_near(c, 4)
+        .locate_near(crate::geometry::vertex_mean(&s.polygon), 4)
         .map(|l| (dr.first_node + l as usize) as u32)
         .into_iter()
         .collect()
