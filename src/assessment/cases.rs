@@ -19,7 +19,7 @@
 //!   unavailable (of the widest, the one that carried the most people in the primary
 //!   case), every flight of it removed.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::crowd::population::{Demographic, GroupSpec, Placement, ResponseTime};
 use crate::geometry::Vec2;
@@ -27,7 +27,7 @@ use crate::scenario::ResponsePreset;
 use crate::ship::layout::{PoiKind, Ship};
 
 /// One of the circular's four cases.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Case {
     Night,

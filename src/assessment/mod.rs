@@ -11,7 +11,10 @@
 
 pub mod cases;
 
-use std::sync::atomic::AtomicBool;
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+
+use rayon::prelude::*;
 
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +23,10 @@ use crate::analysis::imo::{AssessmentInput, ImoVerdict, MIN_RUNS};
 use crate::crowd::Outcome;
 use crate::crowd::world::EvacuateTo;
 use crate::error::FieldError;
-use crate::scenario::{self, PopulationSpec, Replications, Scenario, ShipRef};
+use crate::scenario::budget::Budgets;
+use crate::scenario::{
+    PopulationSpec, Replications, Scenario, ShipRef, ValidScenario, replication_seed,
+};
 use crate::ship::layout::Ship;
 pub use cases::Case;
 
@@ -104,6 +110,8 @@ pub struct StationArrivals {
     pub people: f64,
     pub first_s: Option<f64>,
     pub last_s: Option<f64>,
+    /// The counted run's arrivals here [s], ascending: the station's arrival curve.
+    pub counted_run_s: Vec<f64>,
 }
 
 /// The whole assessment.
@@ -178,7 +186,7 @@ pub fn case_scenario(ship: &Ship, case: Case, req: &AssessmentRequest) -> Scenar
 }
 
 /// Check what an assessment needs of the ship and the request, building nothing.
-pub fn check(ship: &Ship, req: &AssessmentRequest) -> Result<(), FieldError> {
+pub fn check(ship: &Ship, req: &AssessmentRequest, budgets: &Budgets) -> Result<(), FieldError> {
     req.validate()?;
     let Some(m) = ship.muster.as_ref().filter(|m| !m.stations.is_empty()) else {
         return Err(FieldError::new(
@@ -200,13 +208,15 @@ pub fn check(ship: &Ship, req: &AssessmentRequest) -> Result<(), FieldError> {
         return Err(FieldError::new("ship", "the ship has no berths to fill"));
     }
     let sc = case_scenario(ship, Case::Day, req);
-    sc.check_within(ship, &scenario::budget::Budgets::default())
+    sc.check_within(ship, budgets)
         .map_err(|e| e.under("case day"))?;
     Ok(())
 }
 
 /// Run the four cases (the secondary after their primary, which says which stairway
-/// they lose). `progress` gets the share done (0–1); `None` when cancelled.
+/// they lose). `progress` gets the share done (0–1); `None` when cancelled. The service
+/// runs the same steps split into parts (`case_world`, `run_case`, `lost_for`,
+/// `case_result`, `report`), so both give the same report.
 pub fn assess(
     ship: &Ship,
     ship_name: &str,
@@ -214,70 +224,206 @@ pub fn assess(
     progress: &(dyn Fn(f64) + Sync),
     cancel: &AtomicBool,
 ) -> Result<Option<AssessmentReport>, FieldError> {
-    check(ship, req)?;
-    let muster = ship.muster.as_ref().expect("checked");
-    let plan = match req.embarkation_launching_s {
-        Some(_) => None,
-        None => Some(
+    check(ship, req, &Budgets::default())?;
+    let el = el_plan(ship, req)?;
+    let mut results = Vec::new();
+    let mut primaries: Vec<(Case, Vec<RunFigures>)> = Vec::new();
+    let done = AtomicU32::new(0);
+    let total = 4.0 * f64::from(req.runs);
+    let on_run = || progress(f64::from(done.fetch_add(1, Ordering::Relaxed) + 1) / total);
+    for case in Case::ALL {
+        let lost = match primaries.iter().find(|c| c.0 == case.primary()) {
+            Some((_, runs)) if case.is_secondary() => lost_for(ship, runs),
+            _ => Vec::new(),
+        };
+        let valid = case_world(ship, case, &lost, req)?;
+        let Some(figures) = run_case(&valid, 0..req.runs, &on_run, cancel) else {
+            return Ok(None);
+        };
+        results.push(case_result(
+            case,
+            valid.world().ship.as_ref(),
+            &figures,
+            req,
+            &el,
+            names_of(ship, &lost),
+        ));
+        if !case.is_secondary() {
+            primaries.push((case, figures));
+        }
+    }
+    Ok(Some(report(ship_name, req, el, results)))
+}
+
+/// The ship and scenario of one case: its population going to its stations on `ship`
+/// without the stair flights `lost` (a secondary case's), the world built.
+pub fn case_world(
+    ship: &Ship,
+    case: Case,
+    lost: &[usize],
+    req: &AssessmentRequest,
+) -> Result<ValidScenario, FieldError> {
+    let case_ship = if lost.is_empty() {
+        ship.clone()
+    } else {
+        cases::without_stairs(ship, lost)
+    };
+    case_scenario(&case_ship, case, req)
+        .parse(case_ship)
+        .map_err(|e| e.under(case.name()))
+}
+
+/// Runs `runs` of a case's world (replication k seeded as in every scenario), each
+/// reduced to what the assessment keeps of it; `None` when cancelled. `on_run` after
+/// each run.
+pub fn run_case(
+    valid: &ValidScenario,
+    runs: Range<u32>,
+    on_run: &(dyn Fn() + Sync),
+    cancel: &AtomicBool,
+) -> Option<Vec<RunFigures>> {
+    let world = valid.world();
+    let ids = target_ids(&world.ship);
+    let seed = valid.scenario().seed;
+    runs.into_par_iter()
+        .map(|k| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let o = world.run_cancellable(replication_seed(seed, k), false, cancel)?;
+            on_run();
+            Some(RunFigures::of(k, &o, &ids, world.ship.stairs.len()))
+        })
+        .collect()
+}
+
+/// The stair flights a primary case's runs make its secondary case lose: the widest
+/// stairway, of equally wide ones the busiest (`cases::lost_stairway`).
+pub fn lost_for(ship: &Ship, primary: &[RunFigures]) -> Vec<usize> {
+    let mut load = vec![0.0; ship.stairs.len()];
+    for r in primary {
+        for (l, &c) in load.iter_mut().zip(&r.stairs) {
+            *l += f64::from(c);
+        }
+    }
+    cases::lost_stairway(ship, &load).unwrap_or_default()
+}
+
+/// The ids of stair flights, for the report.
+pub fn names_of(ship: &Ship, stairs: &[usize]) -> Vec<String> {
+    stairs.iter().map(|&i| ship.stairs[i].id.clone()).collect()
+}
+
+/// The places people arrive at, in the order of `Targets`: the assembly stations, then
+/// the crew duty stations, each with its deck.
+fn target_ids(ship: &Ship) -> Vec<(String, usize)> {
+    let t = crate::ship::targets::Targets::of(ship);
+    t.stations
+        .iter()
+        .map(|s| (s.id.clone(), s.deck))
+        .chain(t.posts.iter().map(|p| (p.id.clone(), p.deck)))
+        .collect()
+}
+
+/// What the assessment keeps of one run of a case (the service stores these per part):
+/// a few numbers and each station's arrival times, not the people's outcomes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunFigures {
+    pub replication: u32,
+    /// Passengers and crew of the run.
+    pub people: u32,
+    /// The run's assembly time R + T [s], its last arrival; `None` when it left someone
+    /// aboard.
+    pub assembly_s: Option<f64>,
+    /// The response time of that last arrival [s].
+    pub last_response_s: Option<f64>,
+    /// People sent to another station than their own.
+    pub reassigned: u32,
+    /// People over each stair flight of the ship.
+    pub stairs: Vec<u32>,
+    /// Arrival times at each station, then each duty station (`Targets`' order) [s],
+    /// ascending.
+    pub arrivals_s: Vec<Vec<f64>>,
+}
+
+impl RunFigures {
+    fn of(replication: u32, o: &Outcome, ids: &[(String, usize)], stairs: usize) -> RunFigures {
+        let assembly_s = o.evacuation_time_s;
+        // The first person (in the population's order) whose arrival ends the run.
+        let last_response_s = assembly_s.and_then(|t| {
+            o.agents
+                .iter()
+                .find(|a| a.exit_time_s == Some(t))
+                .map(|a| a.response_s)
+        });
+        let mut arrivals_s = vec![Vec::new(); ids.len()];
+        for a in &o.agents {
+            let (Some(t), Some(at)) = (a.exit_time_s, a.exit.as_deref()) else {
+                continue;
+            };
+            if let Some(k) = ids.iter().position(|(id, _)| id == at) {
+                arrivals_s[k].push(t);
+            }
+        }
+        for a in &mut arrivals_s {
+            a.sort_by(f64::total_cmp);
+        }
+        let mut flights = vec![0; stairs];
+        for (f, s) in flights.iter_mut().zip(&o.stairs) {
+            *f = s.count as u32;
+        }
+        RunFigures {
+            replication,
+            people: o.agents.len() as u32,
+            assembly_s,
+            last_response_s,
+            reassigned: o.agents.iter().filter(|a| a.reassigned).count() as u32,
+            stairs: flights,
+            arrivals_s,
+        }
+    }
+}
+
+/// E + L of every case (the muster list's plan at the request's list and trim, or the
+/// user's figure from trials).
+pub fn el_plan(ship: &Ship, req: &AssessmentRequest) -> Result<ElPlan, FieldError> {
+    let plan = match (req.embarkation_launching_s, &ship.muster) {
+        (None, Some(m)) => Some(
             abandonment::plan(
                 ship,
-                muster,
+                m,
                 req.heel_deg.to_radians(),
                 req.trim_deg.to_radians(),
             )
-            .expect("checked"),
+            .map_err(|e| FieldError::new("heel_deg", e))?,
         ),
+        (None, None) => return Err(FieldError::new("ship", "the ship has no muster list")),
+        (Some(_), _) => None,
     };
-    let el = match (&plan, req.embarkation_launching_s) {
+    let terms = match (&plan, req.embarkation_launching_s) {
         (Some(p), _) => ElTerms {
             e_s: Some(p.e_s),
             l_s: Some(p.l_s),
             total_s: p.total_s,
             places_short: p.places_short.ceil() as u64,
         },
-        (None, Some(total_s)) => ElTerms {
+        (None, t) => ElTerms {
             e_s: None,
             l_s: None,
-            total_s,
+            total_s: t.unwrap_or(0.0),
             places_short: 0,
         },
-        (None, None) => unreachable!("one or the other"),
     };
-    let mut results = Vec::new();
-    let mut carried: Vec<(Case, Vec<f64>)> = Vec::new();
-    for (k, case) in Case::ALL.into_iter().enumerate() {
-        let (case_ship, lost) = if case.is_secondary() {
-            let load = &carried
-                .iter()
-                .find(|c| c.0 == case.primary())
-                .expect("primary first")
-                .1;
-            let lost = cases::lost_stairway(ship, load).unwrap_or_default();
-            (cases::without_stairs(ship, &lost), lost)
-        } else {
-            (ship.clone(), Vec::new())
-        };
-        let sc = case_scenario(&case_ship, case, req);
-        let valid = sc
-            .parse(case_ship.clone())
-            .map_err(|e| e.under(case.name()))?;
-        let step = |p: f64| progress((k as f64 + p) / 4.0);
-        let Some(ev) = scenario::run(&valid, true, &step, cancel) else {
-            return Ok(None);
-        };
-        if !case.is_secondary() {
-            carried.push((case, stair_loads(&ev.outcomes, ship.stairs.len())));
-        }
-        let unavailable = lost.iter().map(|&i| ship.stairs[i].id.clone()).collect();
-        results.push(case_result(
-            case,
-            &case_ship,
-            &ev.outcomes,
-            req,
-            &el,
-            unavailable,
-        ));
-    }
+    Ok(ElPlan { plan, terms })
+}
+
+/// The whole assessment from its four cases' results.
+pub fn report(
+    ship_name: &str,
+    req: &AssessmentRequest,
+    el: ElPlan,
+    results: Vec<CaseResult>,
+) -> AssessmentReport {
     let verdict = if results.iter().any(|c| c.verdict == ImoVerdict::NotAssessed) {
         ImoVerdict::NotAssessed
     } else if results.iter().all(|c| c.verdict == ImoVerdict::Pass) {
@@ -285,37 +431,44 @@ pub fn assess(
     } else {
         ImoVerdict::Fail
     };
-    let worst = results
-        .iter()
-        .max_by(|a, b| {
-            a.total_s
-                .unwrap_or(f64::INFINITY)
-                .total_cmp(&b.total_s.unwrap_or(f64::INFINITY))
-        })
-        .expect("four cases");
-    let text = format!(
-        "{} (worst case: {}, {})",
-        verdict_word(verdict),
-        worst.name,
-        worst.text
-    );
-    Ok(Some(AssessmentReport {
+    let text = match results.iter().max_by(|a, b| {
+        a.total_s
+            .unwrap_or(f64::INFINITY)
+            .total_cmp(&b.total_s.unwrap_or(f64::INFINITY))
+    }) {
+        Some(worst) => format!(
+            "{} (worst case: {}, {})",
+            verdict_word(verdict),
+            worst.name,
+            worst.text
+        ),
+        None => verdict_word(verdict).to_string(),
+    };
+    AssessmentReport {
         version: env!("CARGO_PKG_VERSION"),
         ship: ship_name.to_string(),
         request: req.clone(),
-        embarkation_launching_from: if plan.is_some() {
+        embarkation_launching_from: if el.plan.is_some() {
             "muster list"
         } else {
             "trials"
         },
-        abandonment: plan,
+        abandonment: el.plan,
         cases: results,
         verdict,
         text,
-    }))
+    }
+}
+
+/// E + L as the assessment uses it: the plan (when modelled) and its terms.
+#[derive(Clone, Debug)]
+pub struct ElPlan {
+    plan: Option<AbandonPlan>,
+    terms: ElTerms,
 }
 
 /// E + L of every case: the muster list's terms, or the user's total from trials.
+#[derive(Clone, Debug)]
 struct ElTerms {
     e_s: Option<f64>,
     l_s: Option<f64>,
@@ -331,51 +484,32 @@ fn verdict_word(v: ImoVerdict) -> &'static str {
     }
 }
 
-/// People over each stair flight, summed over the runs.
-fn stair_loads(outcomes: &[Outcome], stairs: usize) -> Vec<f64> {
-    let mut load = vec![0.0; stairs];
-    for o in outcomes {
-        for (k, s) in o.stairs.iter().enumerate().take(stairs) {
-            load[k] += s.count as f64;
-        }
-    }
-    load
-}
-
 /// The run that counts: the ⌈0.95 N⌉-th shortest, incomplete runs longest (by index, and
 /// its time when complete).
-fn counted_run(outcomes: &[Outcome]) -> (usize, Option<f64>) {
-    let mut order: Vec<usize> = (0..outcomes.len()).collect();
-    let key = |k: usize| outcomes[k].evacuation_time_s.unwrap_or(f64::INFINITY);
+fn counted_run(runs: &[RunFigures]) -> (usize, Option<f64>) {
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    let key = |k: usize| runs[k].assembly_s.unwrap_or(f64::INFINITY);
     order.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
-    let rank = ((0.95 * outcomes.len() as f64).ceil() as usize).clamp(1, outcomes.len());
+    let rank = ((0.95 * runs.len() as f64).ceil() as usize).clamp(1, runs.len());
     let k = order[rank - 1];
-    (k, outcomes[k].evacuation_time_s)
+    (k, runs[k].assembly_s)
 }
 
-fn case_result(
+/// One case's figures from its runs (in replication order) on the case's ship.
+pub fn case_result(
     case: Case,
     ship: &Ship,
-    outcomes: &[Outcome],
+    runs: &[RunFigures],
     req: &AssessmentRequest,
-    el: &ElTerms,
+    el: &ElPlan,
     unavailable: Vec<String>,
 ) -> CaseResult {
-    let runs = outcomes.len() as u32;
-    let left = outcomes
-        .iter()
-        .filter(|o| o.evacuation_time_s.is_none())
-        .count() as u32;
-    let (k, assembly) = counted_run(outcomes);
+    let el = &el.terms;
+    let left = runs.iter().filter(|r| r.assembly_s.is_none()).count() as u32;
+    let (k, assembly) = counted_run(runs);
     // R and T of the counted run: its last arrival's response and travel after it.
-    let last = assembly.and_then(|t| {
-        outcomes[k]
-            .agents
-            .iter()
-            .find(|a| a.exit_time_s == Some(t))
-            .map(|a| (a.response_s, t - a.response_s))
-    });
-    let (r_s, t_s) = (last.map(|l| l.0), last.map(|l| l.1));
+    let r_s = assembly.and(runs[k].last_response_s);
+    let t_s = assembly.zip(r_s).map(|(t, r)| t - r);
     let a = AssessmentInput {
         response_s: Some(r_s.unwrap_or(0.0)),
         ..req.input(el.total_s)
@@ -384,54 +518,40 @@ fn case_result(
         t_s,
         true,
         ship.vertical_zones.len(),
-        runs,
+        runs.len() as u32,
         left,
         el.places_short,
     );
-    let n = outcomes.len().max(1) as f64;
-    let people = outcomes.first().map_or(0, |o| o.agents.len());
-    let reassigned = outcomes
-        .iter()
-        .map(|o| o.agents.iter().filter(|a| a.reassigned).count() as f64)
-        .sum::<f64>()
-        / n;
-    let targets = crate::ship::targets::Targets::of(ship);
-    let ids: Vec<(&str, usize)> = targets
-        .stations
-        .iter()
-        .map(|s| (s.id.as_str(), s.deck))
-        .chain(targets.posts.iter().map(|p| (p.id.as_str(), p.deck)))
-        .collect();
-    let stations = ids
-        .iter()
-        .map(|&(id, deck)| {
-            let rows: Vec<_> = outcomes
+    let n = runs.len().max(1) as f64;
+    let reassigned = runs.iter().map(|r| f64::from(r.reassigned)).sum::<f64>() / n;
+    let stations = target_ids(ship)
+        .into_iter()
+        .enumerate()
+        .map(|(j, (id, deck))| {
+            let times: Vec<&[f64]> = runs
                 .iter()
-                .filter_map(|o| {
-                    o.exits
-                        .iter()
-                        .find(|e| e.id == id && e.place == ship.decks[deck].id)
-                })
+                .map(|r| r.arrivals_s.get(j).map_or(&[][..], Vec::as_slice))
                 .collect();
-            let mean = |f: &dyn Fn(&crate::crowd::outcome::FlowStats) -> Option<f64>| {
-                let v: Vec<f64> = rows.iter().filter_map(|r| f(r)).collect();
+            let mean = |f: fn(&[f64]) -> Option<&f64>| {
+                let v: Vec<f64> = times.iter().filter_map(|t| f(t).copied()).collect();
                 (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
             };
             StationArrivals {
-                id: id.to_string(),
                 deck: ship.decks[deck].id.clone(),
-                people: rows.iter().map(|r| r.count as f64).sum::<f64>() / n,
-                first_s: mean(&|r| r.first_s),
-                last_s: mean(&|r| r.last_s),
+                people: times.iter().map(|t| t.len() as f64).sum::<f64>() / n,
+                first_s: mean(<[f64]>::first),
+                last_s: mean(<[f64]>::last),
+                counted_run_s: times.get(k).map_or_else(Vec::new, |t| t.to_vec()),
+                id,
             }
         })
         .collect();
     CaseResult {
         name: case.name(),
         case,
-        runs,
+        runs: runs.len() as u32,
         runs_left_behind: left,
-        counted_run: k as u32,
+        counted_run: runs.get(k).map_or(0, |r| r.replication),
         assembly_s: assembly,
         r_s,
         t_s,
@@ -443,7 +563,7 @@ fn case_result(
         limit_s: a.limit_s,
         verdict: a.verdict,
         text: a.text,
-        people,
+        people: runs.first().map_or(0, |r| r.people as usize),
         reassigned,
         unavailable,
         stations,

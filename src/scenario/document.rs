@@ -23,6 +23,13 @@ pub enum ShipRef {
     Inline(Box<Ship>),
 }
 
+/// The built-in ship, where a document names none.
+impl Default for ShipRef {
+    fn default() -> Self {
+        ShipRef::Named("builtin:costa-allegra".into())
+    }
+}
+
 /// A string names a ship; an object is one, read in place so that its errors keep their
 /// path (`ship.decks[0].z`: an untagged enum would only say that no variant matched).
 impl<'de> Deserialize<'de> for ShipRef {
@@ -274,7 +281,7 @@ fn default_critical_heel() -> f64 {
 }
 
 fn default_ship() -> ShipRef {
-    ShipRef::Named("builtin:costa-allegra".into())
+    ShipRef::default()
 }
 
 fn one() -> u64 {

@@ -59,6 +59,21 @@ pub fn check_ship_once(state: &AppState, ship: &Ship) -> Result<(), Vec<Problem>
     result
 }
 
+/// `check_ship_once`, its problems named under `ship_path` (where the request holds the
+/// ship).
+pub fn check_ship_at(state: &AppState, ship: &Ship, ship_path: &str) -> Result<(), ApiError> {
+    check_ship_once(state, ship).map_err(|ps| {
+        ApiError::InvalidShip(
+            ps.into_iter()
+                .map(|p| Problem {
+                    path: FieldError::new(p.path, "").under(ship_path).path,
+                    message: p.message,
+                })
+                .collect(),
+        )
+    })
+}
+
 /// Validate a scenario off the async threads, in a validation slot: its cost against the
 /// budgets first (nothing is built for a request over them), then the full ship check
 /// (once per ship), then every check of the scenario itself. The route graph is built by
@@ -94,16 +109,7 @@ pub async fn validate(state: &AppState, sc: &Scenario, prefix: &str) -> Result<(
         let budgets = st.config.budgets;
         sc2.cost(&ship, &budgets)
             .map_err(|e| ApiError::Invalid(under(e)))?;
-        check_ship_once(&st, &ship).map_err(|ps| {
-            ApiError::InvalidShip(
-                ps.into_iter()
-                    .map(|p| Problem {
-                        path: FieldError::new(p.path, "").under(&ship_path).path,
-                        message: p.message,
-                    })
-                    .collect(),
-            )
-        })?;
+        check_ship_at(&st, &ship, &ship_path)?;
         sc2.check_within(&ship, &budgets)
             .map(drop)
             .map_err(|e| ApiError::Invalid(under(e)))

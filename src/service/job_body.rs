@@ -1,8 +1,10 @@
 //! What a job holds, as stored in `scenarios.body`: a scenario, one sea state's question
-//! of a sweep (its job joins the question's parts), or one part of such a question.
+//! of a sweep (its job joins the question's parts), one part of such a question, an
+//! assessment (its job joins its cases' parts) or one part of an assessment.
 //!
 //! Stored form: the document tagged with its kind, `{"job": "scenario", …the scenario's
-//! fields}`, `{"job": "sweep_question", …}`, `{"job": "sweep_part", …}`. The tag sits
+//! fields}`, `{"job": "sweep_question", …}`, `{"job": "sweep_part", …}`,
+//! `{"job": "assessment", …}`, `{"job": "assessment_part", …}`. The tag sits
 //! beside the fields rather than around them, so the history's SQL still reads a
 //! scenario's `$.ship` and `$.sea` where it always did.
 //!
@@ -13,6 +15,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use super::assessments::{AssessmentJob, AssessmentPartRef};
 use crate::analysis::advice::AdviceSettings;
 use crate::scenario::Scenario;
 use crate::sweep::{PART_RUNS, PartSpec};
@@ -27,6 +30,10 @@ pub enum JobBody {
     SweepQuestion(Question),
     /// Some replications of one option of a question.
     SweepPart(PartRef),
+    /// An IMO assessment: its job joins the cases' parts (`assessments.rs`).
+    Assessment(AssessmentJob),
+    /// Some runs of one case of an assessment.
+    AssessmentPart(AssessmentPartRef),
 }
 
 /// One sea state of a sweep: the base scenario, the options and how to judge them.
@@ -120,6 +127,8 @@ impl JobBody {
             JobBody::Scenario(sc) => json!(sc),
             JobBody::SweepQuestion(q) => json!({ "sweep_question": q }),
             JobBody::SweepPart(p) => json!({ "sweep_part": p }),
+            JobBody::Assessment(a) => json!({ "assessment": a }),
+            JobBody::AssessmentPart(p) => json!({ "assessment_part": p }),
         }
     }
 }

@@ -3,8 +3,8 @@
 //! dashboard's static files. The edge of the system: the core never imports this module.
 //!
 //! By feature: `api/` the routes, one file per resource; `admission` what a submission
-//! must pass; `worker` claims and runs jobs; `sweeps` and `job_body` what a sweep and a
-//! job are; `records` the uploaded motion records; `store` (with `sqlite`, `postgres`)
+//! must pass; `worker` claims and runs jobs; `sweeps`, `assessments` and `job_body` what
+//! a sweep, an assessment and a job are; `records` the uploaded motion records; `store` (with `sqlite`, `postgres`)
 //! the queue and results; `config`, `state` and `startup` how it all runs. Imports point
 //! one way: `startup` → `api` → `admission` → `worker` → `state` → `config` → `store`;
 //! no file imports this one (it only declares the modules and re-exports the entry
@@ -12,6 +12,7 @@
 
 pub mod admission;
 pub mod api;
+pub mod assessments;
 pub mod config;
 pub mod errors;
 pub mod extract;

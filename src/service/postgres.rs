@@ -269,6 +269,10 @@ impl Store for PgStore {
         Ok(self.sql().job(id).await?)
     }
 
+    async fn part_jobs(&self, parent: &str) -> Result<Vec<Job>, StoreError> {
+        Ok(self.sql().part_jobs(parent).await?)
+    }
+
     async fn scenario(&self, id: &str) -> Result<Option<String>, StoreError> {
         Ok(self.sql().scenario(id).await?)
     }

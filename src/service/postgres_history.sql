@@ -1,5 +1,6 @@
 SELECT * FROM (
-  SELECT 'scenario'::TEXT AS kind, s.id, s.name, j.status, j.progress, s.created_ms,
+  SELECT CASE s.b->>'job' WHEN 'assessment' THEN 'assessment' ELSE 'scenario' END::TEXT
+      AS kind, s.id, s.name, j.status, j.progress, s.created_ms,
     j.finished_ms,
     shipevac_str(s.b->'ship') AS ship,
     CASE WHEN jsonb_typeof(s.b->'ship') = 'object'

@@ -1,5 +1,6 @@
 SELECT * FROM (
-  SELECT 'scenario' AS kind, s.id, s.name, j.status, j.progress, s.created_ms, j.finished_ms,
+  SELECT CASE json_extract(s.b, '$.job') WHEN 'assessment' THEN 'assessment'
+      ELSE 'scenario' END AS kind, s.id, s.name, j.status, j.progress, s.created_ms, j.finished_ms,
     CASE json_type(s.b, '$.ship') WHEN 'text' THEN json_extract(s.b, '$.ship') END,
     CASE json_type(s.b, '$.ship') WHEN 'object' THEN json_extract(s.b, '$.ship.name') END,
     CAST(json_extract(s.b, '$.sea.points') AS REAL),

@@ -228,35 +228,14 @@ impl Question {
             }
             let mut results = Vec::with_capacity(want.len());
             for (spec, pid) in want.iter().zip(&ids) {
-                let Some(p) = by_id.get(pid.as_str()) else {
-                    return Err(EvalError::Internal(format!(
-                        "part {pid} of round {} is missing while others are stored",
-                        spec.round
-                    )));
-                };
-                match p.status {
-                    JobStatus::Done => {
-                        let text = p.report.as_deref().unwrap_or_default();
+                match part_state(by_id.get(pid.as_str()).copied(), pid)? {
+                    PartState::Done(text) => {
                         let r: PartResult = serde_json::from_str(text).map_err(|e| {
                             EvalError::Internal(format!("stored result of part {pid}: {e}"))
                         })?;
                         results.push((*spec, r));
                     }
-                    JobStatus::Failed => {
-                        return Ok(Join::Failed(format!(
-                            "{} (part {pid})",
-                            p.error.as_deref().unwrap_or("failed")
-                        )));
-                    }
-                    JobStatus::Cancelled => {
-                        return Ok(Join::Failed(format!("part {pid} was cancelled")));
-                    }
-                    s @ (JobStatus::Queued | JobStatus::Running) => {
-                        return Err(EvalError::Internal(format!(
-                            "part {pid} is still {} at the join",
-                            s.as_str()
-                        )));
-                    }
+                    PartState::Failed(m) => return Ok(Join::Failed(m)),
                 }
             }
             plan.absorb(results)?;
@@ -288,6 +267,36 @@ impl Question {
                 }
             })
             .collect()
+    }
+}
+
+/// A part of a round as its join finds it, once some of the round's parts are stored.
+pub enum PartState<'a> {
+    /// Done, with its stored result.
+    Done(&'a str),
+    /// Failed or cancelled: the job it is part of fails with this message.
+    Failed(String),
+}
+
+/// The state of the part `pid` of a round with stored parts: done or ended otherwise; an
+/// error when it is missing or still open, which the store's settling never allows.
+pub fn part_state<'a>(p: Option<&'a StoredPart>, pid: &str) -> Result<PartState<'a>, EvalError> {
+    let Some(p) = p else {
+        return Err(EvalError::Internal(format!(
+            "part {pid} is missing while others of its round are stored"
+        )));
+    };
+    match p.status {
+        JobStatus::Done => Ok(PartState::Done(p.report.as_deref().unwrap_or_default())),
+        JobStatus::Failed => Ok(PartState::Failed(format!(
+            "{} (part {pid})",
+            p.error.as_deref().unwrap_or("failed")
+        ))),
+        JobStatus::Cancelled => Ok(PartState::Failed(format!("part {pid} was cancelled"))),
+        s @ (JobStatus::Queued | JobStatus::Running) => Err(EvalError::Internal(format!(
+            "part {pid} is still {} at the join",
+            s.as_str()
+        ))),
     }
 }
 

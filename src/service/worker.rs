@@ -14,6 +14,7 @@ use crate::scenario::{EvalError, Scenario, ShipRef, evaluate_within};
 use crate::ship::builtin;
 use crate::ship::layout::Ship;
 
+use super::assessments::{AssessmentJob, AssessmentPartRef};
 use super::errors::ApiError;
 use super::job_body::{BodyError, JobBody, PartRef, Question};
 use super::records;
@@ -64,6 +65,10 @@ enum Task {
     Question(Question, Vec<StoredPart>),
     /// A part of the question with this body.
     Part(PartRef, Box<Question>),
+    /// An assessment's join, over its parts stored so far.
+    Assessment(Box<AssessmentJob>, Vec<StoredPart>),
+    /// A part of the assessment with this body.
+    AssessmentPart(AssessmentPartRef, Box<AssessmentJob>),
 }
 
 /// What the blocking work of a job ended with.
@@ -73,6 +78,16 @@ enum Outcome {
     Parts(Vec<NewPart>),
     /// A join found a failed part: the question fails with this message.
     Failed(String),
+}
+
+impl From<Join> for Outcome {
+    fn from(j: Join) -> Outcome {
+        match j {
+            Join::Parts(p) => Outcome::Parts(p),
+            Join::Done(r) => Outcome::Report(r),
+            Join::Failed(m) => Outcome::Failed(m),
+        }
+    }
 }
 
 /// What one call of `run_one` did.
@@ -165,11 +180,11 @@ pub async fn run_one(state: &AppState) -> Result<Ran, StoreError> {
 enum TaskError {
     #[error(transparent)]
     Body(#[from] BodyError),
-    #[error("no question {0:?}")]
+    #[error("no job {0:?} for this part")]
     NoQuestion(String),
-    #[error("job {0:?} is not a sweep question")]
+    #[error("job {0:?} is not what its part belongs to")]
     NotAQuestion(String),
-    #[error("question {id}: {source}")]
+    #[error("job {id}: {source}")]
     Question { id: String, source: BodyError },
     /// Not the job's fault: it goes back to the queue.
     #[error(transparent)]
@@ -181,19 +196,24 @@ async fn task(state: &AppState, id: &str, body: &str) -> Result<Task, TaskError>
     Ok(match JobBody::parse(body)? {
         JobBody::Scenario(sc) => Task::Scenario(sc),
         JobBody::SweepQuestion(q) => Task::Question(q, state.store.parts(id).await?),
-        JobBody::SweepPart(p) => {
-            let q = &p.question;
-            let text =
-                (state.store.scenario(q).await?).ok_or_else(|| TaskError::NoQuestion(q.clone()))?;
-            match JobBody::parse(&text) {
-                Ok(JobBody::SweepQuestion(question)) => Task::Part(p, Box::new(question)),
-                Ok(_) => return Err(TaskError::NotAQuestion(q.clone())),
-                Err(source) => {
-                    let id = q.clone();
-                    return Err(TaskError::Question { id, source });
-                }
-            }
-        }
+        JobBody::SweepPart(p) => match parent(state, &p.question).await? {
+            JobBody::SweepQuestion(q) => Task::Part(p, Box::new(q)),
+            _ => return Err(TaskError::NotAQuestion(p.question)),
+        },
+        JobBody::Assessment(a) => Task::Assessment(Box::new(a), state.store.parts(id).await?),
+        JobBody::AssessmentPart(p) => match parent(state, &p.assessment).await? {
+            JobBody::Assessment(a) => Task::AssessmentPart(p, Box::new(a)),
+            _ => return Err(TaskError::NotAQuestion(p.assessment)),
+        },
+    })
+}
+
+/// The body of the job `id` a part belongs to.
+async fn parent(state: &AppState, id: &str) -> Result<JobBody, TaskError> {
+    let text = (state.store.scenario(id).await?).ok_or_else(|| TaskError::NoQuestion(id.into()))?;
+    JobBody::parse(&text).map_err(|source| TaskError::Question {
+        id: id.to_string(),
+        source,
     })
 }
 
@@ -225,11 +245,13 @@ async fn run_claimed(
             .await?;
         return Ok(JobStatus::Failed);
     }
-    // A join simulates nothing: it needs no ship.
+    // A sweep's join simulates nothing: it needs no ship (an assessment's reads its
+    // muster list and stairs).
     let ship_ref = match &job {
         Task::Scenario(sc) => Some(&sc.ship),
         Task::Part(_, q) => Some(&q.scenario.ship),
         Task::Question(..) => None,
+        Task::Assessment(a, _) | Task::AssessmentPart(_, a) => Some(&a.ship),
     };
     let ship = match ship_ref {
         None => None,
@@ -301,11 +323,13 @@ async fn run_claimed(
                 runner(sc, ship, &report, &flag).map(Outcome::Report)
             }
             (Task::Part(p, q), Some(ship)) => p.run(q, &ship, &report, &flag).map(Outcome::Report),
-            (Task::Question(q, parts), _) => q.join(&job_id, parts).map(|j| match j {
-                Join::Parts(p) => Outcome::Parts(p),
-                Join::Done(r) => Outcome::Report(r),
-                Join::Failed(m) => Outcome::Failed(m),
-            }),
+            (Task::Question(q, parts), _) => q.join(&job_id, parts).map(Outcome::from),
+            (Task::Assessment(a, parts), Some(ship)) => {
+                a.join(&job_id, &ship, parts).map(Outcome::from)
+            }
+            (Task::AssessmentPart(p, a), Some(ship)) => {
+                p.run(a, &ship, &report, &flag).map(Outcome::Report)
+            }
             (_, None) => Err(EvalError::Internal("no ship resolved".into())),
         }))
     })
@@ -316,7 +340,7 @@ async fn run_claimed(
         Ok(Ok(Ok(Outcome::Parts(parts)))) => {
             let n = parts.len();
             if state.store.enqueue_parts(id, attempt, &parts).await? {
-                tracing::info!(job = %id, parts = n, "sweep parts queued");
+                tracing::info!(job = %id, parts = n, "parts queued");
                 wake(state, n);
                 Ok(JobStatus::Running)
             } else {

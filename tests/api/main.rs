@@ -6,6 +6,7 @@
 mod support;
 
 mod access;
+mod assessments;
 mod health;
 mod history;
 mod jobs;

@@ -146,6 +146,13 @@ fn history_item(e: &HistoryEntry) -> Value {
                 "page": format!("/?scenario={}", e.id),
             });
         }
+        HistoryKind::Assessment => {
+            item["links"] = json!({
+                "assessment": format!("/api/v1/assessments/{}", e.id),
+                "job": format!("/api/v1/jobs/{}", e.id),
+                "page": format!("/?assessment={}", e.id),
+            });
+        }
         HistoryKind::Sweep => {
             item["sea_points"] = list(&e.sea_list);
             item["speeds_kn"] = list(&e.speed_list);

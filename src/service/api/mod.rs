@@ -1,8 +1,10 @@
-//! The HTTP API, one file per resource: `scenarios`, `jobs`, `sweeps`, `ships` (with
-//! `ship_upload`, what an upload takes), `history`, `records` (motion records) and
-//! `health` (health, metrics, OpenAPI), plus the dashboard's static files (`web`). This file is the router: the route table, the
+//! The HTTP API, one file per resource: `scenarios`, `jobs`, `sweeps`, `assessments`,
+//! `ships` (with `ship_upload`, what an upload takes), `history`, `records` (motion
+//! records) and `health` (health, metrics, OpenAPI), plus the dashboard's static files
+//! (`web`). This file is the router: the route table, the
 //! layers (timeouts, body limits, tokens, CORS, compression, errors as JSON, tracing).
 
+pub mod assessments;
 pub mod health;
 pub mod history;
 pub mod jobs;
@@ -28,6 +30,7 @@ use super::config::{MAX_BODY_BYTES, REQUEST_TIMEOUT};
 use super::errors::json_errors;
 use super::extract::require_token;
 use super::state::AppState;
+use assessments::{get_assessment, submit_assessment};
 use health::{get_metrics, health, openapi};
 use history::list_history;
 use jobs::{cancel_job, get_job, job_events};
@@ -52,6 +55,8 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/api/v1/sweeps/{id}"),
     ("DELETE", "/api/v1/sweeps/{id}"),
     ("GET", "/api/v1/sweeps/{id}/events"),
+    ("POST", "/api/v1/assessments"),
+    ("GET", "/api/v1/assessments/{id}"),
     ("GET", "/api/v1/ships"),
     ("POST", "/api/v1/ships"),
     ("GET", "/api/v1/ships/{id}"),
@@ -78,6 +83,11 @@ pub fn app(state: AppState) -> Router {
         .route("/api/v1/jobs/{id}", get(get_job).delete(cancel_job))
         .route("/api/v1/sweeps", axum::routing::post(submit_sweep))
         .route("/api/v1/sweeps/{id}", get(get_sweep).delete(cancel_sweep))
+        .route(
+            "/api/v1/assessments",
+            axum::routing::post(submit_assessment),
+        )
+        .route("/api/v1/assessments/{id}", get(get_assessment))
         .route("/api/v1/ships", get(list_ships).post(upload_ship))
         .route("/api/v1/ships/{id}", get(get_ship))
         .route("/api/v1/health", get(health))

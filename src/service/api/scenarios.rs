@@ -71,17 +71,34 @@ pub(super) async fn get_scenario(
         .scenario(&id)
         .await?
         .ok_or_else(|| ApiError::NotFound(format!("no scenario {id:?}")))?;
+    let body = JobBody::parse(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
+    not_an_assessment(&id, &body)?;
     let job = find_job(&state, &id).await?;
-    let scenario = JobBody::parse(&body)
-        .map_err(|e| ApiError::Internal(e.to_string()))?
-        .document();
+    let scenario = body.document();
     Ok(Json(
         json!({ "id": id, "scenario": scenario, "job": job_view(job) }),
     ))
 }
 
+/// An assessment and its parts are served at `/api/v1/assessments/{id}`, in their own
+/// shape: not as a scenario.
+fn not_an_assessment(id: &str, body: &JobBody) -> Result<(), ApiError> {
+    match body {
+        JobBody::Assessment(_) | JobBody::AssessmentPart(_) => Err(ApiError::NotFound(format!(
+            "{id} is an assessment's job, not a scenario: GET /api/v1/assessments/{}",
+            id.split('.').next().unwrap_or(id)
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// The stored part of a finished job's report, as JSON text.
 async fn report_part(state: &AppState, id: &str, part: Part) -> Result<Option<String>, ApiError> {
+    if let Some(body) = state.store.scenario(id).await?
+        && let Ok(body) = JobBody::parse(&body)
+    {
+        not_an_assessment(id, &body)?;
+    }
     let job = find_job(state, id).await?;
     if job.status != JobStatus::Done {
         // A failed or cancelled job will never have one: not "not yet".

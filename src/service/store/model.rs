@@ -288,6 +288,8 @@ pub trait Store: Send + Sync {
     ) -> Result<bool, StoreError>;
     /// Every part ever queued under `parent`, in the order queued.
     async fn parts(&self, parent: &str) -> Result<Vec<StoredPart>, StoreError>;
+    /// The part jobs of `parent` as jobs (their state and progress, no results), by id.
+    async fn part_jobs(&self, parent: &str) -> Result<Vec<Job>, StoreError>;
     /// Put a running attempt back in the queue (shutdown while it ran).
     async fn requeue(&self, id: &str, attempt: i64) -> Result<(), StoreError>;
     /// Cancel a queued or running job and its parts; returns the job as it was before.
@@ -370,12 +372,14 @@ pub struct HistoryQuery {
     pub status: Option<JobStatus>,
 }
 
-/// Whether a history entry is one scenario or a sweep (all its sea states' jobs).
+/// Whether a history entry is one scenario, a sweep (all its sea states' jobs) or an
+/// assessment (its parts' job).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HistoryKind {
     Scenario,
     Sweep,
+    Assessment,
 }
 
 /// One past run as the history lists it: what was asked (read from the stored document

@@ -146,10 +146,10 @@ pub(crate) use record_columns;
 /// A history entry, in the column order both back-ends' `HISTORY_SQL` select.
 pub fn history_entry(r: &impl StoreRow) -> Result<HistoryEntry, sqlx::Error> {
     Ok(HistoryEntry {
-        kind: if r.text(0)? == "sweep" {
-            HistoryKind::Sweep
-        } else {
-            HistoryKind::Scenario
+        kind: match r.text(0)?.as_str() {
+            "sweep" => HistoryKind::Sweep,
+            "assessment" => HistoryKind::Assessment,
+            _ => HistoryKind::Scenario,
         },
         id: r.text(1)?,
         name: r.text(2)?,

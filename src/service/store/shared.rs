@@ -41,6 +41,21 @@ where
         .transpose()
     }
 
+    /// The part jobs of a job, by id.
+    pub async fn part_jobs(&self, parent: &str) -> Result<Vec<Job>, sqlx::Error> {
+        sqlx::query::<DB>(concat!(
+            "SELECT ",
+            job_columns!(),
+            " FROM jobs j JOIN scenarios s ON s.id = j.id WHERE j.parent_id = $1 ORDER BY j.id"
+        ))
+        .bind(parent)
+        .fetch_all(self.0)
+        .await?
+        .iter()
+        .map(rows::job)
+        .collect()
+    }
+
     /// The question a part job belongs to (never changes once queued, so it may be read
     /// outside the transaction that uses it).
     pub async fn parent_of(&self, id: &str) -> Result<Option<String>, sqlx::Error> {
