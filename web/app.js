@@ -1,7 +1,7 @@
 // The crew dashboard: ask (scenario form, live job), answer (report, deck plan, replay),
 // compare (sweep over speed × heading). Talks only to /api/v1.
 
-import { el, fmtDuration, fmtClock, densityChart, runMarks, shareChart, goodBad, polarChart, floodChart } from './plots.js';
+import { el, fmtDuration, fmtClock, densityChart, runMarks, shareChart, goodBad, polarChart, floodChart, arrivalChart } from './plots.js';
 import { DeckView, legend, splitFrames } from './deck.js';
 
 const API = '/api/v1';
@@ -1420,6 +1420,163 @@ function initCompare() {
   });
 }
 
+// ------------------------------------------------------------------ assess
+
+const assessState = { timer: 0 };
+const mmss = (s) => (s == null ? '–' : fmtClock(s));
+
+/** The assessment's request from its form, on the ship of the Ask form. */
+function assessRequest() {
+  const req = { ship: $('f-ship').value };
+  const put = (k, v) => { if (v != null) req[k] = v; };
+  put('runs', num($('a-runs')));
+  put('seed', num($('a-seed')));
+  put('heel_deg', num($('a-heel')));
+  put('trim_deg', num($('a-trim')));
+  const el2 = num($('a-el'));
+  if (el2 != null) req.embarkation_launching_s = el2 * 60;
+  return req;
+}
+
+function renderAssessment(v) {
+  const r = v.report;
+  $('assess-status').textContent = v.status === 'done' ? `Assessment ${v.id}: done`
+    : v.status === 'failed' ? `Assessment ${v.id} failed: ${v.error ?? 'no message'}`
+      : `Assessment ${v.id}: ${v.status}, ${v.runs_done} of ${v.runs_total} runs`;
+  if (!r) return;
+  $('assess-out').hidden = false;
+  $('print-assess').hidden = false;
+  const h = $('assess-verdict');
+  const word = document.createElement('span');
+  word.className = r.verdict === 'not_assessed' ? 'na' : r.verdict;
+  word.textContent = IMO_WORD[r.verdict] ?? r.verdict;
+  const worst = r.cases.reduce((a, c) => ((c.total_s ?? Infinity) > (a.total_s ?? Infinity) ? c : a), r.cases[0]);
+  h.replaceChildren('IMO assessment: ', word, ` · ${r.request.runs} runs a case · worst case ${worst.name}: `
+    + `${worst.total_s == null ? 'not reached' : mmss(worst.total_s)} of ${mmss(worst.limit_s)}`);
+  const t = $('assess-table');
+  const head = ['Case', 'Runs', 'R', 'T', 'E', 'L', '1.25 (R + T) + 2/3 (E + L)', 'n', 'Verdict'];
+  const thead = document.createElement('thead');
+  const hr = document.createElement('tr');
+  for (const x of head) { const th = document.createElement('th'); th.scope = 'col'; th.textContent = x; hr.append(th); }
+  thead.append(hr);
+  const tbody = document.createElement('tbody');
+  for (const c of r.cases) {
+    const tr = document.createElement('tr');
+    tr.dataset.case = c.case;
+    const cells = [c.name, String(c.runs), mmss(c.r_s), mmss(c.t_s), mmss(c.e_s), mmss(c.l_s),
+      c.total_s == null ? 'not reached' : mmss(c.total_s), mmss(c.limit_s), c.text];
+    cells.forEach((x, i) => {
+      const td = document.createElement(i === 0 ? 'th' : 'td');
+      if (i === 0) td.scope = 'row';
+      td.textContent = x;
+      if (i === 8) td.className = c.verdict === 'not_assessed' ? 'na' : c.verdict;
+      tr.append(td);
+    });
+    tbody.append(tr);
+  }
+  t.replaceChildren(thead, tbody);
+  const notes = [];
+  notes.push(r.embarkation_launching_from === 'muster list'
+    ? `E + L from the muster list's survival craft at ${r.request.heel_deg}° list and ${r.request.trim_deg}° trim`
+      + (r.abandonment?.lost_craft?.length ? ` (lost past the appliances' limits: ${r.abandonment.lost_craft.join(', ')})` : '')
+    : `E + L given from trials: ${mmss(r.cases[0]?.embarkation_launching_s)}`);
+  for (const c of r.cases) {
+    if (c.unavailable?.length) notes.push(`${c.name}: without ${c.unavailable.length} stair flights (${c.unavailable.join(', ')})`);
+    if (c.runs_left_behind) notes.push(`${c.name}: people left aboard in ${c.runs_left_behind} runs`);
+    if (c.reassigned > 0) notes.push(`${c.name}: ${c.reassigned.toFixed(1)} people a run sent to another station than their own`);
+  }
+  $('assess-notes').textContent = `${notes.join('. ')}. Times m:s; R is the response time of the last person to arrive in the counted run (the ⌈0.95 N⌉-th shortest), T their travel after it.`;
+  $('assess-curves').replaceChildren(...r.cases.map((c) => {
+    const card = document.createElement('div');
+    card.className = 'card';
+    const h3 = document.createElement('h3');
+    h3.textContent = `${c.name}: arrivals in the counted run (run ${c.counted_run})`;
+    const stations = c.stations.filter((s) => s.kind === 'assembly');
+    const crew = c.stations.filter((s) => s.kind === 'duty').flatMap((s) => s.counted_run_s).sort((a, b) => a - b);
+    const curves = stations.map((s, k) => ({ label: `station ${s.id} (deck ${s.deck})`, times: s.counted_run_s, cls: `s${k % 6}` }));
+    if (crew.length) curves.push({ label: 'crew at their duty stations', times: crew, cls: 'crew' });
+    const plot = document.createElement('div');
+    plot.className = 'plot';
+    plot.setAttribute('role', 'img');
+    plot.setAttribute('aria-label', `People arrived at each assembly station against time, ${c.name} case`);
+    plot.append(arrivalChart(curves, c.assembly_s != null ? [{ x: c.assembly_s, label: `R + T ${mmss(c.assembly_s)}` }] : []));
+    const key = document.createElement('ul');
+    key.className = 'arrival-key';
+    for (const cv of curves) {
+      const li = document.createElement('li');
+      li.append(el('svg', { viewBox: '0 0 24 8', class: 'arrivals' }, el('line', { class: `aline ${cv.cls}`, x1: 0, x2: 24, y1: 4, y2: 4 })),
+        `${cv.label}: ${cv.times.length}`);
+      key.append(li);
+    }
+    card.append(h3, plot, key);
+    return card;
+  }));
+  statsTable($('assess-inputs'), [
+    ['Assessment', `${v.name} · ${v.id}`],
+    ['Ship', shipWords(v.ship)],
+    ['Runs per case', String(r.request.runs)],
+    ['Seed', String(r.request.seed)],
+    ['List and trim for E + L', `${r.request.heel_deg}°, ${r.request.trim_deg}°`],
+    ['E + L from', r.embarkation_launching_from],
+    ['Version', `shipevac ${r.version}`],
+  ]);
+}
+
+function followAssessment(id) {
+  clearInterval(assessState.timer);
+  const url = new URL(location.href);
+  url.searchParams.set('assessment', id);
+  history.replaceState(null, '', url);
+  const poll = async () => {
+    try {
+      const v = await api(`/assessments/${id}`);
+      renderAssessment(v);
+      if (['done', 'failed', 'cancelled'].includes(v.status)) {
+        clearInterval(assessState.timer);
+        $('assess-submit').disabled = false;
+        loadHistory(true);
+      }
+    } catch (e) { $('assess-status').textContent = e.message; }
+  };
+  assessState.timer = setInterval(poll, 1500);
+  return poll();
+}
+
+/** Open a stored assessment (a `?assessment=ID` link), its inputs back in the form. */
+async function openAssessment(id) {
+  try {
+    const v = await api(`/assessments/${id}`);
+    const q = v.request;
+    $('a-runs').value = String(q.runs);
+    $('a-seed').value = String(q.seed);
+    $('a-heel').value = String(q.heel_deg);
+    $('a-trim').value = String(q.trim_deg);
+    $('a-el').value = q.embarkation_launching_s != null ? String(q.embarkation_launching_s / 60) : '';
+    if (!['done', 'failed', 'cancelled'].includes(v.status)) $('assess-submit').disabled = true;
+    await followAssessment(id);
+  } catch (e) {
+    $('assess-status').textContent = `Could not open assessment ${id}: ${e.message}`;
+  }
+}
+
+function initAssess() {
+  const form = $('assess-form');
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    clearErrors(form);
+    $('assess-submit').disabled = true;
+    try {
+      const r = await api('/assessments', { method: 'POST', body: JSON.stringify(assessRequest()) });
+      $('assess-out').hidden = true;
+      followAssessment(r.id);
+      loadHistory(true);
+    } catch (e) {
+      $('assess-submit').disabled = false;
+      showError(form, 'e3-', e);
+    }
+  });
+}
+
 // ------------------------------------------------------------------ history
 
 const historyState = { next: null, loading: false, seq: 0 };
@@ -1454,16 +1611,16 @@ function historyRow(e) {
   const name = document.createElement('td');
   const a = document.createElement('a');
   a.href = e.links?.page ?? (e.kind === 'sweep' ? `/?sweep=${e.id}` : `/?scenario=${e.id}`);
-  a.textContent = e.name || (e.kind === 'sweep' ? 'sweep' : 'scenario');
+  a.textContent = e.name || e.kind;
   a.title = `Open ${e.kind} ${e.id}`;
   name.append(a);
-  if (e.kind === 'sweep') {
-    const k = document.createElement('span'); k.className = 'kind'; k.textContent = 'sweep'; name.append(' ', k);
+  if (e.kind !== 'scenario') {
+    const k = document.createElement('span'); k.className = 'kind'; k.textContent = e.kind; name.append(' ', k);
   }
   const id = document.createElement('span'); id.className = 'small muted'; id.textContent = e.id; name.append(id);
   const known = ships.find((x) => x.id === e.ship);
   const ship = e.ship ? (known?.name ?? e.ship) : `${e.ship_name ?? 'inline ship'} (inline)`;
-  const sea = e.kind === 'sweep' ? `${span(e.sea_points, '')} points` : seaWords(e.sea);
+  const sea = e.kind === 'sweep' ? `${span(e.sea_points, '')} points` : e.kind === 'assessment' ? 'IMO cases' : seaWords(e.sea);
   const speed = e.kind === 'sweep' ? span(e.speeds_kn, ' kn') : e.speed_kn != null ? `${e.speed_kn} kn` : '–';
   const head = e.kind === 'sweep' ? span(e.headings_deg, '°') : e.heading_deg != null ? `${e.heading_deg}°` : '–';
   const status = document.createElement('td');
@@ -1536,6 +1693,7 @@ function printReport(what) {
 function initPrint() {
   $('print-answer').addEventListener('click', () => printReport('answer'));
   $('print-sweep').addEventListener('click', () => printReport('sweep'));
+  $('print-assess').addEventListener('click', () => printReport('assess'));
   window.addEventListener('afterprint', () => { delete document.body.dataset.print; });
 }
 
@@ -1547,6 +1705,7 @@ async function main() {
   initAsk();
   initReplay();
   initCompare();
+  initAssess();
   initHistory();
   initPrint();
   api('/health').then((h) => { serviceVersion = h?.version ?? ''; $('report-meta').textContent = `shipevac ${serviceVersion} ·`; }).catch(() => {});
@@ -1568,6 +1727,8 @@ async function main() {
   }
   const sw = q.get('sweep');
   if (sw) waits.push(openSweep(sw));
+  const as = q.get('assessment');
+  if (as) waits.push(openAssessment(as));
   await Promise.all(waits);
   document.body.dataset.ready = 'true';
 }

@@ -221,6 +221,32 @@ export function floodChart(history, tmax, marks = []) {
   return f.svg;
 }
 
+/**
+ * Arrival curves: people arrived at each place against time since the alarm, steps at
+ * each arrival. curves: [{label, times (ascending, s), cls}]; marks as floodChart's.
+ */
+export function arrivalChart(curves, marks = []) {
+  const tmax = Math.max(60, ...curves.flatMap((c) => c.times.slice(-1)), ...marks.map((m) => m.x));
+  const top = Math.max(1, ...curves.map((c) => c.times.length));
+  const f = frame({ xDomain: [0, tmax], yDomain: [0, top], xTime: true,
+    xLabel: 'time since the alarm (min:s)', yLabel: 'people arrived' });
+  f.svg.classList.add('arrivals');
+  for (const c of curves) {
+    if (!c.times.length) continue;
+    const pts = [[f.x(0), f.y(0)]];
+    c.times.forEach((t, i) => { pts.push([f.x(t), f.y(i)], [f.x(t), f.y(i + 1)]); });
+    pts.push([f.x(tmax), f.y(c.times.length)]);
+    f.plot.append(el('path', { class: `aline ${c.cls}`, d: path(pts) }, el('title', {}, `${c.label}: ${c.times.length}`)));
+  }
+  for (const mk of marks) {
+    f.plot.append(el('line', { class: 'mark', x1: f.x(mk.x), x2: f.x(mk.x), y1: f.m.t, y2: f.H - f.m.b }));
+    const left = f.x(mk.x) > f.m.l + (2 / 3) * (f.W - f.m.l - f.m.r);
+    f.plot.append(el('text', { class: 'mark-label', x: f.x(mk.x) + (left ? -4 : 4), y: f.m.t + 12,
+      'text-anchor': left ? 'end' : 'start' }, mk.label));
+  }
+  return f.svg;
+}
+
 /** Sequential colour ramp (pale yellow → orange → dark red), t in 0..1; perceptually ordered. */
 export function heat(t) {
   t = Math.max(0, Math.min(1, t));

@@ -106,6 +106,8 @@ pub struct CaseResult {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StationArrivals {
     pub id: String,
+    /// `assembly` (a passengers' station) or `duty` (a crew duty station).
+    pub kind: &'static str,
     pub deck: String,
     pub people: f64,
     pub first_s: Option<f64>,
@@ -315,13 +317,13 @@ pub fn names_of(ship: &Ship, stairs: &[usize]) -> Vec<String> {
 }
 
 /// The places people arrive at, in the order of `Targets`: the assembly stations, then
-/// the crew duty stations, each with its deck.
-fn target_ids(ship: &Ship) -> Vec<(String, usize)> {
+/// the crew duty stations, each with its deck and kind.
+fn target_ids(ship: &Ship) -> Vec<(String, usize, &'static str)> {
     let t = crate::ship::targets::Targets::of(ship);
     t.stations
         .iter()
-        .map(|s| (s.id.clone(), s.deck))
-        .chain(t.posts.iter().map(|p| (p.id.clone(), p.deck)))
+        .map(|s| (s.id.clone(), s.deck, "assembly"))
+        .chain(t.posts.iter().map(|p| (p.id.clone(), p.deck, "duty")))
         .collect()
 }
 
@@ -347,7 +349,12 @@ pub struct RunFigures {
 }
 
 impl RunFigures {
-    fn of(replication: u32, o: &Outcome, ids: &[(String, usize)], stairs: usize) -> RunFigures {
+    fn of(
+        replication: u32,
+        o: &Outcome,
+        ids: &[(String, usize, &str)],
+        stairs: usize,
+    ) -> RunFigures {
         let assembly_s = o.evacuation_time_s;
         // The first person (in the population's order) whose arrival ends the run.
         let last_response_s = assembly_s.and_then(|t| {
@@ -361,7 +368,7 @@ impl RunFigures {
             let (Some(t), Some(at)) = (a.exit_time_s, a.exit.as_deref()) else {
                 continue;
             };
-            if let Some(k) = ids.iter().position(|(id, _)| id == at) {
+            if let Some(k) = ids.iter().position(|(id, ..)| id == at) {
                 arrivals_s[k].push(t);
             }
         }
@@ -527,7 +534,7 @@ pub fn case_result(
     let stations = target_ids(ship)
         .into_iter()
         .enumerate()
-        .map(|(j, (id, deck))| {
+        .map(|(j, (id, deck, kind))| {
             let times: Vec<&[f64]> = runs
                 .iter()
                 .map(|r| r.arrivals_s.get(j).map_or(&[][..], Vec::as_slice))
@@ -543,6 +550,7 @@ pub fn case_result(
                 last_s: mean(<[f64]>::last),
                 counted_run_s: times.get(k).map_or_else(Vec::new, |t| t.to_vec()),
                 id,
+                kind,
             }
         })
         .collect();

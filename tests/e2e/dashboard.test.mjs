@@ -834,3 +834,52 @@ test('damage sweep: "muster now, or in ten minutes?" — one table, advice and p
   assert.deepEqual(pageErrors, []);
   await page.close();
 });
+
+test('assessment: the four IMO cases on an uploaded ship, each station\'s arrivals drawn, reopened by its URL and printed', async () => {
+  const page = await open();
+  const ship = JSON.parse(fs.readFileSync(path.join(ROOT, 'tests/data/muster-corridor/ship.json'), 'utf8'));
+  ship.name = `Muster corridor ${Date.now()}`;
+  await page.click('#own-ship summary');
+  await page.setInputFiles('#f-ship-file', { name: 'corridor.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(ship)) });
+  await until(page, 'the ship chosen', () => /^ship:/.test(document.querySelector('#f-ship').value));
+  // A bad value: the server's message by its field.
+  await page.fill('#a-runs', '0');
+  await page.click('#assess-submit');
+  await until(page, 'the runs field marked', () => /1–500/.test(document.querySelector('#e3-runs').textContent));
+  await page.fill('#a-runs', '12');
+  await page.click('#assess-submit');
+  await until(page, 'the four cases reported', () => document.querySelectorAll('#assess-table tbody tr').length === 4
+    && /not assessed/.test(document.querySelector('#assess-verdict').textContent), null, 120000);
+  const cases = await page.$$eval('#assess-table tbody th', (t) => t.map((x) => x.textContent));
+  assert.deepEqual(cases, ['night', 'day', 'night, secondary', 'day, secondary']);
+  const verdicts = await page.$$eval('#assess-table tbody td:last-child', (t) => t.map((x) => x.textContent));
+  for (const v of verdicts) assert.match(v, /^not assessed \(12 of 50 runs; estimate \d+ min of 60\)$/);
+  // One arrival curve per station and one for the crew, in each case's card.
+  assert.equal(await page.$$eval('#assess-curves .card', (c) => c.length), 4);
+  const keys = await page.$$eval('#assess-curves .card:first-child .arrival-key li', (l) => l.map((x) => x.textContent));
+  assert.deepEqual(keys, ['station S (deck d): 8', 'crew at their duty stations: 2']);
+  assert.equal(await page.$$eval('#assess-curves svg path.aline', (p) => p.length), 8);
+  const id = new URL(page.url()).searchParams.get('assessment');
+  assert.match(id ?? '', /^[0-9a-f]{16}$/);
+  await page.locator('#assess').screenshot({ path: path.join(SHOTS, '14-assessment.png') });
+  // The URL reopens it; the history lists it.
+  await page.goto(`${BASE}/?assessment=${id}`);
+  await page.waitForSelector('body[data-ready="true"]');
+  await until(page, 'the assessment reopened', () => document.querySelectorAll('#assess-table tbody tr').length === 4
+    && document.querySelector('#a-runs').value === '12');
+  await until(page, 'the history row', (i) => !!document.querySelector(`#history-body tr[data-kind="assessment"][data-id="${i}"]`), id);
+  // Its report prints on its own.
+  await page.evaluate(() => { document.body.dataset.print = 'assess'; });
+  const f = path.join(SHOTS, 'report-assess.pdf');
+  await page.pdf({ path: f, preferCSSPageSize: true, printBackground: true });
+  await page.evaluate(() => { delete document.body.dataset.print; });
+  assert.match(pdfInfo(f).size, /A4/);
+  const text = pdfText(f).replace(/\s+/g, ' ');
+  for (const want of [/Assess: the IMO evacuation analysis/, /night, secondary/, /day, secondary/, /1\.25 \(R \+ T\) \+ 2\/3 \(E \+ L\)/,
+    /Runs per case 12/, /Seed 1/, /shipevac 0\.\d+\.\d+/, /people arrived/, /time since the alarm/, /E \+ L from the muster list/]) {
+    assert.match(text, want, `assessment report lacks ${want}`);
+  }
+  assert.doesNotMatch(text, /Run the assessment|Print report|Polar diagram/);
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
