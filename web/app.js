@@ -962,8 +962,7 @@ function renderDamage(d, summary) {
   statsTable($('damage-table'), rows);
 }
 
-function renderRanked(bn) {
-  const t = $('ranked');
+function renderRanked(bn, t = $('ranked'), select = $('deck-select')) {
   // One row per place: two clusters by the same stair read as one jam to the crew
   // (the list is worst first, so the first of each name is its worst).
   const seen = new Set();
@@ -991,7 +990,7 @@ function renderRanked(bn) {
     }
     tr.tabIndex = 0;
     tr.title = 'Show this deck';
-    const go = () => { $('deck-select').value = r.deck; $('deck-select').dispatchEvent(new Event('change')); };
+    const go = () => { select.value = r.deck; select.dispatchEvent(new Event('change')); };
     tr.addEventListener('click', go);
     tr.addEventListener('keydown', (ev) => { if (ev.key === 'Enter') go(); });
     return tr;
@@ -1520,6 +1519,50 @@ function renderAssessment(v) {
     ['E + L from', r.embarkation_launching_from],
     ['Version', `shipevac ${r.version}`],
   ]);
+  renderAssessCongestion(v);
+}
+
+/** The chosen case's mean density maps on the deck plan, and its worst places. */
+async function renderAssessCongestion(v) {
+  const cases = v.report.cases;
+  const caseSel = $('assess-case');
+  const keep = caseSel.value;
+  caseSel.replaceChildren(...cases.map((c) => {
+    const o = document.createElement('option'); o.value = c.case; o.textContent = c.name; return o;
+  }));
+  // The worst case first: where the assessment is decided.
+  const worst = cases.reduce((a, c) => ((c.total_s ?? Infinity) > (a.total_s ?? Infinity) ? c : a), cases[0]);
+  caseSel.value = cases.some((c) => c.case === keep) ? keep : worst.case;
+  let ship = null;
+  try {
+    ship = await shipGeometry(v.ship);
+  } catch {
+    $('assess-plan').textContent = `No geometry to draw for ${v.ship}.`;
+  }
+  if (!assessState.view) assessState.view = new DeckView($('assess-plan'));
+  const view = assessState.view;
+  const deckSel = $('assess-deck');
+  const draw = (pickDeck) => {
+    const c = cases.find((x) => x.case === caseSel.value) ?? cases[0];
+    $('assess-congestion-h').textContent = `Congestion, ${c.name} case: mean over ${c.runs} runs`;
+    renderRanked(c.bottlenecks, $('assess-ranked'), deckSel);
+    if (!ship) return;
+    view.setShip(ship);
+    view.setBottlenecks(c.bottlenecks);
+    if (pickDeck) {
+      deckSel.replaceChildren(...ship.decks.map((d) => {
+        const o = document.createElement('option'); o.value = d.id; o.textContent = d.name; return o;
+      }));
+      deckSel.value = c.bottlenecks?.ranked?.[0]?.deck ?? ship.decks[0]?.id;
+    }
+    view.mode = $('assess-heat').value;
+    view.show(deckSel.value);
+    legend($('assess-legend'), view.mode, view.scaleMax());
+  };
+  caseSel.onchange = () => draw(true);
+  deckSel.onchange = () => draw(false);
+  $('assess-heat').onchange = () => draw(false);
+  draw(true);
 }
 
 function followAssessment(id) {

@@ -4,7 +4,7 @@
 //! density (4 p/m², MSC.1/Circ.1533). Cells at walls are counted over their whole area,
 //! which under-reads density there (a conservative choice for a flag).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::geometry::Vec2;
 
@@ -63,7 +63,7 @@ pub struct Bottleneck {
 /// The running sum of one deck's per-replication records (all with the same grid): what
 /// the map needs, so that each replication's record can be dropped once added and the
 /// memory of a scenario does not grow with its replications.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DensitySum {
     origin: [f64; 2],
     cell_m: f64,
@@ -100,6 +100,16 @@ impl DensitySum {
         self.runs += 1;
     }
 
+    fn merge(&mut self, other: &DensitySum) {
+        for (s, &p) in self.peak.iter_mut().zip(&other.peak) {
+            *s += p;
+        }
+        for (s, &c) in self.congested_s.iter_mut().zip(&other.congested_s) {
+            *s += c;
+        }
+        self.runs += other.runs;
+    }
+
     /// The mean map over the runs added.
     pub fn map(&self, deck: &str) -> Option<DensityMap> {
         if self.runs == 0 {
@@ -128,7 +138,7 @@ impl DensitySum {
 /// Running sums of every deck's records over the runs added. The sums are exact (integer
 /// peak counts; congested times in multiples of `DENSITY_DT` = 0.5 s, exact in f64), so
 /// the runs may be added in any order and the maps are the same for any thread count.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ShipDensity {
     decks: Vec<Option<DensitySum>>,
 }
@@ -141,6 +151,20 @@ impl ShipDensity {
         }
         for (sum, r) in self.decks.iter_mut().zip(run) {
             sum.get_or_insert_with(|| DensitySum::new(r)).add(r);
+        }
+    }
+
+    /// Add the sums of other runs (the same ship's): a part's runs to the others'.
+    pub fn merge(&mut self, other: &ShipDensity) {
+        if self.decks.len() < other.decks.len() {
+            self.decks.resize(other.decks.len(), None);
+        }
+        for (sum, o) in self.decks.iter_mut().zip(&other.decks) {
+            match (sum.as_mut(), o) {
+                (Some(s), Some(o)) => s.merge(o),
+                (None, Some(o)) => *sum = Some(o.clone()),
+                (_, None) => {}
+            }
         }
     }
 

@@ -11,6 +11,7 @@ use crate::analysis::stats::percentile_sorted;
 use crate::analysis::summary::{RunSummary, place_name};
 use crate::crowd::World;
 use crate::crowd::outcome::{Frame, MotionStats, Place};
+use crate::ship::layout::Ship;
 
 /// Grid points of the density estimates.
 const KDE_POINTS: usize = 200;
@@ -179,16 +180,18 @@ fn places<'a>(world: &World, at: impl Iterator<Item = &'a Place>, n: f64) -> Vec
     list
 }
 
-fn bottleneck_maps(world: &World, sums: &ShipDensity, assembly_s: f64) -> Bottlenecks {
+/// The mean maps of `sums` over `ship`'s decks and their worst places, ranked (the share
+/// at ≥ 4 p/m² of `assembly_s`, the mean evacuation time).
+pub fn bottleneck_maps(ship: &Ship, sums: &ShipDensity, assembly_s: f64) -> Bottlenecks {
     let mut maps = Vec::new();
     let mut ranked = Vec::new();
-    for (d, deck) in world.ship.decks.iter().enumerate() {
+    for (d, deck) in ship.decks.iter().enumerate() {
         if let Some(map) = sums.map(d, &deck.id) {
             ranked.extend(density::bottlenecks(
                 &map,
                 assembly_s,
                 BOTTLENECK_DENSITY,
-                |p| place_name(world, d, p),
+                |p| place_name(ship, d, p),
             ));
             maps.push(map);
         }
@@ -288,7 +291,7 @@ pub fn build(
         evacuated_share: share_curve(outcomes),
         failures: failures(world, outcomes),
         imo,
-        bottlenecks: bottleneck_maps(world, density, assembly_s),
+        bottlenecks: bottleneck_maps(&world.ship, density, assembly_s),
         trajectories,
         motion: summary.motion,
         damage: DamageRuns::of(world, outcomes),

@@ -13,6 +13,7 @@ use crate::crowd::World;
 use crate::crowd::outcome::{MotionStats, Outcome};
 use crate::geometry::Vec2;
 use crate::sea::Stat;
+use crate::ship::layout::Ship;
 
 /// One line per run of the `--json` summary.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -67,12 +68,12 @@ impl LastOut {
                 "{:.0} s delayed on deck {} at {}",
                 l.s,
                 deck_name(l.deck),
-                place_name(world, l.deck, l.at.into())
+                place_name(&world.ship, l.deck, l.at.into())
             ),
             None => format!(
                 "started on deck {} at {}",
                 deck_name(a.start_deck),
-                place_name(world, a.start_deck, a.start.into())
+                place_name(&world.ship, a.start_deck, a.start.into())
             ),
         };
         Some(LastOut {
@@ -279,8 +280,8 @@ impl RunSummary {
 }
 
 /// Name of the place at `p` on deck `d`: the nearest exit, stair end or point of interest.
-pub fn place_name(world: &World, d: usize, p: Vec2) -> String {
-    let deck = &world.ship.decks[d];
+pub fn place_name(ship: &Ship, d: usize, p: Vec2) -> String {
+    let deck = &ship.decks[d];
     let mut best: Option<(f64, String)> = None;
     let mut consider = |dist: f64, name: String| {
         if best.as_ref().is_none_or(|(b, _)| dist < *b) {
@@ -291,7 +292,7 @@ pub fn place_name(world: &World, d: usize, p: Vec2) -> String {
         consider(e.segment.distance_to(p), format!("exit {}", e.id));
     }
     // A stair by where it leads (its id is the generator's, "stair-mid2-2-3").
-    for s in &world.ship.stairs {
+    for s in &ship.stairs {
         for (end, other, way) in [(&s.from, &s.to, "up"), (&s.to, &s.from, "down")] {
             if end.deck == deck.id {
                 consider(

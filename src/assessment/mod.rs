@@ -19,7 +19,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::abandonment::{self, AbandonPlan};
+use crate::analysis::density::ShipDensity;
 use crate::analysis::imo::{AssessmentInput, ImoVerdict, MIN_RUNS};
+use crate::analysis::report::{Bottlenecks, bottleneck_maps};
 use crate::crowd::Outcome;
 use crate::crowd::world::EvacuateTo;
 use crate::error::FieldError;
@@ -101,6 +103,8 @@ pub struct CaseResult {
     /// Each station's (and duty station's) arrivals: mean per run, and the mean time of
     /// its first and last arrival [s].
     pub stations: Vec<StationArrivals>,
+    /// The mean density maps over the runs and the places people jam, worst first.
+    pub bottlenecks: Bottlenecks,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -239,64 +243,95 @@ pub fn assess(
             _ => Vec::new(),
         };
         let valid = case_world(ship, case, &lost, req)?;
-        let Some(figures) = run_case(&valid, 0..req.runs, &on_run, cancel) else {
+        let Some(runs) = run_case(&valid, 0..req.runs, &on_run, cancel) else {
             return Ok(None);
         };
         results.push(case_result(
             case,
-            valid.world().ship.as_ref(),
-            &figures,
+            &case_ship(ship, &lost),
+            &runs,
             req,
             &el,
             names_of(ship, &lost),
         ));
         if !case.is_secondary() {
-            primaries.push((case, figures));
+            primaries.push((case, runs.runs));
         }
     }
     Ok(Some(report(ship_name, req, el, results)))
 }
 
-/// The ship and scenario of one case: its population going to its stations on `ship`
-/// without the stair flights `lost` (a secondary case's), the world built.
+/// The ship of a case: `ship` without the stair flights `lost` (a secondary case's).
+pub fn case_ship(ship: &Ship, lost: &[usize]) -> Ship {
+    if lost.is_empty() {
+        ship.clone()
+    } else {
+        cases::without_stairs(ship, lost)
+    }
+}
+
+/// The scenario of one case on `ship` without the stair flights `lost`, its world built.
 pub fn case_world(
     ship: &Ship,
     case: Case,
     lost: &[usize],
     req: &AssessmentRequest,
 ) -> Result<ValidScenario, FieldError> {
-    let case_ship = if lost.is_empty() {
-        ship.clone()
-    } else {
-        cases::without_stairs(ship, lost)
-    };
+    let case_ship = case_ship(ship, lost);
     case_scenario(&case_ship, case, req)
         .parse(case_ship)
         .map_err(|e| e.under(case.name()))
 }
 
 /// Runs `runs` of a case's world (replication k seeded as in every scenario), each
-/// reduced to what the assessment keeps of it; `None` when cancelled. `on_run` after
-/// each run.
+/// reduced to what the assessment keeps of it, and their density records summed;
+/// `None` when cancelled. `on_run` after each run.
 pub fn run_case(
     valid: &ValidScenario,
     runs: Range<u32>,
     on_run: &(dyn Fn() + Sync),
     cancel: &AtomicBool,
-) -> Option<Vec<RunFigures>> {
+) -> Option<CaseRuns> {
     let world = valid.world();
     let ids = target_ids(&world.ship);
     let seed = valid.scenario().seed;
-    runs.into_par_iter()
+    // Summed as each run ends and then dropped, as a scenario's (exact sums: any order).
+    let density = std::sync::Mutex::new(ShipDensity::default());
+    let figures = runs
+        .into_par_iter()
         .map(|k| {
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
-            let o = world.run_cancellable(replication_seed(seed, k), false, cancel)?;
+            let mut o = world.run_cancellable(replication_seed(seed, k), false, cancel)?;
+            density
+                .lock()
+                .expect("no panic while adding")
+                .add(&std::mem::take(&mut o.density));
             on_run();
             Some(RunFigures::of(k, &o, &ids, world.ship.stairs.len()))
         })
-        .collect()
+        .collect::<Option<Vec<_>>>()?;
+    Some(CaseRuns {
+        runs: figures,
+        density: density.into_inner().expect("no panic while adding"),
+    })
+}
+
+/// Some runs of a case: their figures in replication order and their density records'
+/// sums (a part job's result in the service).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CaseRuns {
+    pub runs: Vec<RunFigures>,
+    pub density: ShipDensity,
+}
+
+impl CaseRuns {
+    /// Append the next runs (a later part of the same case).
+    pub fn extend(&mut self, next: CaseRuns) {
+        self.runs.extend(next.runs);
+        self.density.merge(&next.density);
+    }
 }
 
 /// The stair flights a primary case's runs make its secondary case lose: the widest
@@ -506,14 +541,18 @@ fn counted_run(runs: &[RunFigures]) -> (usize, Option<f64>) {
 pub fn case_result(
     case: Case,
     ship: &Ship,
-    runs: &[RunFigures],
+    case_runs: &CaseRuns,
     req: &AssessmentRequest,
     el: &ElPlan,
     unavailable: Vec<String>,
 ) -> CaseResult {
     let el = &el.terms;
+    let runs = &case_runs.runs;
     let left = runs.iter().filter(|r| r.assembly_s.is_none()).count() as u32;
     let (k, assembly) = counted_run(runs);
+    // The maps' congested share is of the mean assembly time of the complete runs.
+    let complete: Vec<f64> = runs.iter().filter_map(|r| r.assembly_s).collect();
+    let mean_assembly = complete.iter().sum::<f64>() / complete.len().max(1) as f64;
     // R and T of the counted run: its last arrival's response and travel after it.
     let r_s = assembly.and(runs[k].last_response_s);
     let t_s = assembly.zip(r_s).map(|(t, r)| t - r);
@@ -575,5 +614,6 @@ pub fn case_result(
         reassigned,
         unavailable,
         stations,
+        bottlenecks: bottleneck_maps(ship, &case_runs.density, mean_assembly),
     }
 }

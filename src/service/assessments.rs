@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::assessment::{
-    self, AssessmentReport, AssessmentRequest, Case, RunFigures, case_result, case_world, el_plan,
-    lost_for, names_of, run_case,
+    self, AssessmentReport, AssessmentRequest, Case, CaseRuns, case_result, case_ship, case_world,
+    el_plan, lost_for, names_of, run_case,
 };
 use crate::scenario::{EvalError, ShipRef};
 use crate::ship::layout::Ship;
@@ -136,13 +136,13 @@ impl AssessmentJob {
     /// (`Join::Done`). A failed or cancelled part fails the assessment, naming it.
     pub fn join(&self, id: &str, ship: &Ship, stored: &[StoredPart]) -> Result<Join, EvalError> {
         let by_id: HashMap<&str, &StoredPart> = stored.iter().map(|p| (p.id.as_str(), p)).collect();
-        let mut runs: HashMap<Case, (Vec<usize>, Vec<RunFigures>)> = HashMap::new();
+        let mut runs: HashMap<Case, (Vec<usize>, CaseRuns)> = HashMap::new();
         for round in ROUNDS {
             let want: Vec<(Case, Vec<usize>)> = round
                 .iter()
                 .map(|&c| {
                     let lost = match runs.get(&c.primary()) {
-                        Some((_, primary)) if c.is_secondary() => lost_for(ship, primary),
+                        Some((_, primary)) if c.is_secondary() => lost_for(ship, &primary.runs),
                         _ => Vec::new(),
                     };
                     (c, lost)
@@ -156,12 +156,12 @@ impl AssessmentJob {
                 return Ok(Join::Parts(self.new_parts(&parts)));
             }
             for (case, lost) in want {
-                let mut figures = Vec::new();
+                let mut figures = CaseRuns::default();
                 for p in parts.iter().filter(|p| p.case == case) {
                     let pid = p.id();
                     match part_state(by_id.get(pid.as_str()).copied(), &pid)? {
                         PartState::Done(text) => {
-                            let r: Vec<RunFigures> = serde_json::from_str(text).map_err(|e| {
+                            let r: CaseRuns = serde_json::from_str(text).map_err(|e| {
                                 EvalError::Internal(format!("stored result of part {pid}: {e}"))
                             })?;
                             figures.extend(r);
@@ -178,7 +178,8 @@ impl AssessmentJob {
             .iter()
             .map(|c| {
                 let (lost, figures) = &runs[c];
-                case_result(*c, ship, figures, req, &el, names_of(ship, lost))
+                let on = case_ship(ship, lost);
+                case_result(*c, &on, figures, req, &el, names_of(ship, lost))
             })
             .collect();
         let report: AssessmentReport = assessment::report(self.ship_name(), req, el, results);

@@ -859,6 +859,12 @@ test('assessment: the four IMO cases on an uploaded ship, each station\'s arriva
   const keys = await page.$$eval('#assess-curves .card:first-child .arrival-key li', (l) => l.map((x) => x.textContent));
   assert.deepEqual(keys, ['station S (deck d): 8', 'crew at their duty stations: 2']);
   assert.equal(await page.$$eval('#assess-curves svg path.aline', (p) => p.length), 8);
+  // The congestion map of the worst case on the deck plan, any case on choice.
+  await until(page, 'the congestion map drawn', () => document.querySelector('#assess-plan svg')
+    && document.querySelectorAll('#assess-case option').length === 4 && document.querySelector('#assess-ranked tr'));
+  assert.equal(await page.$eval('#assess-case', (s) => s.value), 'night');
+  await page.selectOption('#assess-case', 'day');
+  await until(page, 'the day case drawn', () => document.querySelector('#assess-plan svg[data-deck="d"]'));
   const id = new URL(page.url()).searchParams.get('assessment');
   assert.match(id ?? '', /^[0-9a-f]{16}$/);
   await page.locator('#assess').screenshot({ path: path.join(SHOTS, '14-assessment.png') });
@@ -876,7 +882,8 @@ test('assessment: the four IMO cases on an uploaded ship, each station\'s arriva
   assert.match(pdfInfo(f).size, /A4/);
   const text = pdfText(f).replace(/\s+/g, ' ');
   for (const want of [/Assess: the IMO evacuation analysis/, /night, secondary/, /day, secondary/, /1\.25 \(R \+ T\) \+ 2\/3 \(E \+ L\)/,
-    /Runs per case 12/, /Seed 1/, /shipevac 0\.\d+\.\d+/, /people arrived/, /time since the alarm/, /E \+ L from the muster list/]) {
+    /Runs per case 12/, /Seed 1/, /shipevac 0\.\d+\.\d+/, /people arrived/, /time since the alarm/, /E \+ L from the muster list/,
+    /Congestion, night case: mean over 12 runs/, /Worst places/]) {
     assert.match(text, want, `assessment report lacks ${want}`);
   }
   assert.doesNotMatch(text, /Run the assessment|Print report|Polar diagram/);
