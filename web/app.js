@@ -1535,10 +1535,9 @@ async function renderAssessCongestion(v) {
   caseSel.value = cases.some((c) => c.case === keep) ? keep : worst.case;
   let ship = null;
   try {
-    ship = await shipGeometry(v.ship);
-  } catch {
-    $('assess-plan').textContent = `No geometry to draw for ${v.ship}.`;
-  }
+    ship = (await shipGeometry(v.ship)).ship ?? null;
+  } catch { /* an inline ship: no geometry served */ }
+  if (!ship) $('assess-plan').textContent = `No deck plan to draw for ${v.ship}.`;
   if (!assessState.view) assessState.view = new DeckView($('assess-plan'));
   const view = assessState.view;
   const deckSel = $('assess-deck');

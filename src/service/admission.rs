@@ -10,6 +10,7 @@ use super::config::VALIDATION_WAIT;
 use super::errors::ApiError;
 use super::records;
 use super::state::AppState;
+use super::store::{Job, NewScenario};
 use super::worker::resolve_ship;
 use crate::error::FieldError;
 use crate::scenario::Scenario;
@@ -116,6 +117,33 @@ pub async fn validate(state: &AppState, sc: &Scenario, prefix: &str) -> Result<(
     })
     .await
     .map_err(|e| ApiError::Internal(e.to_string()))?
+}
+
+/// Store and queue one job with a new id (or find the one stored with the same
+/// `Idempotency-Key` and body: `false`), waking a worker for a new one.
+pub async fn queue(
+    state: &AppState,
+    name: &str,
+    body: &str,
+    key: Option<&str>,
+) -> Result<(Job, bool), ApiError> {
+    let id = new_id();
+    let (job, created) = state
+        .store
+        .submit(
+            NewScenario {
+                id: &id,
+                name,
+                body,
+                idempotency_key: key,
+            },
+            state.config.max_queue,
+        )
+        .await?;
+    if created {
+        super::worker::wake(state, 1);
+    }
+    Ok((job, created))
 }
 
 /// The `Idempotency-Key` header, if any.

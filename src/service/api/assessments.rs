@@ -5,19 +5,20 @@
 
 use axum::Json;
 use axum::extract::{Path, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::Response;
 use serde_json::{Value, json};
 
 use super::jobs::find_job;
-use crate::service::admission::{check_ship_at, idempotency_key, new_id, validation_slot};
+use super::located;
+use crate::service::admission::{check_ship_at, idempotency_key, queue, validation_slot};
 use crate::service::assessments::{AssessmentSubmission, AssessmentView};
 use crate::service::errors::ApiError;
 use crate::service::extract::ApiJson;
 use crate::service::job_body::JobBody;
 use crate::service::state::AppState;
-use crate::service::store::{JobStatus, NewScenario, Part};
-use crate::service::worker::{self, resolve_ship};
+use crate::service::store::{JobStatus, Part};
+use crate::service::worker::resolve_ship;
 
 pub(super) async fn submit_assessment(
     State(state): State<AppState>,
@@ -43,43 +44,25 @@ pub(super) async fn submit_assessment(
     }
     let (name, runs) = (job.name.clone(), job.request.runs);
     let body = JobBody::Assessment(job).to_stored();
-    let id = new_id();
-    let (job, created) = state
-        .store
-        .submit(
-            NewScenario {
-                id: &id,
-                name: &name,
-                body: &body,
-                idempotency_key: key.as_deref(),
-            },
-            state.config.max_queue,
-        )
-        .await?;
+    let (job, created) = queue(&state, &name, &body, key.as_deref()).await?;
     if created {
-        worker::wake(&state, 1);
         tracing::info!(job = %job.id, runs, "assessment queued");
     }
-    let location = format!("/api/v1/assessments/{}", job.id);
-    let job_links = json!({
-        "assessment": location,
-        "job": format!("/api/v1/jobs/{}", job.id),
-        "events": format!("/api/v1/jobs/{}/events", job.id),
-    });
-    let mut resp = (
+    let url = format!("/api/v1/assessments/{}", job.id);
+    Ok(located(
         StatusCode::ACCEPTED,
-        Json(json!({
+        json!({
             "id": job.id,
             "status": job.status,
             "replayed": !created,
-            "links": job_links,
-        })),
-    )
-        .into_response();
-    if let Ok(v) = HeaderValue::from_str(&location) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
+            "links": {
+                "assessment": url,
+                "job": format!("/api/v1/jobs/{}", job.id),
+                "events": format!("/api/v1/jobs/{}/events", job.id),
+            },
+        }),
+        &url,
+    ))
 }
 
 pub(super) async fn get_assessment(

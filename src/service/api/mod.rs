@@ -17,6 +17,7 @@ pub mod web;
 
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Router, middleware};
 use tower_http::compression::CompressionLayer;
@@ -68,6 +69,16 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("GET", "/api/v1/openapi.json"),
     ("GET", "/metrics"),
 ];
+
+/// A response whose `Location` header is `url` (left out if `url` is not a header value,
+/// which no id the service makes is).
+pub(super) fn located(status: StatusCode, body: serde_json::Value, url: &str) -> Response {
+    let mut resp = (status, axum::Json(body)).into_response();
+    if let Ok(v) = HeaderValue::from_str(url) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    resp
+}
 
 /// The whole application.
 pub fn app(state: AppState) -> Router {

@@ -15,6 +15,7 @@ use serde::Deserialize;
 use serde_json::{Map, Value, json};
 use tower_http::timeout::TimeoutLayer;
 
+use super::located;
 use crate::sea::{Extend, RecordError, record};
 use crate::service::admission::validation_slot;
 use crate::service::errors::ApiError;
@@ -202,11 +203,7 @@ async fn upload(
     } else {
         StatusCode::OK
     };
-    let mut resp = (status, Json(view(&meta, created))).into_response();
-    if let Ok(v) = HeaderValue::from_str(&url) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
+    Ok(located(status, view(&meta, created), &url))
 }
 
 /// A record as the API shows it: id, name, digests, then the parser's summary (rows,

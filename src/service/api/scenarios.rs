@@ -9,14 +9,14 @@ use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
 
 use super::jobs::{find_job, job_view, links};
+use super::located;
 use crate::scenario::{Scenario, TrajectoryRequest};
-use crate::service::admission::{idempotency_key, new_id, validate};
+use crate::service::admission::{idempotency_key, queue, validate};
 use crate::service::errors::ApiError;
 use crate::service::extract::{ApiJson, query_values};
 use crate::service::job_body::JobBody;
 use crate::service::state::AppState;
-use crate::service::store::{JobStatus, NewScenario, Part};
-use crate::service::worker;
+use crate::service::store::{JobStatus, Part};
 
 pub(super) async fn submit_scenario(
     State(state): State<AppState>,
@@ -28,38 +28,20 @@ pub(super) async fn submit_scenario(
     validate(&state, &sc, "").await?;
     let (name, runs) = (sc.name.clone(), sc.replications.max_runs());
     let body = JobBody::Scenario(sc).to_stored();
-    let id = new_id();
-    let (job, created) = state
-        .store
-        .submit(
-            NewScenario {
-                id: &id,
-                name: &name,
-                body: &body,
-                idempotency_key: key.as_deref(),
-            },
-            state.config.max_queue,
-        )
-        .await?;
+    let (job, created) = queue(&state, &name, &body, key.as_deref()).await?;
     if created {
-        worker::wake(&state, 1);
         tracing::info!(job = %job.id, replications = runs, "scenario queued");
     }
-    let location = format!("/api/v1/jobs/{}", job.id);
-    let mut resp = (
+    Ok(located(
         StatusCode::ACCEPTED,
-        Json(json!({
+        json!({
             "id": job.id,
             "status": job.status,
             "replayed": !created,
             "links": links(&job.id),
-        })),
-    )
-        .into_response();
-    if let Ok(v) = HeaderValue::from_str(&location) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
+        }),
+        &format!("/api/v1/jobs/{}", job.id),
+    ))
 }
 
 pub(super) async fn get_scenario(

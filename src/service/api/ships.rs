@@ -3,11 +3,12 @@
 
 use axum::Json;
 use axum::extract::{Path, Query, Request, State};
-use axum::http::{HeaderValue, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::StatusCode;
+use axum::response::Response;
 use serde::Serialize;
 use serde_json::{Value, json};
 
+use super::located;
 use super::ship_upload::{self, ImportOpts, ShipBody, Upload};
 use crate::service::admission::{check_ship_once, new_id, validation_slot};
 use crate::service::errors::ApiError;
@@ -136,15 +137,11 @@ pub(super) async fn upload_ship(
         })
         .await?;
     let url = format!("/api/v1/ships/{id}");
-    let mut resp = (
+    Ok(located(
         StatusCode::CREATED,
-        Json(json!({ "id": id, "name": ship.name, "links": { "ship": url } })),
-    )
-        .into_response();
-    if let Ok(v) = HeaderValue::from_str(&url) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
+        json!({ "id": id, "name": ship.name, "links": { "ship": url } }),
+        &url,
+    ))
 }
 
 /// A ship from DXF drawings (the layer map given or the default layers; one deck per

@@ -7,13 +7,14 @@ use std::time::Duration;
 
 use axum::Json;
 use axum::extract::{Path, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::Response;
 use axum::response::sse::{Event, KeepAlive, Sse};
-use axum::response::{IntoResponse, Response};
 use futures_util::Stream;
 use serde_json::json;
 
 use super::jobs::stop_here;
+use super::located;
 use crate::service::admission::{idempotency_key, new_id, validate};
 use crate::service::errors::ApiError;
 use crate::service::extract::ApiJson;
@@ -75,21 +76,18 @@ pub(super) async fn submit_sweep(
             .ok_or_else(|| ApiError::Internal(format!("sweep {id} vanished")))?;
         stored.into_iter().map(|p| p.job.id).collect()
     };
-    let mut resp = (
+    let url = format!("/api/v1/sweeps/{id}");
+    Ok(located(
         StatusCode::ACCEPTED,
-        Json(json!({
+        json!({
             "id": id,
             "points": grid.len(),
             "jobs": jobs,
             "replayed": !created,
-            "links": { "sweep": format!("/api/v1/sweeps/{id}") },
-        })),
-    )
-        .into_response();
-    if let Ok(v) = HeaderValue::from_str(&format!("/api/v1/sweeps/{id}")) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    Ok(resp)
+            "links": { "sweep": url },
+        }),
+        &url,
+    ))
 }
 
 async fn sweep_view(state: &AppState, id: &str) -> Result<sweeps::SweepView, ApiError> {
