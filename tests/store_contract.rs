@@ -790,6 +790,24 @@ async fn a_questions_parts_run_as_jobs_and_the_last_to_end_queues_its_join() {
         assert!(s.finish_done("q.2", 1, &report("r2")).await.unwrap());
         let (_, pts) = s.sweep("s").await.unwrap().unwrap();
         assert_eq!((pts[0].parts_known, pts[0].parts_done), (3, 2), "{l}");
+        // The parts as jobs, by id: their state without their results.
+        let jobs: Vec<_> = s
+            .part_jobs("q")
+            .await
+            .unwrap()
+            .into_iter()
+            .map(|j| (j.id, j.status))
+            .collect();
+        assert_eq!(
+            jobs,
+            [
+                ("q.0".into(), JobStatus::Done),
+                ("q.1".into(), JobStatus::Running),
+                ("q.2".into(), JobStatus::Done)
+            ],
+            "{l}"
+        );
+        assert!(s.part_jobs("other").await.unwrap().is_empty(), "{l}");
         assert_eq!(pts[0].job.status, JobStatus::Running, "{l}");
         assert!((pts[0].job.progress - 2.0 / 3.0).abs() < 1e-9, "{l}");
         assert!(s.finish_done("q.1", 1, &report("r1")).await.unwrap());
@@ -924,5 +942,49 @@ async fn cancel_reaches_a_questions_parts_and_a_failed_part_still_queues_the_joi
         let parts = s.parts("r").await.unwrap();
         assert_eq!(parts[0].status, JobStatus::Failed, "{l}");
         assert_eq!(parts[0].error.as_deref(), Some("bad option"), "{l}");
+    }
+}
+
+/// An assessment's job is listed as one, with the ship its body names.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_history_lists_an_assessment_as_one() {
+    use store::{HistoryKind, HistoryQuery};
+    for (db, s) in stores().await {
+        let l = db.label;
+        for (id, body) in [
+            ("s1", r#"{"ship":"builtin:x","sea":{"points":5}}"#),
+            (
+                "a1",
+                r#"{"job":"assessment","name":"n","ship":"builtin:x","request":{"runs":2},"part_runs":10}"#,
+            ),
+        ] {
+            let new = NewScenario {
+                id,
+                name: id,
+                body,
+                idempotency_key: None,
+            };
+            s.submit(new, 10).await.unwrap();
+        }
+        let page = s
+            .history(&HistoryQuery {
+                limit: 10,
+                ..HistoryQuery::default()
+            })
+            .await
+            .unwrap();
+        let mut kinds: Vec<_> = page
+            .iter()
+            .map(|e| (e.id.as_str(), e.kind, e.ship.as_deref()))
+            .collect();
+        kinds.sort_by_key(|k| k.0);
+        assert_eq!(
+            kinds,
+            [
+                ("a1", HistoryKind::Assessment, Some("builtin:x")),
+                ("s1", HistoryKind::Scenario, Some("builtin:x"))
+            ],
+            "{l}"
+        );
     }
 }

@@ -303,3 +303,114 @@ impl AssessmentJob {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn corridor() -> Ship {
+        serde_json::from_str(include_str!("../../tests/data/muster-corridor/ship.json")).unwrap()
+    }
+
+    fn job(runs: u32) -> AssessmentJob {
+        AssessmentSubmission {
+            name: "a".into(),
+            ship: ShipRef::Inline(Box::new(corridor())),
+            runs,
+            seed: 1,
+            heel_deg: 0.0,
+            trim_deg: 0.0,
+            embarkation_launching_s: None,
+            limit_min: None,
+            main_vertical_zones: None,
+        }
+        .job()
+    }
+
+    /// A stored part: done with its runs (run here), or ended otherwise.
+    fn stored(p: &NewPart, a: &AssessmentJob, status: JobStatus) -> StoredPart {
+        let JobBody::AssessmentPart(r) = JobBody::parse(&p.body).unwrap() else {
+            panic!("{}", p.body)
+        };
+        let report = (status == JobStatus::Done).then(|| {
+            let never = AtomicBool::new(false);
+            r.run(a, &corridor(), &|_| {}, &never).unwrap().to_string()
+        });
+        StoredPart {
+            id: p.id.clone(),
+            status,
+            error: (status == JobStatus::Failed).then(|| "out of memory".into()),
+            body: p.body.clone(),
+            report,
+        }
+    }
+
+    fn parts(j: Join) -> Vec<NewPart> {
+        match j {
+            Join::Parts(p) => p,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_join_queues_the_primary_round_then_the_secondary_then_reports() {
+        let a = job(12);
+        let ship = corridor();
+        let first = parts(a.join("x", &ship, &[]).unwrap());
+        let ids: Vec<&str> = first.iter().map(|p| p.id.as_str()).collect();
+        assert_eq!(ids, ["x.0.0", "x.0.10", "x.1.0", "x.1.10"]);
+        assert_eq!(first[1].name, "a · night · runs 10–11");
+        let mut done: Vec<StoredPart> = first
+            .iter()
+            .map(|p| stored(p, &a, JobStatus::Done))
+            .collect();
+        let second = parts(a.join("x", &ship, &done).unwrap());
+        let ids: Vec<&str> = second.iter().map(|p| p.id.as_str()).collect();
+        assert_eq!(ids, ["x.2.0", "x.2.10", "x.3.0", "x.3.10"]);
+        done.extend(second.iter().map(|p| stored(p, &a, JobStatus::Done)));
+        let Join::Done(report) = a.join("x", &ship, &done).unwrap() else {
+            panic!("a report")
+        };
+        assert_eq!(report["cases"].as_array().unwrap().len(), 4);
+        assert_eq!(report["cases"][3]["runs"], 12);
+        // A replay of the join over the same rows decides the same.
+        let Join::Done(again) = a.join("x", &ship, &done).unwrap() else {
+            panic!("a report")
+        };
+        assert_eq!(again, report);
+    }
+
+    #[test]
+    fn a_failed_or_cancelled_part_fails_the_assessment_naming_it() {
+        let a = job(12);
+        let ship = corridor();
+        let first = parts(a.join("x", &ship, &[]).unwrap());
+        for (status, says) in [
+            (JobStatus::Failed, "out of memory (part x.1.0)"),
+            (JobStatus::Cancelled, "part x.1.0 was cancelled"),
+        ] {
+            let rows: Vec<StoredPart> = first
+                .iter()
+                .map(|p| {
+                    let s = if p.id == "x.1.0" {
+                        status
+                    } else {
+                        JobStatus::Done
+                    };
+                    stored(p, &a, s)
+                })
+                .collect();
+            assert_eq!(
+                a.join("x", &ship, &rows).unwrap(),
+                Join::Failed(says.into())
+            );
+        }
+        // A round with a part missing is the store's bug, not the user's: an error.
+        let rows: Vec<StoredPart> = first[1..]
+            .iter()
+            .map(|p| stored(p, &a, JobStatus::Done))
+            .collect();
+        let e = a.join("x", &ship, &rows).unwrap_err().to_string();
+        assert!(e.contains("x.0.0 is missing"), "{e}");
+    }
+}
