@@ -1,5 +1,5 @@
 //! Guarantee: the same scenario and seed give bit-identical outcomes whatever the number
-//! of threads running the replications.
+//! of threads running the replications, and whether or not the step is timed.
 
 use shipevac::scenario::run_replications;
 use shipevac::verification::scenario;
@@ -54,4 +54,24 @@ fn an_auto_replication_sweep_is_bit_identical_for_one_and_three_threads() {
         )
     };
     assert_eq!(json(1), json(3));
+}
+
+/// Timing the step's stages (`shipevac bench`) changes nothing it computes, and every
+/// step is charged to its stages.
+#[test]
+fn a_run_timed_stage_by_stage_is_bit_identical_to_an_untimed_one() {
+    use shipevac::crowd::sim::stages::Stage;
+    let (sc, ship) = scenario(4);
+    let world = sc.world(ship).expect("valid scenario");
+    let plain = world.run_with(7, false);
+    let (timed, times) = world.run_timed(7);
+    assert_eq!(
+        serde_json::to_string(&plain).unwrap(),
+        serde_json::to_string(&timed).unwrap()
+    );
+    // One lap per stage per step, the last at the evacuation's end.
+    let steps = (timed.sim_time_s / sc.sim.dt).round() as u64;
+    assert_eq!(times.steps, steps);
+    assert!(times.of(Stage::Forces) > 0.0 && times.of(Stage::Advance) > 0.0);
+    assert!(Stage::ALL.iter().all(|&s| times.of(s) >= 0.0));
 }

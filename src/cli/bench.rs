@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use shipevac::crowd::Outcome;
+use shipevac::crowd::sim::stages::{Stage, StageTimes};
 use shipevac::scenario::{Scenario, run_replications};
 use shipevac::ship::layout::Ship;
 
@@ -41,6 +42,11 @@ pub fn run(a: &Args) -> ExitCode {
         o.agent_steps as f64 * sc.sim.dt / wall,
         wall / o.sim_time_s
     );
+    // Where the step's time goes: the same run again, each stage timed.
+    match sc.world(ship.clone()) {
+        Ok(w) => print_stages(&w.run_timed(1).1),
+        Err(e) => return bad_input(e),
+    }
     // The same room on a moving deck (sea state 7, 15 kn, beam seas): the cost of F_ship.
     let mut moving = sc.clone();
     moving.sea = shipevac::scenario::SeaInput::Points { points: 7 };
@@ -55,6 +61,10 @@ pub fn run(a: &Args) -> ExitCode {
         mo.agent_steps as f64 / mwall,
         ((mwall / mo.agent_steps as f64) / (wall / o.agent_steps as f64) - 1.0) * 100.0
     );
+    match moving.world(ship.clone()) {
+        Ok(w) => print_stages(&w.run_timed(1).1),
+        Err(e) => return bad_input(e),
+    }
     // Time-step convergence on test 9: default dt against half of it, 3 seeds.
     let mean_time = |dt: f64| {
         let mut s = sc.clone();
@@ -162,6 +172,21 @@ fn scaling() -> ExitCode {
 
 /// Build the world of `sc` on `ship` and run one replication of it without frames:
 /// (build s, run s, outcome).
+/// Each stage's share of the timed step and its cost per step.
+fn print_stages(t: &StageTimes) {
+    let total = t.total().max(f64::MIN_POSITIVE);
+    println!("stages of the step (one timed run, {} steps):", t.steps);
+    println!("  {:<16} {:>7} {:>12}", "stage", "share", "µs per step");
+    for s in Stage::ALL {
+        println!(
+            "  {:<16} {:>6.1} % {:>12.2}",
+            s.name(),
+            100.0 * t.of(s) / total,
+            1e6 * t.of(s) / t.steps.max(1) as f64
+        );
+    }
+}
+
 fn build_and_run(sc: &Scenario, ship: Ship) -> Result<(f64, f64, Outcome), String> {
     let start = Instant::now();
     let world = sc.world(ship).map_err(|e| e.to_string())?;

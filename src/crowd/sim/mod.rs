@@ -16,6 +16,7 @@ mod acceleration;
 mod advance;
 mod records;
 mod run;
+pub mod stages;
 mod steer;
 mod wading;
 mod walls;
@@ -347,8 +348,17 @@ impl World {
     /// Run one replication, keeping replay frames only if `frames`.
     pub fn run_with(&self, seed: u64, frames: bool) -> Outcome {
         Sim::new(self, seed)
-            .run(frames, &AtomicBool::new(false))
+            .run(frames, &AtomicBool::new(false), None)
             .expect("never cancelled")
+    }
+
+    /// `run_with` without frames, with the wall time each stage of the step took.
+    pub fn run_timed(&self, seed: u64) -> (Outcome, stages::StageTimes) {
+        let mut clock = stages::StageClock::new();
+        let o = Sim::new(self, seed)
+            .run(false, &AtomicBool::new(false), Some(&mut clock))
+            .expect("never cancelled");
+        (o, clock.times)
     }
 
     /// `run_with`, stopping within a simulated second once `cancel` is set (`None`).
@@ -356,6 +366,6 @@ impl World {
         if cancel.load(Ordering::Relaxed) {
             return None;
         }
-        Sim::new(self, seed).run(frames, cancel)
+        Sim::new(self, seed).run(frames, cancel, None)
     }
 }

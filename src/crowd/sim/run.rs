@@ -2,6 +2,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::stages::{Stage, StageClock, lap};
 use super::{Sim, State};
 use crate::crowd::density::DENSITY_DT;
 use crate::crowd::neighbours::Neighbour;
@@ -13,7 +14,14 @@ use crate::sea::Stat;
 const QUEUE_EVERY: u64 = 10;
 
 impl Sim<'_> {
-    pub(super) fn run(mut self, keep_frames: bool, cancel: &AtomicBool) -> Option<Outcome> {
+    /// Run to the end (or `None` when cancelled), charging each stage's wall time to
+    /// `clock` when given.
+    pub(super) fn run(
+        mut self,
+        keep_frames: bool,
+        cancel: &AtomicBool,
+        mut clock: Option<&mut StageClock>,
+    ) -> Option<Outcome> {
         let s = self.w.settings;
         let dt = s.dt;
         // The cancel flag is read once per simulated second.
@@ -50,6 +58,9 @@ impl Sim<'_> {
             step += 1;
             let t = step as f64 * dt;
             self.now = t;
+            if let Some(c) = clock.as_mut() {
+                c.start();
+            }
             if t >= next_wake {
                 next_wake = f64::INFINITY;
                 for i in 0..self.specs.len() {
@@ -65,8 +76,10 @@ impl Sim<'_> {
                     }
                 }
             }
+            lap(&mut clock, Stage::Wake);
             // Queues at stairs are counted every QUEUE_EVERY steps.
             self.stair_arrivals(t, route_every as u32, step.is_multiple_of(QUEUE_EVERY));
+            lap(&mut clock, Stage::Stairs);
             // Reused each step: no allocation inside the step.
             on_deck.clear();
             on_deck.extend(
@@ -83,9 +96,13 @@ impl Sim<'_> {
                     }
                 }
             }
+            lap(&mut clock, Stage::Routes);
             self.motion_stage(t, route_every as u32);
+            lap(&mut clock, Stage::Motion);
             self.water_stage(t);
+            lap(&mut clock, Stage::Water);
             self.headings();
+            lap(&mut clock, Stage::Headings);
             // Who stood on a deck at the start of the step, as their neighbours see them now.
             let (state, specs, pos, vel) = (&self.state, &self.specs, &self.pos, &self.vel);
             let (heading, frustration, cost) = (&self.heading, &self.frustration, &self.route_cost);
@@ -104,6 +121,7 @@ impl Sim<'_> {
                     walking: state[i] == State::Walking,
                 },
             );
+            lap(&mut clock, Stage::Grid);
             for (i, a) in acc.iter_mut().enumerate() {
                 *a = if self.state[i] == State::Walking {
                     agent_steps += 1;
@@ -112,6 +130,7 @@ impl Sim<'_> {
                     Vec2::ZERO
                 };
             }
+            lap(&mut clock, Stage::Forces);
             for (i, &a) in acc.iter().enumerate() {
                 if self.state[i] != State::Walking {
                     continue;
@@ -125,6 +144,7 @@ impl Sim<'_> {
                     Some(_) => unreachable!("advance ends on a deck, a stair or safety"),
                 }
             }
+            lap(&mut clock, Stage::Advance);
             if step.is_multiple_of(density_every) {
                 self.record_density();
             }
@@ -136,6 +156,7 @@ impl Sim<'_> {
             {
                 frames.push(self.frame(t));
             }
+            lap(&mut clock, Stage::Records);
         }
         let t_end = step as f64 * dt;
         for i in 0..self.specs.len() {
