@@ -1437,6 +1437,9 @@ function assessRequest() {
   return req;
 }
 
+/** The case with the longest total (one not reached counts as the longest): the one that decides. */
+const worstCase = (cases) => cases.reduce((a, c) => ((c.total_s ?? Infinity) > (a.total_s ?? Infinity) ? c : a), cases[0]);
+
 function renderAssessment(v) {
   const r = v.report;
   $('assess-status').textContent = v.status === 'done' ? `Assessment ${v.id}: done`
@@ -1449,7 +1452,7 @@ function renderAssessment(v) {
   const word = document.createElement('span');
   word.className = r.verdict === 'not_assessed' ? 'na' : r.verdict;
   word.textContent = IMO_WORD[r.verdict] ?? r.verdict;
-  const worst = r.cases.reduce((a, c) => ((c.total_s ?? Infinity) > (a.total_s ?? Infinity) ? c : a), r.cases[0]);
+  const worst = worstCase(r.cases);
   h.replaceChildren('IMO assessment: ', word, ` · ${r.request.runs} runs a case · worst case ${worst.name}: `
     + `${worst.total_s == null ? 'not reached' : mmss(worst.total_s)} of ${mmss(worst.limit_s)}`);
   const t = $('assess-table');
@@ -1531,7 +1534,7 @@ async function renderAssessCongestion(v) {
     const o = document.createElement('option'); o.value = c.case; o.textContent = c.name; return o;
   }));
   // The worst case first: where the assessment is decided.
-  const worst = cases.reduce((a, c) => ((c.total_s ?? Infinity) > (a.total_s ?? Infinity) ? c : a), cases[0]);
+  const worst = worstCase(cases);
   caseSel.value = cases.some((c) => c.case === keep) ? keep : worst.case;
   let ship = null;
   try {

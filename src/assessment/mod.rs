@@ -429,34 +429,34 @@ impl RunFigures {
 /// E + L of every case (the muster list's plan at the request's list and trim, or the
 /// user's figure from trials).
 pub fn el_plan(ship: &Ship, req: &AssessmentRequest) -> Result<ElPlan, FieldError> {
-    let plan = match (req.embarkation_launching_s, &ship.muster) {
-        (None, Some(m)) => Some(
-            abandonment::plan(
-                ship,
-                m,
-                req.heel_deg.to_radians(),
-                req.trim_deg.to_radians(),
-            )
-            .map_err(|e| FieldError::new("heel_deg", e))?,
-        ),
-        (None, None) => return Err(FieldError::new("ship", "the ship has no muster list")),
-        (Some(_), _) => None,
-    };
-    let terms = match (&plan, req.embarkation_launching_s) {
-        (Some(p), _) => ElTerms {
-            e_s: Some(p.e_s),
-            l_s: Some(p.l_s),
-            total_s: p.total_s,
-            places_short: p.places_short.ceil() as u64,
-        },
-        (None, t) => ElTerms {
+    if let Some(total_s) = req.embarkation_launching_s {
+        let terms = ElTerms {
             e_s: None,
             l_s: None,
-            total_s: t.unwrap_or(0.0),
+            total_s,
             places_short: 0,
-        },
+        };
+        return Ok(ElPlan { plan: None, terms });
+    }
+    let m = (ship.muster.as_ref())
+        .ok_or_else(|| FieldError::new("ship", "the ship has no muster list"))?;
+    let p = abandonment::plan(
+        ship,
+        m,
+        req.heel_deg.to_radians(),
+        req.trim_deg.to_radians(),
+    )
+    .map_err(|e| FieldError::new("heel_deg", e))?;
+    let terms = ElTerms {
+        e_s: Some(p.e_s),
+        l_s: Some(p.l_s),
+        total_s: p.total_s,
+        places_short: p.places_short.ceil() as u64,
     };
-    Ok(ElPlan { plan, terms })
+    Ok(ElPlan {
+        plan: Some(p),
+        terms,
+    })
 }
 
 /// The whole assessment from its four cases' results.

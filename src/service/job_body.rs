@@ -119,6 +119,19 @@ impl JobBody {
         })
     }
 
+    /// Whether a stored body is an assessment's or one of its parts', read from its tag
+    /// alone (the rest of the document, an inline ship perhaps, is skipped, not built).
+    pub fn is_assessment(text: &str) -> bool {
+        #[derive(Deserialize)]
+        struct Tag {
+            job: Option<String>,
+        }
+        serde_json::from_str::<Tag>(text)
+            .ok()
+            .and_then(|t| t.job)
+            .is_some_and(|j| j == "assessment" || j == "assessment_part")
+    }
+
     /// The document `GET /api/v1/scenarios/{id}` serves: a scenario as accepted, a
     /// sweep's job in the wrapper it always had (`{"sweep_question": {…}}`, which the
     /// dashboard reads a sweep's base scenario from).
@@ -240,6 +253,21 @@ mod tests {
             JobBody::SweepPart(part()).document()["sweep_part"]["question"],
             "q1"
         );
+    }
+
+    #[test]
+    fn an_assessment_is_told_by_its_tag_alone() {
+        let a = r#"{"job":"assessment","name":"n","ship":{"decks":[]},"request":{}}"#;
+        assert!(JobBody::is_assessment(a));
+        assert!(JobBody::is_assessment(r#"{"job":"assessment_part"}"#));
+        for other in [
+            JobBody::Scenario(scenario()).to_stored(),
+            serde_json::to_string(&scenario()).unwrap(),
+            JobBody::SweepPart(part()).to_stored(),
+            "not json".to_string(),
+        ] {
+            assert!(!JobBody::is_assessment(&other), "{other}");
+        }
     }
 
     #[test]

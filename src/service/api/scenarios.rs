@@ -53,8 +53,8 @@ pub(super) async fn get_scenario(
         .scenario(&id)
         .await?
         .ok_or_else(|| ApiError::NotFound(format!("no scenario {id:?}")))?;
-    let body = JobBody::parse(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
     not_an_assessment(&id, &body)?;
+    let body = JobBody::parse(&body).map_err(|e| ApiError::Internal(e.to_string()))?;
     let job = find_job(&state, &id).await?;
     let scenario = body.document();
     Ok(Json(
@@ -64,21 +64,19 @@ pub(super) async fn get_scenario(
 
 /// An assessment and its parts are served at `/api/v1/assessments/{id}`, in their own
 /// shape: not as a scenario.
-fn not_an_assessment(id: &str, body: &JobBody) -> Result<(), ApiError> {
-    match body {
-        JobBody::Assessment(_) | JobBody::AssessmentPart(_) => Err(ApiError::NotFound(format!(
+fn not_an_assessment(id: &str, stored_body: &str) -> Result<(), ApiError> {
+    if JobBody::is_assessment(stored_body) {
+        return Err(ApiError::NotFound(format!(
             "{id} is an assessment's job, not a scenario: GET /api/v1/assessments/{}",
             id.split('.').next().unwrap_or(id)
-        ))),
-        _ => Ok(()),
+        )));
     }
+    Ok(())
 }
 
 /// The stored part of a finished job's report, as JSON text.
 async fn report_part(state: &AppState, id: &str, part: Part) -> Result<Option<String>, ApiError> {
-    if let Some(body) = state.store.scenario(id).await?
-        && let Ok(body) = JobBody::parse(&body)
-    {
+    if let Some(body) = state.store.scenario(id).await? {
         not_an_assessment(id, &body)?;
     }
     let job = find_job(state, id).await?;
