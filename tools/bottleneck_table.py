@@ -5,7 +5,8 @@ Seyfried et al. 2009 (specific flow 1.61 / 1.86 / 1.90 / 1.93 / 1.97 p/(m·s) at
 Kretz et al. 2006 and Liddle et al. 2011 (≈ 1.9–2.2 p/(m·s) up to 2.5 m).
 
     cargo build --release && bash tests/tools/run.sh   # once: the pinned PedPy venv
-    target/python-tools/bin/python tools/bottleneck_table.py [--seeds 3]
+    target/python-tools/bin/python tools/bottleneck_table.py [--seeds 3] [--door]
+        [--params '{"behind_weight": 0.8, "agent_strength": 412.5}']
 
 Geometry (as JuPedSim's replica of Seyfried's set-up): a waiting room 8 m × 8 m, the
 bottleneck 2 m long and b wide centred on it, a room 4 m deep behind with its whole far
@@ -64,11 +65,31 @@ def flow(b, seed, tmp):
     return (k2 - k1) / (times[k2] - times[k1]), len(times)
 
 
+def door_flow(seed, tmp):
+    """The exit door of tests/physics/door_queue.rs: 200 men under 30 (IMO's 1.11–1.85 m/s)
+    in a 10 m × 8 m room leave by a 1 m exit in its east wall, no cap; (n − 1) / (last −
+    first crossing), as that test (Kretz et al. 2006: 1.71–2.02 p/s; Seyfried 2009: 1.90)."""
+    sc = {"name": "1 m exit door", "ship": {"name": "room", "decks": [{
+        "id": "d0", "name": "d0", "z": 0, "walkable": [{"outer": [[0, 0], [10, 0], [10, 8], [0, 8]]}],
+        "exits": [{"id": "door", "segment": [[10, 3.5], [10, 4.5]]}]}]},
+        "population": {"groups": [{"count": 200, "demographic": {"group": "male_under_30"},
+            "placement": {"region": {"deck": "d0", "polygon": [[0, 0], [8, 0], [8, 8], [0, 8]]}}}]},
+        "params": {"door_specific_flow": None, **PARAMS}, "time_limit_s": 600, "seed": seed}
+    path, out = tmp / f"door-{seed}.json", tmp / f"door-{seed}-out.json"
+    path.write_text(json.dumps(sc))
+    subprocess.run([str(BIN), "run", str(path), "--outcomes", str(out)], check=True,
+                   stdout=subprocess.DEVNULL)
+    e = json.loads(out.read_text())[0]["exits"][0]
+    return (e["count"] - 1) / (e["last_s"] - e["first_s"])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--params", default="{}", help="social-force overrides, JSON (exploring)")
     ap.add_argument("--widths", default=",".join(map(str, WIDTHS)))
+    ap.add_argument("--door", action="store_true",
+                    help="also the 1 m exit door of tests/physics/door_queue.rs")
     a = ap.parse_args()
     PARAMS.update(json.loads(a.params))
     widths = [float(w) for w in a.widths.split(",")]
@@ -80,6 +101,10 @@ def main():
             j = sum(fs) / len(fs)
             print(f"| {b} | {j:.2f} | {j / b:.2f} | {min(ns)}–{max(ns)} of {N} |")
             sys.stdout.flush()
+        if a.door:
+            fs = [door_flow(s + 1, pathlib.Path(d)) for s in range(a.seeds)]
+            print(f"| 1 m exit door, men under 30 | {sum(fs) / len(fs):.2f} | "
+                  f"{sum(fs) / len(fs):.2f} | {min(fs):.2f}–{max(fs):.2f} over the seeds |")
 
 
 if __name__ == "__main__":

@@ -23,8 +23,17 @@ fn samples(density: f64, seed: u64) -> Vec<FdSample> {
         dt: SimSettings::default().dt,
         seed,
     };
-    let frames = run_corridor(&SocialForceParams::default(), &spec, 40.0, 40.0, 0.1);
+    let frames = run_corridor(&params(), &spec, 40.0, 40.0, 0.1);
     measure_corridor(&frames, LENGTH, WIDTH, 2.0, 10, 5)
+}
+
+/// The model's parameters; `SHIPEVAC_FD_PARAMS` (JSON, e.g. `{"behind_weight": 0.7}`)
+/// overrides some of them, to measure a calibration's candidate with this same corridor.
+fn params() -> SocialForceParams {
+    std::env::var("SHIPEVAC_FD_PARAMS").map_or_else(
+        |_| SocialForceParams::default(),
+        |json| serde_json::from_str(&json).expect("SHIPEVAC_FD_PARAMS: social-force params"),
+    )
 }
 
 #[test]
