@@ -6,7 +6,7 @@ Kretz et al. 2006 and Liddle et al. 2011 (≈ 1.9–2.2 p/(m·s) up to 2.5 m).
 
     cargo build --release && bash tests/tools/run.sh   # once: the pinned PedPy venv
     target/python-tools/bin/python tools/bottleneck_table.py [--seeds 3] [--door]
-        [--params '{"behind_weight": 0.8, "agent_strength": 412.5}']
+        [--figure docs/bottleneck-flow.svg] [--params '{"behind_weight": 0.5}']
 
 Geometry (as JuPedSim's replica of Seyfried's set-up): a waiting room 8 m × 8 m, the
 bottleneck 2 m long and b wide centred on it, a room 4 m deep behind with its whole far
@@ -83,11 +83,39 @@ def door_flow(seed, tmp):
     return (e["count"] - 1) / (e["last_s"] - e["first_s"])
 
 
+# Seyfried et al. 2009 (2 m long bottleneck) and Liddle et al. 2011: (width, specific flow).
+SEYFRIED = [(0.8, 1.61), (0.9, 1.86), (1.0, 1.90), (1.1, 1.93), (1.2, 1.97)]
+LIDDLE = [(1.0, 2.02), (1.2, 2.11), (1.6, 2.1), (2.0, 2.2), (2.5, 2.22)]
+
+
+def figure(path, series):
+    """Specific flow by width, the model (one series per parameter set, as (label, rows))
+    against the experiments and the issue's band."""
+    import matplotlib
+    matplotlib.use("svg")
+    import matplotlib.pyplot as plt
+    matplotlib.rcParams["svg.hashsalt"] = "shipevac"  # the same figure, the same bytes
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.axhspan(0.85 * 1.9, 1.15 * 1.9, color="0.9", label="1.9 ± 15 % (issue 35)")
+    ax.plot(*zip(*SEYFRIED), "s", color="tab:blue", label="Seyfried et al. 2009")
+    ax.plot(*zip(*LIDDLE), "^", color="tab:green", label="Liddle et al. 2011")
+    for (label, rows), colour in zip(series, ["tab:red", "tab:orange"]):
+        ax.plot([b for b, _ in rows], [j for _, j in rows], "o-", color=colour, label=label)
+    ax.set_xlabel("bottleneck width b [m]")
+    ax.set_ylabel("specific flow J / b [p/(m·s)]")
+    ax.set_ylim(0, 2.6)
+    ax.set_title("Flow through a 2 m long bottleneck")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Date": None})
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--params", default="{}", help="social-force overrides, JSON (exploring)")
     ap.add_argument("--widths", default=",".join(map(str, WIDTHS)))
+    ap.add_argument("--figure", help="write the specific flow by width as an SVG here")
     ap.add_argument("--door", action="store_true",
                     help="also the 1 m exit door of tests/physics/door_queue.rs")
     a = ap.parse_args()
@@ -95,16 +123,33 @@ def main():
     widths = [float(w) for w in a.widths.split(",")]
     print("| width [m] | flow [p/s] | specific flow [p/(m·s)] | crossed |")
     print("|---|---|---|---|")
+    rows = []
     with tempfile.TemporaryDirectory() as d:
+        if a.figure and PARAMS:
+            # the figure sets the candidate beside the defaults
+            candidate = dict(PARAMS)
+            PARAMS.clear()
+            base = [(b, flow(b, s + 1, pathlib.Path(d))[0] / b)
+                    for b in widths for s in range(a.seeds)]
+            PARAMS.update(candidate)
+            defaults = [(b, sum(j for w, j in base if w == b) / a.seeds) for b in widths]
         for b in widths:
             fs, ns = zip(*(flow(b, s + 1, pathlib.Path(d)) for s in range(a.seeds)))
             j = sum(fs) / len(fs)
+            rows.append((b, j / b))
             print(f"| {b} | {j:.2f} | {j / b:.2f} | {min(ns)}–{max(ns)} of {N} |")
             sys.stdout.flush()
         if a.door:
             fs = [door_flow(s + 1, pathlib.Path(d)) for s in range(a.seeds)]
             print(f"| 1 m exit door, men under 30 | {sum(fs) / len(fs):.2f} | "
                   f"{sum(fs) / len(fs):.2f} | {min(fs):.2f}–{max(fs):.2f} over the seeds |")
+    if a.figure:
+        if PARAMS:
+            series = [("shipevac, defaults", defaults),
+                      ("shipevac, " + ", ".join(f"{k} {v}" for k, v in PARAMS.items()), rows)]
+        else:
+            series = [("shipevac, defaults", rows)]
+        figure(a.figure, series)
 
 
 if __name__ == "__main__":

@@ -74,6 +74,12 @@ pub struct SocialForceParams {
     /// fundamental diagram was calibrated with this cut-off, which keeps the neighbour
     /// grid's cells at 1.3 m.
     pub agent_cutoff: f64,
+    /// T_out [s]: how long someone who has gone out by an exit still walks on beyond its
+    /// line before leaving the model, in the way of the next (a door leads somewhere;
+    /// the experiments' doors had room behind them). 0 (off) removes people at the line;
+    /// 0.25 s makes a 1 m exit pass what a door with a room behind it passes, with the
+    /// bottleneck calibration's candidate (docs/model.md), not yet the defaults.
+    pub exit_walk_on_s: f64,
     /// IMO hydraulic limit on the flow through a door, per metre of its width [p/(m·s)]
     /// (MSC.1/Circ.1533: 1.3; test 4 requires ≤ 1.33 p/s through 1 m). `None` removes the
     /// limit: the social forces alone then give ≈ 1.9 p/s through 1 m (Seyfried 2009).
@@ -106,6 +112,7 @@ impl Default for SocialForceParams {
             attraction_strength: 100.0,
             attraction_range: 0.5,
             agent_cutoff: 1.3,
+            exit_walk_on_s: 0.0,
             door_specific_flow: Some(1.33),
             stair_up_specific_flow: 0.88,
             stair_down_specific_flow: 1.1,
@@ -116,7 +123,7 @@ impl Default for SocialForceParams {
 impl SocialForceParams {
     /// Check every parameter; the message names it and its allowed range.
     pub fn validate(&self) -> Result<(), FieldError> {
-        let checks: [(&str, f64, f64, f64); 21] = [
+        let checks: [(&str, f64, f64, f64); 22] = [
             ("tau", self.tau, 0.05, 5.0),
             ("agent_strength", self.agent_strength, 0.0, 1e5),
             ("agent_range", self.agent_range, 0.01, 1.0),
@@ -141,6 +148,7 @@ impl SocialForceParams {
             ("attraction_strength", self.attraction_strength, 0.0, 5000.0),
             ("attraction_range", self.attraction_range, 0.01, 10.0),
             ("agent_cutoff", self.agent_cutoff, 0.5, 3.0),
+            ("exit_walk_on_s", self.exit_walk_on_s, 0.0, 5.0),
             (
                 "stair_up_specific_flow",
                 self.stair_up_specific_flow,

@@ -116,3 +116,63 @@ fn uncapped_1_m_door_flow_is_seyfrieds() {
         "flow {flow:.2} p/s, Seyfried 2009: 1.90 ± 20 %"
     );
 }
+
+/// The same room with its 1 m door 0.2 m deep in the east wall and a room 4 m deep behind
+/// it, whose far wall is the exit: the door leads somewhere, as in the experiments.
+fn room_with_room_behind(n: usize, demographic: &str, params: &str) -> World {
+    let json = format!(
+        r#"{{
+  "name": "1 m door into a room behind",
+  "ship": {{ "name": "rooms", "decks": [{{ "id": "d0", "name": "d0", "z": 0,
+    "walkable": [{{ "outer": [[0, 0], [10, 0], [10, 3.5], [10.2, 3.5], [10.2, 0], [14.2, 0],
+      [14.2, 8], [10.2, 8], [10.2, 4.5], [10, 4.5], [10, 8], [0, 8]] }}],
+    "exits": [{{ "id": "out", "segment": [[14.2, 0], [14.2, 8]] }}] }}] }},
+  "population": {{ "groups": [{{ "count": {n}, "demographic": {demographic},
+    "placement": {{ "region": {{ "deck": "d0", "polygon": [[0, 0], [8, 0], [8, 8], [0, 8]] }} }} }}] }},
+  "params": {params},
+  "time_limit_s": 600
+}}"#
+    );
+    let sc: Scenario = parse_json(&json).expect("scenario parses");
+    let shipevac::scenario::ShipRef::Inline(ship) = &sc.ship else {
+        unreachable!()
+    };
+    sc.world((**ship).clone()).expect("valid scenario")
+}
+
+fn mean_exit_flow(w: &World, seeds: &[u64]) -> f64 {
+    let flows: Vec<f64> = seeds
+        .iter()
+        .map(|&s| w.run(s).exits[0].mean_flow().expect("people went out"))
+        .collect();
+    flows.iter().sum::<f64>() / flows.len() as f64
+}
+
+#[test]
+fn an_exit_people_walk_on_past_passes_what_a_door_with_room_behind_it_passes() {
+    // Removed at the line, the first of the queue has nobody ahead; walking on for
+    // 0.25 s they brake the next as those beyond a real door do.
+    let young = r#"{ "group": "male_under_30" }"#;
+    let seeds = [1, 2, 3];
+    let behind = mean_exit_flow(
+        &room_with_room_behind(200, young, r#"{ "door_specific_flow": null }"#),
+        &seeds,
+    );
+    let mut exit = room(200, young, None);
+    let mut flows = Vec::new();
+    for t in [0.0, 0.25] {
+        exit.params.exit_walk_on_s = t;
+        flows.push(mean_exit_flow(&exit, &seeds));
+    }
+    println!(
+        "1 m exit: {:.2} p/s removed at the line, {:.2} p/s walking on 0.25 s; \
+         door with room behind: {behind:.2} p/s",
+        flows[0], flows[1]
+    );
+    assert!(
+        (flows[1] / behind - 1.0).abs() <= 0.1,
+        "walking on: {:.2} p/s against {behind:.2} p/s",
+        flows[1]
+    );
+    assert!(flows[0] > flows[1], "removed at the line it passes more");
+}

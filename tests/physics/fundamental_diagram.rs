@@ -77,7 +77,7 @@ fn speed_follows_weidmann_from_free_flow_to_jam() {
             ))
         );
     }
-    // ±20 % of Weidmann at the bin's mean density on both branches up to 4.5 p/m²; at
+    // ±15 % of Weidmann at the bin's mean density on both branches up to 4.5 p/m²; at
     // 5 p/m² (Weidmann 0.04 m/s) within 0.05 m/s, and nobody walks backwards.
     for bins in [&classic, &voronoi] {
         assert_eq!(bins.len(), densities.len(), "every density bin measured");
@@ -85,7 +85,7 @@ fn speed_follows_weidmann_from_free_flow_to_jam() {
             let w = weidmann_speed(b.density);
             if b.centre <= 4.5 {
                 assert!(
-                    (b.speed / w - 1.0).abs() <= 0.2,
+                    (b.speed / w - 1.0).abs() <= 0.15,
                     "at {:.2} p/m² speed {:.3} m/s, Weidmann {w:.3}",
                     b.density,
                     b.speed

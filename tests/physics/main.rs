@@ -4,6 +4,7 @@
 //! Each module says what it checks and against which reference.
 
 mod assembly;
+mod bottleneck;
 mod damage;
 mod deck_motion;
 mod deck_water;

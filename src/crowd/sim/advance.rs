@@ -114,9 +114,34 @@ impl Sim<'_> {
             return Some(State::Done);
         }
         admitted.map(|op| match op {
-            Opening::Exit(_) => State::Done,
+            Opening::Exit(_) => {
+                // Out, and counted; they walk on past the line at their own pace for a
+                // moment, still in the way of the next (see `walk_on`).
+                self.walk_on_until[i] = t + w.params.exit_walk_on_s;
+                self.vel[i] = heading * (v_flat * self.gait[i] * self.wade[i]);
+                State::Done
+            }
             _ => State::OnStair,
         })
+    }
+
+    /// Whether agent i has gone out by an exit and is still walking on beyond it at t.
+    pub(super) fn walking_on(&self, i: usize, t: f64) -> bool {
+        self.state[i] == State::Done && t < self.walk_on_until[i]
+    }
+
+    /// Those who have just gone out by an exit walk on, straight and unhindered: removed
+    /// at the line, the first of a queue would have nobody ahead and take the whole push
+    /// of the crowd behind (with the bottleneck calibration's candidate a 1 m exit passed
+    /// 2.4 p/s where a door with room behind it passes 1.9; docs/model.md, "Flow through
+    /// a bottleneck by its width").
+    pub(super) fn walk_on(&mut self, t: f64) {
+        let dt = self.w.settings.dt;
+        for i in 0..self.specs.len() {
+            if self.walking_on(i, t) {
+                self.pos[i] += self.vel[i] * dt;
+            }
+        }
     }
 
     /// Whether agent i, heading for an assembly or duty station, has reached it at `q` on

@@ -110,6 +110,9 @@ pub(super) struct Sim<'w> {
     pub(super) out: Vec<AgentOutcome>,
     /// Next time each exit (per deck) may let someone through [s].
     pub(super) exit_free_at: Vec<Vec<f64>>,
+    /// Until when someone who has gone out by an exit still walks on beyond it [s]: a
+    /// neighbour to those behind, no longer on the deck (`exit_walk_on_s`).
+    pub(super) walk_on_until: Vec<f64>,
     pub(super) exit_stats: Vec<Vec<FlowStats>>,
     /// Per agent: the index of the route field it follows (`World::keys`).
     pub(super) field_key: Vec<usize>,
@@ -313,6 +316,7 @@ impl<'w> Sim<'w> {
                 .unwrap_or_default(),
             calm_for: vec![0.0; n],
             out,
+            walk_on_until: vec![f64::NEG_INFINITY; n],
             exit_free_at: w
                 .ship
                 .decks

@@ -82,11 +82,9 @@ impl Sim<'_> {
             lap(&mut clock, Stage::Stairs);
             // Reused each step: no allocation inside the step.
             on_deck.clear();
-            on_deck.extend(
-                self.state
-                    .iter()
-                    .map(|&s| matches!(s, State::Waiting | State::Walking)),
-            );
+            on_deck.extend((0..self.specs.len()).map(|i| {
+                matches!(self.state[i], State::Waiting | State::Walking) || self.walking_on(i, t)
+            }));
             for i in 0..self.specs.len() {
                 if self.state[i] == State::Walking && (step + i as u64).is_multiple_of(route_every)
                 {
@@ -118,7 +116,7 @@ impl Sim<'_> {
                     frustration: frustration[i],
                     cost: cost[i],
                     index: i as u32,
-                    walking: state[i] == State::Walking,
+                    walking: state[i] != State::Waiting,
                 },
             );
             lap(&mut clock, Stage::Grid);
@@ -144,6 +142,7 @@ impl Sim<'_> {
                     Some(_) => unreachable!("advance ends on a deck, a stair or safety"),
                 }
             }
+            self.walk_on(t);
             lap(&mut clock, Stage::Advance);
             if step.is_multiple_of(density_every) {
                 self.record_density();

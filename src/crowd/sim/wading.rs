@@ -10,6 +10,9 @@ use crate::geometry::Vec2;
 /// Someone stopped at the edge of deep water this recently before the time limit is
 /// counted as trapped by it (rather than merely out of time) [s].
 const CUT_OFF_WITHIN_S: f64 = 5.0;
+/// Someone held at the end within this distance of deep water on their way, behind the
+/// first row at its edge, is cut off by it too [m] (about two people in a queue).
+const CUT_OFF_QUEUE_M: f64 = 2.0;
 
 impl Sim<'_> {
     /// Depth of the water at `p` on deck `d` this step [m] (0 on a dry deck).
@@ -34,9 +37,20 @@ impl Sim<'_> {
     }
 
     /// Whether person i, still aboard at `t_end`, was caught by water: standing in it
-    /// too deep to walk, or stopped at its edge just before the end.
+    /// too deep to walk, stopped at its edge just before the end, or queued behind those
+    /// who are, with deep water within `CUT_OFF_QUEUE_M` ahead on their way.
     pub(super) fn trapped_by_water(&self, i: usize, t_end: f64) -> bool {
-        self.deep_water[i] || self.water_blocked_at[i] >= t_end - CUT_OFF_WITHIN_S
+        if self.deep_water[i] || self.water_blocked_at[i] >= t_end - CUT_OFF_WITHIN_S {
+            return true;
+        }
+        if self.water_planes.is_empty() {
+            return false;
+        }
+        let (d, p, e) = (self.deck[i] as usize, self.pos[i], self.heading[i]);
+        (1..=8).any(|k| {
+            let ahead = p + e * (CUT_OFF_QUEUE_M * f64::from(k) / 8.0);
+            self.depth_at(d, ahead) >= IMPASSABLE_DEPTH_M
+        })
     }
 
     /// Depth under each person on a deck now, and the speed factor it leaves.
