@@ -2,9 +2,11 @@
 //! comparison of sea states and decks. Physics: `crowd::inertial`.
 
 use shipevac::crowd::World;
-use shipevac::crowd::footing::Surfaces;
+use shipevac::crowd::footing::{self, Surfaces};
+use shipevac::crowd::gait;
 use shipevac::crowd::outcome::{FailureReason, Outcome};
 use shipevac::files::parse_json;
+use shipevac::geometry::Vec2;
 use shipevac::scenario::{Scenario, ShipRef, run_replications};
 use shipevac::ship::Ship;
 
@@ -102,21 +104,39 @@ fn past_the_crawl_limit_without_rails_people_are_isolated_where_they_are() {
 
 #[test]
 fn between_the_walking_and_the_standing_limit_people_walk_braced_and_all_get_out() {
-    // Interior floors (μ 0.6): unaided to 21.8°, braced from there to 31°.
+    // Interior floors (μ 0.6): unaided to 21.8°, braced from there to 31°. The room's
+    // people walk across the heel to its door: their speeds at 26° against 20° are the
+    // gait table's across-slope factor times the braced stance's (crowd::footing), and
+    // so, queue and door cap scaling with speed too, is the evacuation time.
+    let mu = Surfaces::default().interior.mu;
+    let across = |deg: f64| {
+        let slope = Vec2::new(0.0, -deg.to_radians().tan());
+        gait::slope_factor(slope, Vec2::new(1.0, 0.0), 1.0) * footing::stance(slope.norm(), mu).1
+    };
+    let expected = across(20.0) / across(26.0);
+    assert!(
+        (expected - 1.65).abs() < 0.01,
+        "the model's speed ratio: {expected}"
+    );
     let (mut sc, ship) = shipevac::verification::scenario(4);
     sc.heel_deg = 20.0;
-    let at_20 = run(&sc, &ship, 1)[0].evacuation_time_s.unwrap();
+    let at_20 = mean_time(&run(&sc, &ship, 4));
     sc.heel_deg = 26.0;
-    let o = &run(&sc, &ship, 1)[0];
+    let runs = run(&sc, &ship, 4);
     assert!(
-        o.agents.iter().all(|a| a.slip_events == 0),
+        runs.iter()
+            .flat_map(|o| &o.agents)
+            .all(|a| a.slip_events == 0),
         "nobody loses footing at 26° on a dry floor"
     );
-    assert_eq!(o.evacuated, 100);
-    let at_26 = o.evacuation_time_s.unwrap();
+    assert!(runs.iter().all(|o| o.evacuated == 100));
+    // Ten runs of each measured 1.61 (single pairs 1.54–1.71); ±15 % allows four runs'
+    // spread and a door flow that is not exactly proportional to speed.
+    let ratio = mean_time(&runs) / at_20;
     assert!(
-        at_26 > 1.05 * at_20 && at_26 < 1.8 * at_20,
-        "braced walking is slower, not a stop: {at_26:.1} s vs {at_20:.1} s at 20°"
+        (ratio / expected - 1.0).abs() < 0.15,
+        "braced walking is slower as the footing model says, not a stop: {ratio:.2}× the time \
+         at 20° (speeds: {expected:.2}×)"
     );
 }
 
