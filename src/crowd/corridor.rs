@@ -13,10 +13,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::crowd::forces;
 use crate::crowd::params::SocialForceParams;
 use crate::crowd::population::{MASS, RADIUS_RANGE};
 use crate::crowd::sim::{FRUSTRATED_BELOW, PROGRESS_TAU, fluctuation_gain};
+use crate::crowd::{forces, pairs};
 use crate::geometry::Vec2;
 
 /// The corridor and who walks in it.
@@ -169,6 +169,8 @@ impl<'p> Corridor<'p> {
             let b = ((pi.x / self.bin_len) as usize).min(nb - 1);
             let mut seen = [usize::MAX; 3];
             let mut social = Vec2::ZERO;
+            // Someone close ahead (`crowd::pairs`' queue): the full avoidance holds.
+            let mut blocked = false;
             for (k, off) in [nb - 1, 0, 1].into_iter().enumerate() {
                 let bj = (b + off) % nb;
                 if seen[..k].contains(&bj) {
@@ -190,6 +192,7 @@ impl<'p> Corridor<'p> {
                     let dist = dist2.sqrt().max(1e-6);
                     let nrm = dp * (1.0 / dist);
                     let r_sum = ri + self.radius[j];
+                    blocked |= dist < r_sum + pairs::QUEUE_GAP && -nrm.dot(e) > pairs::AHEAD_COS;
                     let w = forces::anisotropy(p, cos_half_fov, e, -nrm) * forces::social_scale(v0);
                     f += forces::evasion(p, r_sum, dist, nrm, e, e);
                     let (soc, contact) = forces::agent_pair(
@@ -207,7 +210,7 @@ impl<'p> Corridor<'p> {
                     f += contact;
                 }
             }
-            f += forces::limit_avoidance(p, MASS, v0, e, social);
+            f += forces::limit_avoidance(p, MASS, v0, e, social, !blocked);
             // The two walls, nearest points straight across.
             let scale = v0 / forces::WALL_REFERENCE_SPEED;
             let up = Vec2::new(0.0, 1.0);

@@ -63,16 +63,37 @@ pub fn agent_pair(
 /// Avoidance brakes, it does not push back: the part of the summed avoidance `social`
 /// against the desired direction `e` is held to the drive m v0/τ, so that a crowd packed
 /// ahead stops a walker instead of driving it backwards (the social force model's
-/// backward motion at high density; Chraibi, Seyfried & Schadschneider 2010). Contact
-/// forces are not limited.
+/// backward motion at high density; Chraibi, Seyfried & Schadschneider 2010). With
+/// `side_avoidance_limit` κ and the way ahead free, the part across `e` is held to κ × the
+/// drive as well (it steers, it does not hold still). Contact forces are not limited.
 #[inline]
-pub fn limit_avoidance(p: &SocialForceParams, mass: f64, v0: f64, e: Vec2, social: Vec2) -> Vec2 {
+pub fn limit_avoidance(
+    p: &SocialForceParams,
+    mass: f64,
+    v0: f64,
+    e: Vec2,
+    social: Vec2,
+    free_ahead: bool,
+) -> Vec2 {
     let back = social.dot(e);
     let max = mass * v0 / p.tau;
-    if back < -max {
+    let social = if back < -max {
         social + e * (-max - back)
     } else {
         social
+    };
+    match p.side_avoidance_limit {
+        Some(k) if free_ahead => {
+            let along = social.dot(e);
+            let side = social - e * along;
+            let (norm, limit) = (side.norm(), k * max);
+            if norm > limit {
+                e * along + side * (limit / norm)
+            } else {
+                social
+            }
+        }
+        _ => social,
     }
 }
 
@@ -167,6 +188,31 @@ pub fn attraction(p: &SocialForceParams, from: Vec2, to: Vec2) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_sideways_avoidance_is_bounded_only_with_the_way_ahead_free() {
+        let e = Vec2::new(1.0, 0.0);
+        // 80 kg at 1 m/s, τ 0.5 s: a drive of 160 N; 300 N from the side, 50 N from ahead.
+        let social = Vec2::new(-50.0, 300.0);
+        let unbounded = SocialForceParams::default();
+        assert_eq!(
+            limit_avoidance(&unbounded, 80.0, 1.0, e, social, true),
+            social
+        );
+        let p = SocialForceParams {
+            side_avoidance_limit: Some(0.3),
+            ..unbounded
+        };
+        let free = limit_avoidance(&p, 80.0, 1.0, e, social, true);
+        assert!(
+            (free.x + 50.0).abs() < 1e-9 && (free.y - 48.0).abs() < 1e-9,
+            "{free:?}"
+        );
+        assert_eq!(limit_avoidance(&p, 80.0, 1.0, e, social, false), social);
+        // The backward part is held to the drive either way.
+        let back = limit_avoidance(&p, 80.0, 1.0, e, Vec2::new(-400.0, 0.0), false);
+        assert!((back.x + 160.0).abs() < 1e-9 && back.y == 0.0);
+    }
 
     #[test]
     fn repulsion_at_contact_equals_a() {

@@ -28,7 +28,9 @@ const GIVE_WAY_FRUSTRATION: f64 = 0.3;
 /// a body 0.5 m wide is ≈ 0.25–0.3 m deep).
 const SQUEEZE: f64 = 0.5;
 /// Someone this close ahead (beyond touching) makes slow progress count as queueing [m].
-const QUEUE_GAP: f64 = 0.4;
+pub(super) const QUEUE_GAP: f64 = 0.4;
+/// "Ahead" for `QUEUE_GAP`: within ≈ 45° of one's heading (cos) [-].
+pub(super) const AHEAD_COS: f64 = 0.7;
 
 /// What the pair forces read of the neighbours, one array per quantity in the order of
 /// the step's neighbour array, with three far, still entries after the last so that
@@ -246,7 +248,7 @@ fn one_by_one(
                 Vec2::new(1.0, 0.0)
             };
             let weight = forces::anisotropy(p, rules.cos_half_fov, e, -n) * me.scale;
-            felt.blocked |= dist < r_sum + QUEUE_GAP && -n.dot(e) > 0.7;
+            felt.blocked |= dist < r_sum + QUEUE_GAP && -n.dot(e) > AHEAD_COS;
             let mut vj = Vec2::ZERO;
             if nb.walking {
                 vj = nb.vel;
@@ -349,7 +351,7 @@ fn in_lanes(
             let n_e = nx * ex + ny * ey;
             let weight = (-n_e).simd_ge(cos_half_fov).select(one, behind) * scale;
             let r_sum0 = ri + at(&lanes.radius, k);
-            blocked |= inside & dist.simd_lt(r_sum0 + s(QUEUE_GAP)) & (-n_e).simd_gt(s(0.7));
+            blocked |= inside & dist.simd_lt(r_sum0 + s(QUEUE_GAP)) & (-n_e).simd_gt(s(AHEAD_COS));
             let moving = at(&lanes.walking, k).simd_gt(s(0.5));
             let walking = inside & moving;
             let (hx, hy) = (at(&lanes.hx, k), at(&lanes.hy, k));

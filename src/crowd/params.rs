@@ -80,6 +80,15 @@ pub struct SocialForceParams {
     /// 0.25 s makes a 1 m exit pass what a door with a room behind it passes, with the
     /// bottleneck calibration's candidate (docs/model.md), not yet the defaults.
     pub exit_walk_on_s: f64,
+    /// κ [-]: for a walker with free space ahead (nobody within `QUEUE_GAP` in front), the
+    /// summed avoidance across the heading is held to κ × the drive m v0/τ, as its backward
+    /// part always is to the drive: people beside one steer one, they do not hold one
+    /// still. Without it, strong avoidance (the bottleneck candidate's A 412.5 N, 1.9 × the
+    /// drive at touching) holds the last of an emptying room off a door with nobody behind
+    /// to cancel it. A jam (someone close ahead) keeps the full avoidance, which is what
+    /// holds its density. `None` (default) leaves it unbounded; 0.3 with the candidate in
+    /// docs/model.md, not yet the defaults.
+    pub side_avoidance_limit: Option<f64>,
     /// IMO hydraulic limit on the flow through a door, per metre of its width [p/(m·s)]
     /// (MSC.1/Circ.1533: 1.3; test 4 requires ≤ 1.33 p/s through 1 m). `None` removes the
     /// limit: the social forces alone then give ≈ 1.9 p/s through 1 m (Seyfried 2009).
@@ -113,6 +122,7 @@ impl Default for SocialForceParams {
             attraction_range: 0.5,
             agent_cutoff: 1.3,
             exit_walk_on_s: 0.0,
+            side_avoidance_limit: None,
             door_specific_flow: Some(1.33),
             stair_up_specific_flow: 0.88,
             stair_down_specific_flow: 1.1,
@@ -170,6 +180,14 @@ impl SocialForceParams {
                 ));
             }
         }
+        if let Some(k) = self.side_avoidance_limit
+            && !(k.is_finite() && (0.0..=10.0).contains(&k))
+        {
+            return Err(FieldError::new(
+                "params.side_avoidance_limit",
+                format!("must be between 0 and 10, or null for none, got {k}"),
+            ));
+        }
         if let Some(f) = self.door_specific_flow
             && !(f.is_finite() && (0.1..=5.0).contains(&f))
         {
@@ -179,5 +197,28 @@ impl SocialForceParams {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sideways_bound_is_optional_and_checked_by_name() {
+        let mut p = SocialForceParams::default();
+        assert!(p.validate().is_ok(), "unbounded by default");
+        p.side_avoidance_limit = Some(0.3);
+        assert!(p.validate().is_ok());
+        p.side_avoidance_limit = Some(-0.1);
+        assert_eq!(
+            p.validate().unwrap_err().path,
+            "params.side_avoidance_limit"
+        );
+        p.side_avoidance_limit = Some(f64::NAN);
+        assert_eq!(
+            p.validate().unwrap_err().path,
+            "params.side_avoidance_limit"
+        );
     }
 }

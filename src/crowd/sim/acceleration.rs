@@ -70,7 +70,7 @@ impl Sim<'_> {
         );
         let (social, oncoming, blocked) = (felt.avoidance, felt.oncoming, felt.blocked);
         let mut f = felt.contact;
-        f += forces::limit_avoidance(p, MASS, v0, e, social);
+        f += forces::limit_avoidance(p, MASS, v0, e, social, !blocked);
         // Facing someone heading the other way, a frustrated walker turns to its right.
         let mut drive_dir = e;
         if oncoming && frustration > 0.0 {
