@@ -194,7 +194,10 @@ mod tests {
         let e = Vec2::new(1.0, 0.0);
         // 80 kg at 1 m/s, τ 0.5 s: a drive of 160 N; 300 N from the side, 50 N from ahead.
         let social = Vec2::new(-50.0, 300.0);
-        let unbounded = SocialForceParams::default();
+        let unbounded = SocialForceParams {
+            side_avoidance_limit: None,
+            ..SocialForceParams::default()
+        };
         assert_eq!(
             limit_avoidance(&unbounded, 80.0, 1.0, e, social, true),
             social

@@ -206,8 +206,11 @@ mod tests {
 
     #[test]
     fn the_sideways_bound_is_optional_and_checked_by_name() {
-        let mut p = SocialForceParams::default();
-        assert!(p.validate().is_ok(), "unbounded by default");
+        let mut p = SocialForceParams {
+            side_avoidance_limit: None,
+            ..SocialForceParams::default()
+        };
+        assert!(p.validate().is_ok(), "null: unbounded");
         p.side_avoidance_limit = Some(0.3);
         assert!(p.validate().is_ok());
         p.side_avoidance_limit = Some(-0.1);
