@@ -192,7 +192,7 @@ impl<'p> Corridor<'p> {
                     let dist = dist2.sqrt().max(1e-6);
                     let nrm = dp * (1.0 / dist);
                     let r_sum = ri + self.radius[j];
-                    blocked |= dist < r_sum + pairs::QUEUE_GAP && -nrm.dot(e) > pairs::AHEAD_COS;
+                    blocked |= pairs::close_ahead(dist, r_sum, nrm.dot(e));
                     let w = forces::anisotropy(p, cos_half_fov, e, -nrm) * forces::social_scale(v0);
                     f += forces::evasion(p, r_sum, dist, nrm, e, e);
                     let (soc, contact) = forces::agent_pair(

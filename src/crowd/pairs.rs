@@ -28,9 +28,16 @@ const GIVE_WAY_FRUSTRATION: f64 = 0.3;
 /// a body 0.5 m wide is ≈ 0.25–0.3 m deep).
 const SQUEEZE: f64 = 0.5;
 /// Someone this close ahead (beyond touching) makes slow progress count as queueing [m].
-pub(super) const QUEUE_GAP: f64 = 0.4;
+const QUEUE_GAP: f64 = 0.4;
 /// "Ahead" for `QUEUE_GAP`: within ≈ 45° of one's heading (cos) [-].
-pub(super) const AHEAD_COS: f64 = 0.7;
+const AHEAD_COS: f64 = 0.7;
+
+/// Whether a neighbour at centre distance `dist` (`r_sum` the two radii; `n_e` = n · my
+/// heading, n pointing from them to me) stands close ahead: I queue behind them.
+#[inline]
+pub(super) fn close_ahead(dist: f64, r_sum: f64, n_e: f64) -> bool {
+    dist < r_sum + QUEUE_GAP && -n_e > AHEAD_COS
+}
 
 /// What the pair forces read of the neighbours, one array per quantity in the order of
 /// the step's neighbour array, with three far, still entries after the last so that
@@ -248,7 +255,7 @@ fn one_by_one(
                 Vec2::new(1.0, 0.0)
             };
             let weight = forces::anisotropy(p, rules.cos_half_fov, e, -n) * me.scale;
-            felt.blocked |= dist < r_sum + QUEUE_GAP && -n.dot(e) > AHEAD_COS;
+            felt.blocked |= close_ahead(dist, r_sum, n.dot(e));
             let mut vj = Vec2::ZERO;
             if nb.walking {
                 vj = nb.vel;

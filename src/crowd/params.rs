@@ -76,9 +76,10 @@ pub struct SocialForceParams {
     pub agent_cutoff: f64,
     /// T_out [s]: how long someone who has gone out by an exit still walks on beyond its
     /// line before leaving the model, in the way of the next (a door leads somewhere;
-    /// the experiments' doors had room behind them). 0 (off) removes people at the line;
-    /// 0.25 s makes a 1 m exit pass what a door with a room behind it passes, with the
-    /// bottleneck calibration's candidate (docs/model.md), not yet the defaults.
+    /// the experiments' doors had room behind them). 0 (off) removes people at the line.
+    /// With the bottleneck calibration's candidate (docs/model.md, not yet the defaults)
+    /// 0.25 s makes a 1 m exit pass what a door with a room behind it passes; with
+    /// `side_avoidance_limit` 0.3 it takes 0.5 s.
     pub exit_walk_on_s: f64,
     /// κ [-]: for a walker with free space ahead (nobody within `QUEUE_GAP` in front), the
     /// summed avoidance across the heading is held to κ × the drive m v0/τ, as its backward
@@ -180,21 +181,20 @@ impl SocialForceParams {
                 ));
             }
         }
-        if let Some(k) = self.side_avoidance_limit
-            && !(k.is_finite() && (0.0..=10.0).contains(&k))
-        {
-            return Err(FieldError::new(
-                "params.side_avoidance_limit",
-                format!("must be between 0 and 10, or null for none, got {k}"),
-            ));
-        }
-        if let Some(f) = self.door_specific_flow
-            && !(f.is_finite() && (0.1..=5.0).contains(&f))
-        {
-            return Err(FieldError::new(
-                "params.door_specific_flow",
-                format!("must be between 0.1 and 5, got {f}"),
-            ));
+        // The optional ones: null turns them off.
+        let optional = [
+            ("side_avoidance_limit", self.side_avoidance_limit, 0.0, 10.0),
+            ("door_specific_flow", self.door_specific_flow, 0.1, 5.0),
+        ];
+        for (name, v, lo, hi) in optional {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= lo && v <= hi)
+            {
+                return Err(FieldError::new(
+                    format!("params.{name}"),
+                    format!("must be between {lo} and {hi}, or null for none, got {v}"),
+                ));
+            }
         }
         Ok(())
     }
